@@ -1,0 +1,8 @@
+# Benchmarks (Google Benchmark). Results and what was measured: bench/README.md.
+find_package(OpenMP)
+add_executable(bench_gemm bench_gemm.cpp)
+target_link_libraries(bench_gemm PRIVATE vkmocap_compute benchmark::benchmark Eigen3::Eigen)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(bench_gemm PRIVATE OpenMP::OpenMP_CXX)  # Eigen's GEMM on both cores
+endif()
+set_target_properties(bench_gemm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

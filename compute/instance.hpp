@@ -1,0 +1,45 @@
+#pragma once
+// The Vulkan instance, optionally with the Khronos validation layer. Every
+// validation message (warning or error) is kept, so tests can fail on any.
+#include <vulkan/vulkan.h>
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace vkm {
+
+struct InstanceOptions {
+  // Enable VK_LAYER_KHRONOS_validation. Default: the VKMOCAP_VALIDATION
+  // environment variable ("1" enables, "require" enables and fails when the
+  // layer is missing).
+  bool validation = false;
+  bool require_validation = false;
+  static InstanceOptions from_environment();
+};
+
+class Instance {
+ public:
+  explicit Instance(const InstanceOptions& options = InstanceOptions::from_environment());
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+
+  VkInstance handle() const { return instance_; }
+  bool validation_enabled() const { return messenger_ != VK_NULL_HANDLE; }
+  std::size_t validation_message_count() const;
+  std::vector<std::string> validation_messages() const;
+  void clear_validation_messages();
+
+ private:
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(
+      VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT type,
+      const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  mutable std::mutex mutex_;
+  std::vector<std::string> messages_;
+};
+
+}  // namespace vkm

@@ -1,0 +1,116 @@
+#pragma once
+// A Sequence records many dispatches and copies into one command buffer and
+// runs them with one submit. Barriers are derived from what each command
+// reads and writes (read-after-write, write-after-read, write-after-write):
+// callers never place them. With profiling on, every dispatch is timestamped.
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <initializer_list>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vkm {
+
+class Context;
+class Kernel;
+class Tensor;
+
+enum class Access { read, write, read_write };
+
+// One storage-buffer binding: a tensor (or a byte range of it) and how the
+// kernel uses it.
+struct Binding {
+  const Tensor* tensor = nullptr;
+  Access access = Access::read;
+  VkDeviceSize offset = 0;
+  VkDeviceSize range = VK_WHOLE_SIZE;
+};
+inline Binding in(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE) {
+  return {&t, Access::read, offset, range};
+}
+inline Binding out(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE) {
+  return {&t, Access::write, offset, range};
+}
+inline Binding inout(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE) {
+  return {&t, Access::read_write, offset, range};
+}
+
+struct Groups {
+  uint32_t x = 1, y = 1, z = 1;
+};
+
+struct DispatchTime {
+  std::string kernel;
+  double ms = 0;
+};
+
+struct KernelTime {
+  std::string kernel;
+  int dispatches = 0;
+  double total_ms = 0;
+};
+
+class Sequence {
+ public:
+  explicit Sequence(Context& context);
+  ~Sequence();
+  Sequence(const Sequence&) = delete;
+  Sequence& operator=(const Sequence&) = delete;
+
+  Sequence& dispatch(Kernel& kernel, std::span<const Binding> bindings, std::span<const std::byte> push,
+                     Groups groups, std::span<const uint32_t> specialization = {});
+
+  template <class Push>
+  Sequence& dispatch(Kernel& kernel, std::initializer_list<Binding> bindings, const Push& push, Groups groups,
+                     std::initializer_list<uint32_t> specialization = {}) {
+    static_assert(sizeof(Push) <= 128, "push constants are limited to 128 bytes");
+    return dispatch(kernel, std::span<const Binding>(bindings.begin(), bindings.size()),
+                    std::as_bytes(std::span<const Push>(&push, 1)), groups,
+                    std::span<const uint32_t>(specialization.begin(), specialization.size()));
+  }
+
+  Sequence& copy(const Tensor& src, const Tensor& dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0,
+                 VkDeviceSize dst_offset = 0);
+  Sequence& fill(const Tensor& dst, uint32_t word = 0);
+
+  // Runs what was recorded and waits. May be called again to re-run.
+  void submit();
+  // Forgets everything recorded so that a new sequence can be recorded.
+  void reset();
+
+  std::size_t dispatch_count() const { return dispatch_names_.size(); }
+  std::size_t barrier_count() const { return barriers_; }
+  bool profiling() const { return profiling_; }
+  // Per dispatch and per kernel name, from the last submit (profiling only).
+  const std::vector<DispatchTime>& dispatch_times() const { return times_; }
+  std::vector<KernelTime> kernel_times() const;
+
+ private:
+  void begin_if_needed();
+  void order_after_previous(const std::vector<VkBuffer>& reads, const std::vector<VkBuffer>& writes);
+  VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
+  void timestamp(VkPipelineStageFlagBits stage);
+  void read_timestamps();
+
+  Context& context_;
+  VkCommandBuffer cb_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  bool recording_ = false;
+  bool ended_ = false;
+  std::vector<VkDescriptorPool> descriptor_pools_;
+  // Buffers accessed since the last barrier.
+  std::set<VkBuffer> written_, read_;
+  std::size_t barriers_ = 0;
+  // Profiling.
+  bool profiling_ = false;
+  std::vector<VkQueryPool> query_pools_;
+  uint32_t queries_used_ = 0;
+  std::vector<std::string> dispatch_names_;
+  std::vector<DispatchTime> times_;
+};
+
+}  // namespace vkm

@@ -1,0 +1,31 @@
+#pragma once
+// The `vkmocap` subcommands. Each registers its options on the CLI11 app and
+// runs when selected; exit codes are those below.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <optional>
+
+namespace vkm::cli {
+
+enum ExitCode : int {
+  kOk = 0,
+  kRuntimeError = 1,  // bad input file, no Vulkan device, ...
+  kUsageError = 2,    // bad command line (CLI11's own code for parse errors)
+  kCheckFailed = 3,   // a self-check computed a wrong result
+};
+
+struct GlobalOptions {
+  std::optional<std::size_t> device;  // --device N
+  bool validation = false;            // --validation
+};
+
+struct Command {
+  CLI::App* app;             // the subcommand, to know whether it was chosen
+  std::function<int()> run;  // runs it; returns an ExitCode
+};
+
+Command add_devices_command(CLI::App& app, const GlobalOptions& global);
+Command add_selfcheck_command(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace vkm::cli

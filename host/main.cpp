@@ -1,0 +1,36 @@
+// vkmocap: monocular whole-body motion capture on Vulkan.
+#include <exception>
+#include <iostream>
+#include <vector>
+
+#include "compute/error.hpp"
+#include "host/commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace vkm::cli;
+  CLI::App app{"vkmocap: whole-body 3D motion capture (SMPL-X) from images and video, on any Vulkan device"};
+  app.require_subcommand(1);
+  GlobalOptions global;
+  app.add_option("--device", global.device, "Vulkan device index (see `vkmocap devices`); also VKMOCAP_DEVICE")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--validation", global.validation, "enable the Khronos validation layer");
+
+  std::vector<Command> commands = {
+      add_devices_command(app, global),
+      add_selfcheck_command(app, global),
+  };
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (const Command& command : commands)
+      if (command.app->parsed()) return command.run();
+  } catch (const std::exception& e) {
+    std::cerr << "vkmocap: error: " << e.what() << "\n";
+    return kRuntimeError;
+  }
+  return kUsageError;
+}

@@ -1,0 +1,7 @@
+// Activations shared by the kernels' epilogues (values of the push constant
+// `activation`): 0 none, 1 ReLU, 2 ReLU6.
+float activate(float x, uint activation) {
+  if (activation == 1u) return max(x, 0.0);
+  if (activation == 2u) return clamp(x, 0.0, 6.0);
+  return x;
+}

@@ -1,0 +1,1 @@
+# SMPL-X body model (issue 3)

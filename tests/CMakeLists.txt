@@ -1,0 +1,29 @@
+# Kernel and runtime tests. CTest runs them with the Khronos validation layer
+# required (any message fails), and the kernel tests again with llvmpipe's
+# subgroup size forced to 4 and 16 so that no kernel assumes a subgroup size.
+add_executable(vkmocap_tests
+  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp)
+target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
+
+set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
+add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
+set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+foreach(width 128 512)
+  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*)
+  set_tests_properties(kernels_vector_width_${width} PROPERTIES
+    ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
+endforeach()
+
+# The CLI: `devices` lists a device; a missing driver is a clear error.
+add_test(NAME cli_devices COMMAND vkmocap devices)
+set_tests_properties(cli_devices PROPERTIES PASS_REGULAR_EXPRESSION "\\* \\[[0-9]+\\]")
+add_test(NAME cli_no_driver COMMAND vkmocap devices)
+set_tests_properties(cli_no_driver PROPERTIES ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
+  WILL_FAIL TRUE)
+add_test(NAME cli_no_driver_message COMMAND sh -c "$<TARGET_FILE:vkmocap> devices 2>&1 | grep -q 'no Vulkan driver'")
+set_tests_properties(cli_no_driver_message PROPERTIES ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json")
+add_test(NAME cli_selfcheck COMMAND vkmocap --validation selfcheck)
+set_tests_properties(cli_selfcheck PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation")
+add_test(NAME cli_bad_usage COMMAND vkmocap no-such-command)
+set_tests_properties(cli_bad_usage PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,130 @@
+// GEMM kernels (every variant) against Eigen on random matrices of awkward
+// sizes, with both bias modes, activations and leading dimensions.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "compute/device.hpp"
+#include "compute/error.hpp"
+#include "compute/gemm.hpp"
+#include "compute/sequence.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm {
+namespace {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct Case {
+  uint32_t M, N, K;
+  BiasMode bias;
+  Activation act;
+};
+
+std::vector<GemmVariant> variants_for(const DeviceInfo& device) {
+  std::vector<GemmVariant> v;
+  GemmVariant tiled;
+  tiled.kind = GemmVariant::Kind::tiled;
+  v.push_back(tiled);
+  v.push_back(GemmVariant::parse("tiled:8:4:2:8"));
+  v.push_back(GemmVariant::parse("lanes:8:6:2"));
+  v.push_back(GemmVariant::parse("lanes:5:3:3"));
+  if (device.subgroup_shuffle) {
+    std::string s = std::to_string(device.subgroup_size);
+    v.push_back(GemmVariant::parse("bcast:" + s + ":4:4"));
+    v.push_back(GemmVariant::parse("bcast:" + s + ":1:3"));
+  }
+  return v;
+}
+
+class GemmTest : public test::VulkanTest, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(GemmTest, MatchesEigenForEveryVariant) {
+  const Case c = GetParam();
+  RowMatrix a = Eigen::Map<RowMatrix>(test::random_floats(size_t(c.M) * c.K, c.M).data(), c.M, c.K);
+  RowMatrix b = Eigen::Map<RowMatrix>(test::random_floats(size_t(c.K) * c.N, c.N + 7).data(), c.K, c.N);
+  std::vector<float> bias = test::random_floats(std::max(c.M, c.N), 99);
+  RowMatrix expected = a * b;
+  for (uint32_t m = 0; m < c.M; ++m)
+    for (uint32_t n = 0; n < c.N; ++n) {
+      float& e = expected(m, n);
+      if (c.bias == BiasMode::per_row) e += bias[m];
+      if (c.bias == BiasMode::per_column) e += bias[n];
+      if (c.act == Activation::relu) e = std::max(e, 0.f);
+      if (c.act == Activation::relu6) e = std::clamp(e, 0.f, 6.f);
+    }
+  Tensor ta = Tensor::from<float>(ctx(), std::span<const float>(a.data(), a.size()));
+  Tensor tb = Tensor::from<float>(ctx(), std::span<const float>(b.data(), b.size()));
+  Tensor tbias = Tensor::from<float>(ctx(), bias);
+  for (const GemmVariant& variant : variants_for(ctx().device().info()))
+  for (bool panels : {false, true}) {
+    Gemm gemm(ctx(), variant);
+    Tensor tc = Tensor::of<float>(ctx(), size_t(c.M) * c.N);
+    Sequence seq(ctx());
+    // Panels of the variant's own width, and of an unrelated width (any P is valid).
+    uint32_t P = panels ? (c.N % 2 ? variant.panel_width() : 5) : 0;
+    Tensor tb_packed = Tensor::from<float>(ctx(), panels ? pack_b_panels(b.data(), c.K, c.N, P) : std::vector<float>(1));
+    gemm.record(seq, ta, panels ? tb_packed : tb, &tbias, tc, {c.M, c.N, c.K, 0, 0, 0, P}, c.bias, c.act);
+    seq.submit();
+    std::vector<float> got = tc.download<float>();
+    float scale = std::sqrt(float(c.K)) + 1.f;  // typical magnitude of a dot product of uniform values
+    float worst = 0;
+    for (uint32_t i = 0; i < c.M * c.N; ++i)
+      worst = std::max(worst, std::fabs(got[i] - expected.data()[i]) / scale);
+    EXPECT_LT(worst, 1e-5f) << "variant " << variant.describe() << (panels ? " with B panels" : "");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AwkwardShapes, GemmTest,
+    ::testing::Values(Case{1, 1, 1, BiasMode::none, Activation::none},
+                      Case{1, 1000, 2048, BiasMode::per_column, Activation::none},  // a fully connected layer
+                      Case{7, 13, 5, BiasMode::per_row, Activation::relu},
+                      Case{33, 65, 17, BiasMode::per_column, Activation::relu6},
+                      Case{64, 49, 256, BiasMode::per_row, Activation::relu},  // a 1x1 conv at 7x7
+                      Case{129, 127, 63, BiasMode::none, Activation::none},
+                      Case{200, 3, 300, BiasMode::per_column, Activation::none},
+                      Case{5, 300, 0 + 1, BiasMode::per_row, Activation::relu}));
+
+class GemmLayoutTest : public test::VulkanTest {};
+
+TEST_F(GemmLayoutTest, LeadingDimensionsSelectSubmatrices) {
+  // C[0:M, 0:N] of a wider matrix from sub-blocks of wider A and B.
+  const uint32_t M = 19, N = 23, K = 11, lda = 20, ldb = 30, ldc = 40;
+  std::vector<float> a = test::random_floats(M * lda, 5), b = test::random_floats(K * ldb, 6);
+  Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b);
+  std::vector<float> sentinel(M * ldc, -7.f);
+  Tensor tc = Tensor::from<float>(ctx(), sentinel);
+  Gemm gemm(ctx());
+  Sequence seq(ctx());
+  gemm.record(seq, ta, tb, nullptr, tc, {M, N, K, lda, ldb, ldc});
+  seq.submit();
+  std::vector<float> c = tc.download<float>();
+  for (uint32_t m = 0; m < M; ++m)
+    for (uint32_t n = 0; n < ldc; ++n) {
+      if (n >= N) {
+        ASSERT_EQ(c[m * ldc + n], -7.f);  // outside the result: untouched
+        continue;
+      }
+      double e = 0;
+      for (uint32_t k = 0; k < K; ++k) e += double(a[m * lda + k]) * b[k * ldb + n];
+      ASSERT_NEAR(c[m * ldc + n], e, 1e-5);
+    }
+}
+
+TEST_F(GemmLayoutTest, TooSmallTensorsAreRefused) {
+  Tensor small = Tensor::of<float>(ctx(), 10);
+  Gemm gemm(ctx());
+  Sequence seq(ctx());
+  EXPECT_THROW(gemm.record(seq, small, small, nullptr, small, {4, 4, 4}), Error);
+}
+
+TEST(GemmVariantText, ParsesAndRejects) {
+  EXPECT_EQ(GemmVariant::parse("bcast:8:4:4").describe(), "bcast:8:4:4");
+  EXPECT_EQ(GemmVariant::parse("tiled:16:16:4:16").describe(), "tiled:16:16:4:16");
+  EXPECT_THROW(GemmVariant::parse("lanes:8:0:2"), Error);
+  EXPECT_THROW(GemmVariant::parse("fast"), Error);
+}
+
+}  // namespace
+}  // namespace vkm
