@@ -30,6 +30,7 @@ include(cmake/Shaders.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(compute)
+add_subdirectory(models)
 add_subdirectory(smplx)
 add_subdirectory(host)
 

@@ -6,6 +6,11 @@ add_executable(vkmocap_tests
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
+add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp)
+target_include_directories(vkmocap_smplx_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vkmocap_smplx_tests PRIVATE vkmocap_smplx GTest::gtest_main)
+
 set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
@@ -14,6 +19,9 @@ foreach(width 128 512)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
+
+add_test(NAME smplx COMMAND vkmocap_smplx_tests)
+set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
 # The CLI: `devices` lists a device; a missing driver is a clear error.
 add_test(NAME cli_devices COMMAND vkmocap devices)
