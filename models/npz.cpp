@@ -117,7 +117,9 @@ NpyArray parse_npy(const std::string& bytes, const std::string& where) {
     return array;
   }
   array.values.resize(count);
-  if (!fortran || array.shape.size() < 2) {
+  if (info.type == DType::f8 && (!fortran || array.shape.size() < 2)) {
+    std::memcpy(array.values.data(), data, count * 8);
+  } else if (!fortran || array.shape.size() < 2) {
     for (std::size_t i = 0; i < count; ++i) array.values[i] = element(info.type, data + i * item_bytes);
   } else {
     // Fortran order: the first index varies fastest. Convert to C order.
@@ -181,20 +183,20 @@ void write_npz(const std::string& path, const std::map<std::string, NpzEntry>& a
     bytes->push_back(char(header.size() & 0xff));
     bytes->push_back(char(header.size() >> 8));
     *bytes += header;
-    for (double v : entry.values) {
-      if (entry.as_float32) {
-        float f = static_cast<float>(v);
-        bytes->append(reinterpret_cast<const char*>(&f), 4);
-      } else if (entry.as_int64) {
-        int64_t x = static_cast<int64_t>(std::llround(v));
-        bytes->append(reinterpret_cast<const char*>(&x), 8);
-      } else {
-        bytes->append(reinterpret_cast<const char*>(&v), 8);
-      }
+    if (entry.as_float32) {
+      std::vector<float> f(entry.values.begin(), entry.values.end());
+      bytes->append(reinterpret_cast<const char*>(f.data()), f.size() * 4);
+    } else if (entry.as_int64) {
+      std::vector<int64_t> x(entry.values.size());
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<int64_t>(std::llround(entry.values[i]));
+      bytes->append(reinterpret_cast<const char*>(x.data()), x.size() * 8);
+    } else {
+      bytes->append(reinterpret_cast<const char*>(entry.values.data()), entry.values.size() * 8);
     }
     zip_source_t* src = zip_source_buffer(archive, bytes->data(), bytes->size(), 0);
-    if (!src || zip_file_add(archive, (name + ".npy").c_str(), src, ZIP_FL_OVERWRITE) < 0) {
-      if (src) zip_source_free(src);
+    zip_int64_t index = src ? zip_file_add(archive, (name + ".npy").c_str(), src, ZIP_FL_OVERWRITE) : -1;
+    if (index < 0 || zip_set_file_compression(archive, zip_uint64_t(index), ZIP_CM_STORE, 0) != 0) {
+      if (src && index < 0) zip_source_free(src);
       zip_discard(archive);
       fail(path, "cannot add array " + name);
     }
