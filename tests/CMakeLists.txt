@@ -6,7 +6,7 @@ add_executable(vkmocap_tests
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
-add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp)
+add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_smplx_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_smplx_tests PRIVATE vkmocap_smplx GTest::gtest_main)
@@ -22,6 +22,11 @@ endforeach()
 
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)
 set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+foreach(width 128 512)
+  add_test(NAME smplx_kernels_vector_width_${width} COMMAND vkmocap_smplx_tests --gtest_filter=*Vulkan*)
+  set_tests_properties(smplx_kernels_vector_width_${width} PROPERTIES
+    ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
+endforeach()
 
 # The CLI: `devices` lists a device; a missing driver is a clear error.
 add_test(NAME cli_devices COMMAND vkmocap devices)

@@ -92,3 +92,46 @@ TEST(SmplxCpu, OpenPoseMapSizes) {
 
 }  // namespace
 }  // namespace vkm::smplx
+
+// ---- The Vulkan forward pass against the same golden cases ----
+#include "smplx/vulkan_forward.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::smplx {
+namespace {
+
+Params<float> to_float(const Params<double>& d) {
+  Params<float> p;
+  p.betas = d.betas.cast<float>();
+  p.expression = d.expression.cast<float>();
+  p.global_orient = d.global_orient.cast<float>();
+  p.body_pose = d.body_pose.cast<float>();
+  p.left_hand_pose = d.left_hand_pose.cast<float>();
+  p.right_hand_pose = d.right_hand_pose.cast<float>();
+  p.jaw_pose = d.jaw_pose.cast<float>();
+  p.leye_pose = d.leye_pose.cast<float>();
+  p.reye_pose = d.reye_pose.cast<float>();
+  p.transl = d.transl.cast<float>();
+  return p;
+}
+
+class VulkanGoldenCase : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(VulkanGoldenCase, MatchesReference) {
+  static ModelData<float> model = golden_model().cast<float>();
+  std::string path = (test::golden_dir() / "smplx" / (GetParam() + ".npz")).string();
+  io::NpzFile file = io::read_npz(path);
+  CaseFile c = case_from_npz(file, path);
+  VulkanForward vulkan(ctx(), model, c.options);
+  Output<float> out = vulkan.forward(to_float(c.params));
+  EXPECT_LT(max_abs_difference(out.vertices, file.at("vertices")), 1e-5);
+  EXPECT_LT(max_abs_difference(out.joints, file.at("joints")), 1e-5);
+  // A second call with the same batch reuses the recorded sequence.
+  Output<float> again = vulkan.forward(to_float(c.params));
+  EXPECT_LT(max_abs_difference(again.joints, file.at("joints")), 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Golden, VulkanGoldenCase, ::testing::ValuesIn(case_names()));
+
+}  // namespace
+}  // namespace vkm::smplx

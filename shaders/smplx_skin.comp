@@ -1,0 +1,33 @@
+#version 450
+// Linear blend skinning, one invocation per (vertex, body): the pose-corrected
+// rest vertex (shaped + corrective) is moved by the weight-blended relative
+// joint transforms (sparse weights in CSR form), then translated.
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Shaped { float shaped[]; };          // (3V) x B
+layout(std430, binding = 1) readonly buffer Corrective { float corrective[]; };  // (3V) x B
+layout(std430, binding = 2) readonly buffer RowPtr { uint row_ptr[]; };          // V + 1
+layout(std430, binding = 3) readonly buffer Cols { uint cols[]; };
+layout(std430, binding = 4) readonly buffer Vals { float vals[]; };
+layout(std430, binding = 5) readonly buffer Transforms { float xf[]; };          // B x 55 x 12
+layout(std430, binding = 6) readonly buffer Transl { float transl[]; };          // B x 3
+layout(std430, binding = 7) writeonly buffer Vertices { float verts[]; };        // B x V x 3
+layout(push_constant) uniform Params { uint batch, num_vertices; } p;
+
+void main() {
+  const uint id = gl_GlobalInvocationID.x;
+  if (id >= p.batch * p.num_vertices) return;
+  const uint v = id % p.num_vertices, b = id / p.num_vertices;
+  vec3 x;
+  for (uint c = 0u; c < 3u; ++c) {
+    const uint i = (v * 3u + c) * p.batch + b;
+    x[c] = shaped[i] + corrective[i];
+  }
+  vec4 rows[3] = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
+  for (uint e = row_ptr[v]; e < row_ptr[v + 1u]; ++e) {
+    const uint o = (b * 55u + cols[e]) * 12u;
+    const float w = vals[e];
+    for (uint r = 0u; r < 3u; ++r)
+      rows[r] += w * vec4(xf[o + 4u * r], xf[o + 4u * r + 1u], xf[o + 4u * r + 2u], xf[o + 4u * r + 3u]);
+  }
+  for (uint r = 0u; r < 3u; ++r) verts[id * 3u + r] = dot(rows[r], vec4(x, 1.0)) + transl[b * 3u + r];
+}
