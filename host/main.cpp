@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "compute/error.hpp"
+#include "models/npz.hpp"
 #include "host/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   std::vector<Command> commands = {
       add_devices_command(app, global),
       add_selfcheck_command(app, global),
+      add_smplx_command(app, global),
   };
 
   try {

@@ -8,7 +8,8 @@ target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Ei
 
 add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_smplx_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>")
+add_dependencies(vkmocap_smplx_tests vkmocap)
 target_link_libraries(vkmocap_smplx_tests PRIVATE vkmocap_smplx GTest::gtest_main)
 
 set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")

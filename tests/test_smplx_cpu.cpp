@@ -6,6 +6,7 @@
 #include "smplx/forward.hpp"
 #include "smplx/params_file.hpp"
 #include "tests/golden.hpp"
+#include <sys/wait.h>
 
 namespace vkm::smplx {
 namespace {
@@ -132,6 +133,38 @@ TEST_P(VulkanGoldenCase, MatchesReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Golden, VulkanGoldenCase, ::testing::ValuesIn(case_names()));
+
+}  // namespace
+}  // namespace vkm::smplx
+
+// ---- `vkmocap smplx eval` writes what the golden case holds ----
+namespace vkm::smplx {
+namespace {
+
+TEST(SmplxCli, EvalWritesVerticesAndJoints) {
+  for (std::string backend : {"cpu", "vulkan"}) {
+    std::string case_path = (test::golden_dir() / "smplx" / "case06_full45_mean_contour_b3_neckyaw.npz").string();
+    std::string out = (std::filesystem::temp_directory_path() / ("vkmocap_cli_eval_" + backend + ".npz")).string();
+    std::string cmd = std::string(VKMOCAP_BINARY) + " smplx eval --model " +
+                      (test::golden_dir() / "smplx" / "SMPLX_NEUTRAL.npz").string() + " --params " + case_path +
+                      " --out " + out + " --backend " + backend + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    io::NpzFile got = io::read_npz(out), expected = io::read_npz(case_path);
+    ASSERT_EQ(got.at("vertices").shape, expected.at("vertices").shape);
+    ASSERT_EQ(got.at("joints").shape, expected.at("joints").shape);
+    double worst = 0;
+    for (std::size_t i = 0; i < got.at("joints").values.size(); ++i)
+      worst = std::max(worst, std::abs(got.at("joints").values[i] - expected.at("joints").values[i]));
+    EXPECT_LT(worst, backend == "cpu" ? 1e-7 : 1e-5) << backend;
+  }
+}
+
+TEST(SmplxCli, BadModelFileIsAnErrorNotACrash) {
+  std::string cmd = std::string(VKMOCAP_BINARY) + " smplx eval --model /etc/hostname --out /tmp/x.npz 2>/dev/null";
+  int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+}
 
 }  // namespace
 }  // namespace vkm::smplx
