@@ -6,3 +6,8 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(bench_gemm PRIVATE OpenMP::OpenMP_CXX)  # Eigen's GEMM on both cores
 endif()
 set_target_properties(bench_gemm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_smplx bench_smplx.cpp)
+target_compile_definitions(bench_smplx PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_smplx PRIVATE vkmocap_smplx benchmark::benchmark)
+set_target_properties(bench_smplx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
