@@ -4,6 +4,7 @@
 // synthetic model in ../shared/golden/smplx (official layout and sizes).
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <random>
@@ -62,6 +63,9 @@ void vulkan(benchmark::State& state) {
     forward.read_outputs(out, batch);
   }
   per_body(state, batch);
+  if (forward.sequence()->profiling())
+    for (const vkm::KernelTime& k : forward.sequence()->kernel_times())
+      std::printf("  batch %d: %-18s %2d dispatch(es) %8.2f ms\n", batch, k.kernel.c_str(), k.dispatches, k.total_ms);
 }
 
 template <class S>

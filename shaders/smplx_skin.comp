@@ -8,7 +8,7 @@ layout(std430, binding = 1) readonly buffer Corrective { float corrective[]; }; 
 layout(std430, binding = 2) readonly buffer RowPtr { uint row_ptr[]; };          // V + 1
 layout(std430, binding = 3) readonly buffer Cols { uint cols[]; };
 layout(std430, binding = 4) readonly buffer Vals { float vals[]; };
-layout(std430, binding = 5) readonly buffer Transforms { float xf[]; };          // B x 55 x 12
+layout(std430, binding = 5) readonly buffer Transforms { vec4 xf[]; };           // B x 55 x 3 rows
 layout(std430, binding = 6) readonly buffer Transl { float transl[]; };          // B x 3
 layout(std430, binding = 7) writeonly buffer Vertices { float verts[]; };        // B x V x 3
 layout(push_constant) uniform Params { uint batch, num_vertices; } p;
@@ -24,10 +24,9 @@ void main() {
   }
   vec4 rows[3] = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
   for (uint e = row_ptr[v]; e < row_ptr[v + 1u]; ++e) {
-    const uint o = (b * 55u + cols[e]) * 12u;
+    const uint o = (b * 55u + cols[e]) * 3u;
     const float w = vals[e];
-    for (uint r = 0u; r < 3u; ++r)
-      rows[r] += w * vec4(xf[o + 4u * r], xf[o + 4u * r + 1u], xf[o + 4u * r + 2u], xf[o + 4u * r + 3u]);
+    for (uint r = 0u; r < 3u; ++r) rows[r] += w * xf[o + r];
   }
   for (uint r = 0u; r < 3u; ++r) verts[id * 3u + r] = dot(rows[r], vec4(x, 1.0)) + transl[b * 3u + r];
 }

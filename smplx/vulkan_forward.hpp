@@ -29,6 +29,9 @@ class VulkanForward {
   void run(const Params<float>& params);
   void read_outputs(Output<float>& out, int batch) const;
 
+  // The recorded sequence of the last batch size (its timestamps when profiling).
+  const Sequence* sequence() const { return seq_.get(); }
+
  private:
   void upload_inputs(const Params<float>& params);
   void ensure_batch(int batch);
