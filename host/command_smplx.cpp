@@ -13,13 +13,40 @@
 #include "smplx/model.hpp"
 #include "smplx/params_file.hpp"
 #include "smplx/vulkan_forward.hpp"
+#include "smplx/default_model.hpp"
+#include "host/mesh_preview.hpp"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace vkm::cli {
 namespace {
 
 struct SmplxArgs {
   std::string model, params, out, backend = "cpu";
+  bool demo_pose = false;
 };
+
+// A pose that shows the joints at work: a step, a wave, a fist, an open jaw.
+void apply_demo_pose(smplx::CaseFile& c) {
+  c.options.use_pca = false;
+  c.params.left_hand_pose = smplx::RowMatrix<double>::Zero(c.params.batch(), 45);
+  c.params.right_hand_pose = smplx::RowMatrix<double>::Zero(c.params.batch(), 45);
+  auto set = [&](int joint, double x, double y, double z) {
+    c.params.body_pose.block<1, 3>(0, 3 * (joint - 1)) << x, y, z;
+  };
+  set(smplx::kLeftShoulder, 0, 0, -1.2);
+  set(smplx::kLeftElbow, 0, -1.5, 0);
+  set(smplx::kRightShoulder, 0, 0.2, -0.6);
+  set(smplx::kRightElbow, 0, 1.3, 0);
+  set(smplx::kLeftHip, -0.7, 0, 0.05);
+  set(smplx::kLeftKnee, 1.2, 0, 0);
+  set(smplx::kRightHip, 0.25, 0, -0.05);
+  set(smplx::kSpine2, 0.05, 0.15, 0);
+  set(smplx::kNeck, 0.1, 0.25, 0);
+  for (int i = 2; i < 45; i += 3) c.params.left_hand_pose(0, i) = -1.1;  // fist
+  c.params.jaw_pose(0, 0) = 0.2;
+  if (c.params.expression.cols() > 1) c.params.expression(0, 1) = 1.5;  // smile, where the model has it
+}
 
 smplx::Params<float> to_float(const smplx::Params<double>& d) {
   smplx::Params<float> p;
@@ -87,11 +114,24 @@ Command add_smplx_command(CLI::App& app, const GlobalOptions& global) {
   add_common(eval);
   CLI::App* obj = sub->add_subcommand("obj", "write the posed mesh of the first body as Wavefront OBJ");
   add_common(obj);
+  CLI::App* png = sub->add_subcommand("render", "draw the posed mesh of the first body (front and side) as PNG");
+  add_common(png);
+  png->add_flag("--demo-pose", args->demo_pose, "pose the body to show its joints (step, wave, fist, jaw)");
+  CLI::App* make_default = sub->add_subcommand(
+      "make-default", "write vkmocap's generated SMPL-X-layout body model (deterministic) to --out");
+  auto default_out = std::make_shared<std::string>();
+  make_default->add_option("--out", *default_out, "output .npz")->required();
+  make_default->callback([default_out]() {
+    smplx::save_model(smplx::make_default_model(), *default_out);
+    std::cout << "wrote " << *default_out << "\n";
+  });
 
-  return {sub, [&global, args, eval, obj]() {
+  return {sub, [&global, args, eval, obj, png, make_default]() {
+    if (make_default->parsed()) return int(kOk);  // done in its callback
     smplx::CaseFile probe = args->params.empty() ? smplx::CaseFile{} : smplx::read_case_file(args->params);
     smplx::Model model = smplx::load_model(args->model, {probe.num_betas, probe.num_expression});
     smplx::CaseFile c = load_inputs(*args, model);
+    if (args->demo_pose) apply_demo_pose(c);
     auto [verts, joints] = evaluate(global, *args, model, c);
     if (eval->parsed()) {
       io::write_npz(args->out, {{"vertices", stack(verts)}, {"joints", stack(joints)}});
@@ -105,6 +145,13 @@ Command add_smplx_command(CLI::App& app, const GlobalOptions& global) {
         out << "v " << verts[0](v, 0) << " " << verts[0](v, 1) << " " << verts[0](v, 2) << "\n";
       for (Eigen::Index f = 0; f < model.faces.rows(); ++f)
         out << "f " << model.faces(f, 0) + 1 << " " << model.faces(f, 1) + 1 << " " << model.faces(f, 2) + 1 << "\n";
+      std::cout << "wrote " << args->out << "\n";
+    } else if (png->parsed()) {
+      cv::Mat front = preview::render(verts[0], model.faces, 400, 600, 0);
+      cv::Mat side = preview::render(verts[0], model.faces, 400, 600, 90);
+      cv::Mat both;
+      cv::hconcat(front, side, both);
+      if (!cv::imwrite(args->out, both)) throw Error("cannot write " + args->out);
       std::cout << "wrote " << args->out << "\n";
     }
     return int(kOk);

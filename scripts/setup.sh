@@ -26,3 +26,9 @@ fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > build-configure.log 2>&1 || { cat build-configure.log; exit 1; }
 rm -f build-configure.log
 cmake --build build -j"$(nproc)"
+
+# The generated default body model (deterministic; regenerated when the binary changes).
+mkdir -p data
+if [ ! -f data/smplx_default.npz ] || [ build/vkmocap -nt data/smplx_default.npz ]; then
+  ./build/vkmocap smplx make-default --out data/smplx_default.npz
+fi

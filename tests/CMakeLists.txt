@@ -6,7 +6,7 @@ add_executable(vkmocap_tests
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
-add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp vulkan_test.cpp)
+add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp test_default_model.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_smplx_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>")
 add_dependencies(vkmocap_smplx_tests vkmocap)
