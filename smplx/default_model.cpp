@@ -337,7 +337,7 @@ std::vector<TubeSpec> body_tubes(int torso_rings, int torso_ring_size, int head_
       const double r = fs.radius;
       t.sections = {{0, r * 1.05, r * 1.1}, {f1, r, r * 1.05}, {f2, 0.9 * r, 0.95 * r}, {f3, 0.8 * r, 0.85 * r},
                     {1, 0.7 * r, 0.75 * r}};
-      t.ring_size = 12, t.rings = 14;
+      t.ring_size = 10, t.rings = 12;
       const int first = (side > 0 ? kLeftHandFirst : kRightHandFirst) + 3 * finger;
       t.bones = {{L(kLeftWrist, kRightWrist), 0, f1}, {first, f1, f2}, {first + 1, f2, f3}, {first + 2, f3, 1}};
       t.blend = 0.07, t.cap = 0.1, t.finger = finger;

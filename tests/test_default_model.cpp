@@ -171,3 +171,48 @@ TEST_F(DefaultModelVulkan, MatchesTheCpuReference) {
 
 }  // namespace
 }  // namespace vkm::smplx
+
+#include "smplx/parts.hpp"
+
+namespace vkm::smplx {
+namespace {
+
+TEST(BodyParts, HandsHave778VerticesAroundTheirWristAnd21Joints) {
+  for (const Model* m : {&model()}) {
+    Output<double> out = forward(*m, rest(), full_hands());
+    HandPart left = hand_part(*m, Side::left), right = hand_part(*m, Side::right);
+    ASSERT_EQ(left.vertices.size(), 778u);
+    ASSERT_EQ(right.vertices.size(), 778u);
+    EXPECT_GT(left.faces.rows(), 1200);
+    std::vector<int> both;
+    std::set_intersection(left.vertices.begin(), left.vertices.end(), right.vertices.begin(), right.vertices.end(),
+                          std::back_inserter(both));
+    EXPECT_TRUE(both.empty());
+    for (int v : left.vertices) ASSERT_LT((out.vertices[0].row(v) - out.joints[0].row(kLeftWrist)).norm(), 0.2);
+    for (int v : right.vertices) ASSERT_LT((out.vertices[0].row(v) - out.joints[0].row(kRightWrist)).norm(), 0.2);
+    // The whole hand is in it: every vertex driven only by the hand's joints.
+    Model::Matrix w = Model::Matrix(m->weights);
+    for (int v = 0; v < m->num_vertices; ++v) {
+      double on_hand = w(v, kLeftWrist);
+      for (int j = 0; j < 15; ++j) on_hand += w(v, kLeftHandFirst + j);
+      if (on_hand > 0.999) ASSERT_TRUE(std::binary_search(left.vertices.begin(), left.vertices.end(), v)) << v;
+    }
+    EXPECT_EQ(left.joint_rows[0], int(kLeftWrist));
+    EXPECT_EQ(right.joint_rows[20], 75);  // right pinky tip
+    // Every fingertip vertex belongs to its hand.
+    for (int e = 11; e < 16; ++e)
+      EXPECT_TRUE(std::binary_search(left.vertices.begin(), left.vertices.end(), kExtraJointVertices[e]));
+  }
+}
+
+TEST(BodyParts, FaceIsTheFrontOfTheHead) {
+  SubMesh face = face_part(model());
+  EXPECT_GT(face.vertices.size(), 200u);
+  EXPECT_TRUE(std::binary_search(face.vertices.begin(), face.vertices.end(), kExtraJointVertices[0]));  // nose
+  for (int v : face.vertices) ASSERT_GT(model().v_template(v, 2), 0.0);
+  for (Eigen::Index f = 0; f < face.faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ASSERT_LT(face.faces(f, k), int(face.vertices.size()));
+}
+
+}  // namespace
+}  // namespace vkm::smplx
