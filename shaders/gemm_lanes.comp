@@ -19,12 +19,10 @@ void main() {
   const uint n0 = gl_WorkGroupID.x * WG * TN + lane;
   const uint m0 = gl_WorkGroupID.y * TM;
 
-  uint row[TM];
   uint col[TN];
   float acc[TM][TN];
   // Out-of-range rows and columns are clamped for loading (so the inner loop
   // has no branches) and skipped when storing.
-  for (uint i = 0; i < TM; ++i) row[i] = min(m0 + i, p.M - 1u) * p.lda;
   for (uint j = 0; j < TN; ++j) col[j] = b_index(0u, min(n0 + j * WG, p.N - 1u));
   const uint b_step = b_row_step();
   for (uint i = 0; i < TM; ++i)
@@ -35,7 +33,8 @@ void main() {
     const uint brow = k * b_step;
     for (uint j = 0; j < TN; ++j) bk[j] = b[brow + col[j]];
     for (uint i = 0; i < TM; ++i) {
-      const float aik = a[row[i] + k];
+      // The same address in every lane (the row comes from the workgroup id).
+      const float aik = a[min(m0 + i, p.M - 1u) * p.lda + k];
       for (uint j = 0; j < TN; ++j) acc[i][j] = fma(aik, bk[j], acc[i][j]);
     }
   }

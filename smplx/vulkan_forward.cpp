@@ -40,7 +40,7 @@ VulkanForward::VulkanForward(Context& ctx, const ModelData<float>& m, const Forw
       rows_(kJoints + 21 + kStaticLandmarks + (options.use_face_contour ? kContourLandmarks : 0)),
       template_(upload(ctx, std::vector<float>(m.v_template.data(), m.v_template.data() + m.v_template.size()))),
       blend_dirs_(ctx, 4),
-      posedirs_(upload(ctx, std::vector<float>(m.posedirs.data(), m.posedirs.data() + m.posedirs.size()))),
+      posedirs_(ctx, 4), corrective_index_(ctx, 4),
       jreg_ptr_(ctx, 4), jreg_cols_(ctx, 4), jreg_vals_(ctx, 4),
       w_ptr_(ctx, 4), w_cols_(ctx, 4), w_vals_(ctx, 4),
       parents_(upload(ctx, std::vector<int32_t>(m.parents.begin(), m.parents.end()))),
@@ -56,6 +56,20 @@ VulkanForward::VulkanForward(Context& ctx, const ModelData<float>& m, const Forw
   dirs.leftCols(m.num_betas()) = m.shapedirs;
   dirs.middleCols(m.num_betas(), m.num_expression()) = m.exprdirs;
   blend_dirs_ = upload(ctx, std::vector<float>(dirs.data(), dirs.data() + dirs.size()));
+
+  // Pose correctives: only the rows (vertex coordinates) that have any non-zero entry take part in the
+  // GEMM — exact, and most of the mesh away from the joints has none in many models.
+  std::vector<uint32_t> corrective_row(std::size_t(m.num_vertices) * 3, 0xffffffffu);
+  std::vector<float> compact;
+  for (Eigen::Index r = 0; r < m.posedirs.rows(); ++r) {
+    if (m.posedirs.row(r).cwiseAbs().maxCoeff() == 0.f) continue;
+    corrective_row[r] = uint32_t(compact.size() / kPoseFeatures);
+    compact.insert(compact.end(), m.posedirs.row(r).data(), m.posedirs.row(r).data() + kPoseFeatures);
+  }
+  corrective_rows_ = uint32_t(compact.size() / kPoseFeatures);
+  if (compact.empty()) compact.assign(kPoseFeatures, 0.f), corrective_rows_ = 1;
+  posedirs_ = upload(ctx, compact);
+  corrective_index_ = upload(ctx, corrective_row);
 
   Csr jreg = to_csr(m.joint_regressor), weights = to_csr(m.weights);
   jreg_ptr_ = upload(ctx, jreg.row_ptr), jreg_cols_ = upload(ctx, jreg.cols), jreg_vals_ = upload(ctx, jreg.vals);
@@ -83,7 +97,7 @@ void VulkanForward::ensure_batch(int batch) {
   transforms_ = floats(B * kJoints * 12);
   posed_ = floats(B * kJoints * 3);
   contour_ = floats(B);
-  corrective_ = floats(V3 * B);
+  corrective_ = floats(std::size_t(corrective_rows_) * B);
   vertices_ = floats(V3 * B);
   joints_ = floats(B * rows_ * 3);
   batch_ = batch;
@@ -110,14 +124,18 @@ void VulkanForward::record(int batch) {
                {in(*poses_), in(*rest_), in(parents_), out(*features_), inout(*transforms_), out(*posed_),
                 out(*contour_)},
                kp, {B, 1, 1});
-  gemm_.record(seq, posedirs_, *features_, nullptr, *corrective_, {3 * V, B, uint32_t(kPoseFeatures)});
+  gemm_.record(seq, posedirs_, *features_, nullptr, *corrective_, {corrective_rows_, B, uint32_t(kPoseFeatures)});
+  // From 8 bodies on, a workgroup skins one vertex for many bodies: all lanes read the same weights and
+  // neighbouring lanes neighbouring bodies' values (2.2x faster at batch 64 on lavapipe, bench/README.md).
+  const bool body_major = B >= 8;
   struct SkinPush {
     uint32_t batch, num_vertices;
   } sp{B, V};
   seq.dispatch(ctx_.kernel("smplx_skin"),
-               {in(*shaped_), in(*corrective_), in(w_ptr_), in(w_cols_), in(w_vals_), in(*transforms_),
-                in(*transl_), out(*vertices_)},
-               sp, {groups_for(uint64_t(B) * V, 64), 1, 1});
+               {in(*shaped_), in(*corrective_), in(corrective_index_), in(w_ptr_), in(w_cols_), in(w_vals_),
+                in(*transforms_), in(*transl_), out(*vertices_)},
+               sp, body_major ? Groups{V, groups_for(B, 64), 1} : Groups{groups_for(uint64_t(B) * V, 64), 1, 1},
+               {body_major ? std::min(B, 64u) : 64u, body_major ? 1u : 0u});
   struct LmkPush {
     uint32_t batch, num_vertices, rows;
   } lp{B, V, uint32_t(rows_)};

@@ -3,7 +3,7 @@
 //   shaped      = v_template + [shapedirs | exprdirs] [betas; expression]  (GEMM)
 //   rest joints = sparse J_regressor x shaped                               (smplx_joints)
 //   rotations, pose features, kinematic chain, contour row                  (smplx_kinematics)
-//   corrective  = posedirs x features                                       (GEMM)
+//   corrective  = posedirs x features, over its non-zero rows only          (GEMM)
 //   vertices    = skinning of shaped + corrective, translated               (smplx_skin)
 //   joint rows  = skeleton, vertex joints, landmarks                        (smplx_landmarks)
 // The model's matrices stay resident on the device. Same outputs as the CPU
@@ -44,7 +44,8 @@ class VulkanForward {
   int rows_ = 0;  // joint rows: 127 or 144
 
   // Resident model data.
-  Tensor template_, blend_dirs_, posedirs_;
+  Tensor template_, blend_dirs_, posedirs_, corrective_index_;
+  uint32_t corrective_rows_ = 0;  // rows of posedirs with any non-zero entry
   Tensor jreg_ptr_, jreg_cols_, jreg_vals_;
   Tensor w_ptr_, w_cols_, w_vals_;
   Tensor parents_, faces_, extra_, lmk_faces_, lmk_bary_;

@@ -144,11 +144,13 @@ TEST(DefaultModel, BendsSmoothly) {
   EXPECT_GT(joint(bent, kLeftWrist).z(), joint(straight, kLeftWrist).z() + 0.2);
 }
 
-class DefaultModelVulkan : public test::VulkanTest {};
+// Batches below and above the 8 from which skinning runs body-major, and above one workgroup of 64.
+class DefaultModelVulkan : public test::VulkanTest, public ::testing::WithParamInterface<int> {};
 
-TEST_F(DefaultModelVulkan, MatchesTheCpuReference) {
+TEST_P(DefaultModelVulkan, MatchesTheCpuReference) {
   static ModelData<float> mf = model().cast<float>();
-  Params<double> p = Params<double>::zeros(3, 10, 10, 45);
+  const int batch = GetParam();
+  Params<double> p = Params<double>::zeros(batch, 10, 10, 45);
   std::mt19937 rng(3);
   std::normal_distribution<double> d(0, 0.4);
   for (auto* x : {&p.betas, &p.expression, &p.global_orient, &p.body_pose, &p.left_hand_pose, &p.right_hand_pose,
@@ -163,11 +165,13 @@ TEST_F(DefaultModelVulkan, MatchesTheCpuReference) {
   pf.reye_pose = p.reye_pose.cast<float>(), pf.transl = p.transl.cast<float>();
   VulkanForward vulkan(ctx(), mf, full_hands());
   Output<float> gpu = vulkan.forward(pf);
-  for (int b = 0; b < 3; ++b) {
-    EXPECT_LT((gpu.vertices[b].cast<double>() - cpu.vertices[b]).cwiseAbs().maxCoeff(), 1e-5);
-    EXPECT_LT((gpu.joints[b].cast<double>() - cpu.joints[b]).cwiseAbs().maxCoeff(), 1e-5);
+  for (int b = 0; b < batch; ++b) {
+    ASSERT_LT((gpu.vertices[b].cast<double>() - cpu.vertices[b]).cwiseAbs().maxCoeff(), 1e-5) << "body " << b;
+    ASSERT_LT((gpu.joints[b].cast<double>() - cpu.joints[b]).cwiseAbs().maxCoeff(), 1e-5) << "body " << b;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Batches, DefaultModelVulkan, ::testing::Values(3, 9, 70));
 
 }  // namespace
 }  // namespace vkm::smplx
@@ -195,7 +199,9 @@ TEST(BodyParts, HandsHave778VerticesAroundTheirWristAnd21Joints) {
     for (int v = 0; v < m->num_vertices; ++v) {
       double on_hand = w(v, kLeftWrist);
       for (int j = 0; j < 15; ++j) on_hand += w(v, kLeftHandFirst + j);
-      if (on_hand > 0.999) ASSERT_TRUE(std::binary_search(left.vertices.begin(), left.vertices.end(), v)) << v;
+      if (on_hand > 0.999) {
+        ASSERT_TRUE(std::binary_search(left.vertices.begin(), left.vertices.end(), v)) << v;
+      }
     }
     EXPECT_EQ(left.joint_rows[0], int(kLeftWrist));
     EXPECT_EQ(right.joint_rows[20], 75);  // right pinky tip
