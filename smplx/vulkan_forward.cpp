@@ -174,13 +174,15 @@ void VulkanForward::run(const Params<float>& p) {
 }
 
 void VulkanForward::read_outputs(Output<float>& out, int batch) const {
-  const int V = model_.num_vertices;
-  std::vector<float> verts = vertices_->download<float>(), joints = joints_->download<float>();
-  out.vertices.clear();
-  out.joints.clear();
+  // Straight from the mapped tensors into the result matrices (one copy).
+  const std::size_t V = std::size_t(model_.num_vertices), rows = std::size_t(rows_);
+  out.vertices.resize(batch);
+  out.joints.resize(batch);
   for (int b = 0; b < batch; ++b) {
-    out.vertices.push_back(Eigen::Map<RowMatrix<float>>(verts.data() + std::size_t(b) * V * 3, V, 3));
-    out.joints.push_back(Eigen::Map<RowMatrix<float>>(joints.data() + std::size_t(b) * rows_ * 3, rows_, 3));
+    out.vertices[b].resize(Eigen::Index(V), 3);
+    out.joints[b].resize(Eigen::Index(rows), 3);
+    vertices_->read(out.vertices[b].data(), V * 3 * 4, std::size_t(b) * V * 3 * 4);
+    joints_->read(out.joints[b].data(), rows * 3 * 4, std::size_t(b) * rows * 3 * 4);
   }
 }
 
