@@ -21,6 +21,12 @@ foreach(width 128 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
+add_executable(vkmocap_model_tests test_checkpoint.cpp)
+target_include_directories(vkmocap_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(vkmocap_model_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vkmocap_model_tests PRIVATE vkmocap_models GTest::gtest_main)
+add_test(NAME models COMMAND vkmocap_model_tests)
+
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)
 set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 512)
