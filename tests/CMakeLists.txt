@@ -2,7 +2,7 @@
 # required (any message fails), and the kernel tests again with llvmpipe's
 # subgroup size forced to 4 and 16 so that no kernel assumes a subgroup size.
 add_executable(vkmocap_tests
-  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp)
+  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp test_conv.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
@@ -16,7 +16,7 @@ set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 512)
-  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*)
+  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*:*Conv*:*Pool*)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()

@@ -1,0 +1,108 @@
+#include "compute/conv2d.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "compute/context.hpp"
+#include "compute/error.hpp"
+#include "compute/sequence.hpp"
+
+namespace vkm {
+namespace {
+
+// Matches shaders/conv_params.glsl.
+struct ConvPush {
+  uint32_t C, N, H, W;
+  uint32_t kh, kw, sh, sw;
+  int32_t ph, pw;
+  uint32_t dh, dw;
+  uint32_t Ho, Wo;
+  uint32_t c0, C_total;
+  uint32_t Cout, cout0;
+  uint32_t activation, groups;
+};
+
+Groups grid(Context& ctx, uint64_t invocations) {
+  uint64_t groups = (invocations + 63) / 64;
+  uint32_t gx = uint32_t(std::min<uint64_t>(groups, ctx.device().info().max_workgroup_count[0]));
+  uint32_t gy = uint32_t((groups + gx - 1) / gx);
+  return {gx, gy, 1};
+}
+
+}  // namespace
+
+void fold_batch_norm(std::vector<float>& weights, std::vector<float>& bias, uint32_t cout,
+                     std::span<const float> gamma, std::span<const float> beta, std::span<const float> mean,
+                     std::span<const float> var, float eps) {
+  if (gamma.size() != cout || beta.size() != cout || mean.size() != cout || var.size() != cout)
+    throw Error("fold_batch_norm: batch-norm parameters do not match the output channels");
+  if (bias.empty()) bias.assign(cout, 0.f);
+  const std::size_t per_channel = weights.size() / cout;
+  for (uint32_t o = 0; o < cout; ++o) {
+    // In double: some running variances are tiny and the scale large.
+    const double scale = double(gamma[o]) / std::sqrt(double(var[o]) + eps);
+    for (std::size_t i = 0; i < per_channel; ++i) weights[o * per_channel + i] = float(weights[o * per_channel + i] * scale);
+    bias[o] = float(beta[o] + (double(bias[o]) - mean[o]) * scale);
+  }
+}
+
+Conv2d::Conv2d(Context& ctx, const Gemm& gemm, Conv2dShape s, std::span<const float> weights,
+               std::span<const float> bias, Activation activation)
+    : ctx_(ctx), gemm_(gemm), shape_(s), activation_(activation), weights_(ctx, 4), bias_(ctx, 4) {
+  if (s.groups == 0 || s.cin % s.groups || s.cout % s.groups) throw Error("Conv2d: channels not divisible by groups");
+  if (s.kh == 0 || s.kw == 0 || s.sh == 0 || s.sw == 0 || s.dh == 0 || s.dw == 0) throw Error("Conv2d: zero kernel, stride or dilation");
+  if (weights.size() != std::size_t(s.cout) * (s.cin / s.groups) * s.kh * s.kw) throw Error("Conv2d: weight count does not match the shape");
+  if (!bias.empty() && bias.size() != s.cout) throw Error("Conv2d: bias count does not match the output channels");
+  weights_ = Tensor::from<float>(ctx, weights);
+  std::vector<float> b(bias.begin(), bias.end());
+  if (b.empty()) b.assign(s.cout, 0.f);
+  bias_ = Tensor::from<float>(ctx, b);
+}
+
+bool Conv2d::pointwise() const {
+  const Conv2dShape& s = shape_;
+  return s.kh == 1 && s.kw == 1 && s.sh == 1 && s.sw == 1 && s.ph == 0 && s.pw == 0;
+}
+
+std::size_t Conv2d::scratch_floats(uint32_t n, uint32_t h, uint32_t w) const {
+  if (direct() || pointwise()) return 0;
+  return std::size_t(shape_.cin) * shape_.kh * shape_.kw * n * shape_.out_h(h) * shape_.out_w(w);
+}
+
+void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
+                    const Tensor* scratch) const {
+  const Conv2dShape& s = shape_;
+  if (h + 2 * s.ph < s.dh * (s.kh - 1) + 1 || w + 2 * s.pw < s.dw * (s.kw - 1) + 1)
+    throw Error("Conv2d: input smaller than the kernel");
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+  if (input.bytes() < std::size_t(s.cin) * n * h * w * 4 || output.bytes() < std::size_t(s.cout) * n * ho * wo * 4)
+    throw Error("Conv2d: tensor smaller than the activation");
+  ConvPush push{s.cin / s.groups, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
+                0, s.cin, s.cout, 0, uint32_t(activation_), s.groups};
+  if (direct()) {
+    seq.dispatch(ctx_.kernel("conv_direct"), {in(input), in(weights_), in(bias_), out(output)}, push,
+                 grid(ctx_, uint64_t(s.cout) * n * ho * wo));
+    return;
+  }
+  const uint32_t K = s.cin * s.kh * s.kw, columns = n * ho * wo;
+  const Tensor* b = &input;
+  if (!pointwise()) {
+    if (!scratch || scratch->bytes() < scratch_floats(n, h, w) * 4) throw Error("Conv2d: scratch tensor too small");
+    seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, uint64_t(K) * columns));
+    b = scratch;
+  }
+  gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_);
+}
+
+void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
+                   uint32_t h, uint32_t w, const Pool2dShape& s) {
+  if (h + 2 * s.ph < s.kh || w + 2 * s.pw < s.kw) throw Error("pooling: input smaller than the window");
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+  if (input.bytes() < std::size_t(c) * n * h * w * 4 || output.bytes() < std::size_t(c) * n * ho * wo * 4)
+    throw Error("pooling: tensor smaller than the activation");
+  ConvPush push{c, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), 1, 1, ho, wo, 0, c, c, 0, 0, 1};
+  seq.dispatch(ctx.kernel("pool2d"), {in(input), out(output)}, push, grid(ctx, uint64_t(c) * n * ho * wo),
+               {uint32_t(s.mode)});
+}
+
+}  // namespace vkm

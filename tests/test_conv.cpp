@@ -1,0 +1,132 @@
+// Convolution and pooling kernels against a direct CPU reference on random
+// inputs of awkward sizes (odd, strided, padded, dilated, grouped, depthwise).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "compute/conv2d.hpp"
+#include "compute/sequence.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm {
+namespace {
+
+// x, y in [C][N][H][W]; w [cout][cin/groups][kh][kw].
+std::vector<float> conv_reference(const std::vector<float>& x, const std::vector<float>& wt,
+                                  const std::vector<float>& b, const Conv2dShape& s, uint32_t n, uint32_t h,
+                                  uint32_t w, Activation act) {
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w), cg = s.cin / s.groups, og = s.cout / s.groups;
+  std::vector<float> y(std::size_t(s.cout) * n * ho * wo);
+  for (uint32_t o = 0; o < s.cout; ++o)
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t oy = 0; oy < ho; ++oy)
+        for (uint32_t ox = 0; ox < wo; ++ox) {
+          double sum = b.empty() ? 0 : b[o];
+          const uint32_t g = o / og;
+          for (uint32_t c = 0; c < cg; ++c)
+            for (uint32_t ky = 0; ky < s.kh; ++ky)
+              for (uint32_t kx = 0; kx < s.kw; ++kx) {
+                int iy = int(oy * s.sh + ky * s.dh) - int(s.ph), ix = int(ox * s.sw + kx * s.dw) - int(s.pw);
+                if (iy < 0 || ix < 0 || iy >= int(h) || ix >= int(w)) continue;
+                sum += double(wt[((o * cg + c) * s.kh + ky) * s.kw + kx]) *
+                       x[(((g * cg + c) * n + i) * h + iy) * w + ix];
+              }
+          if (act == Activation::relu) sum = std::max(sum, 0.0);
+          if (act == Activation::relu6) sum = std::clamp(sum, 0.0, 6.0);
+          y[((o * n + i) * ho + oy) * wo + ox] = float(sum);
+        }
+  return y;
+}
+
+struct ConvCase {
+  Conv2dShape shape;
+  uint32_t n, h, w;
+  Activation act;
+};
+
+class ConvTest : public test::VulkanTest, public ::testing::WithParamInterface<ConvCase> {};
+
+TEST_P(ConvTest, MatchesTheCpuReference) {
+  const ConvCase c = GetParam();
+  const Conv2dShape& s = c.shape;
+  std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.n * c.h * c.w, 11);
+  std::vector<float> wt = test::random_floats(std::size_t(s.cout) * (s.cin / s.groups) * s.kh * s.kw, 12);
+  std::vector<float> b = test::random_floats(s.cout, 13);
+  Gemm gemm(ctx());
+  Conv2d conv(ctx(), gemm, s, wt, b, c.act);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  Tensor ty = Tensor::of<float>(ctx(), std::size_t(s.cout) * c.n * s.out_h(c.h) * s.out_w(c.w));
+  Tensor scratch = Tensor::of<float>(ctx(), std::max<std::size_t>(conv.scratch_floats(c.n, c.h, c.w), 1));
+  Sequence seq(ctx());
+  conv.record(seq, tx, ty, c.n, c.h, c.w, &scratch);
+  seq.submit();
+  std::vector<float> got = ty.download<float>(), want = conv_reference(x, wt, b, s, c.n, c.h, c.w, c.act);
+  ASSERT_EQ(got.size(), want.size());
+  const float tol = 1e-5f * std::sqrt(float(s.cin / s.groups * s.kh * s.kw)) + 1e-6f;
+  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_NEAR(got[i], want[i], tol) << i;
+}
+
+Conv2dShape conv(uint32_t cin, uint32_t cout, uint32_t k, uint32_t stride, uint32_t pad, uint32_t dil = 1,
+                 uint32_t groups = 1) {
+  return {cin, cout, k, k, stride, stride, pad, pad, dil, dil, groups};
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AwkwardShapes, ConvTest,
+    ::testing::Values(ConvCase{conv(3, 5, 3, 2, 1), 2, 13, 11, Activation::relu},
+                      ConvCase{conv(7, 4, 1, 1, 0), 3, 9, 5, Activation::none},      // pointwise: GEMM on the input
+                      ConvCase{conv(6, 10, 1, 2, 0), 2, 9, 9, Activation::relu},     // strided projection shortcut
+                      ConvCase{conv(3, 8, 7, 2, 3), 1, 23, 19, Activation::relu},    // ResNet stem shape
+                      ConvCase{conv(4, 6, 3, 1, 2, 2), 2, 10, 12, Activation::relu6}, // dilated
+                      ConvCase{conv(6, 4, 3, 1, 1, 1, 2), 2, 7, 8, Activation::none}, // two groups
+                      ConvCase{conv(6, 6, 3, 2, 1, 1, 6), 2, 11, 9, Activation::relu6},  // depthwise
+                      ConvCase{conv(5, 3, 2, 3, 0), 1, 8, 7, Activation::none}));   // even kernel, stride 3
+
+class PoolTest : public test::VulkanTest {};
+
+TEST_F(PoolTest, MaxAndAverageMatchTheCpuReference) {
+  const uint32_t c = 3, n = 2, h = 13, w = 10;
+  std::vector<float> x = test::random_floats(std::size_t(c) * n * h * w, 21);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  for (Pool2dShape s : {Pool2dShape{3, 3, 2, 2, 1, 1, PoolMode::max}, Pool2dShape{3, 3, 2, 2, 1, 1, PoolMode::average},
+                        Pool2dShape{2, 3, 2, 1, 1, 0, PoolMode::average_valid},
+                        Pool2dShape{h, w, 1, 1, 0, 0, PoolMode::average}}) {  // global average
+    const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+    Tensor ty = Tensor::of<float>(ctx(), std::size_t(c) * n * ho * wo);
+    Sequence seq(ctx());
+    record_pool2d(ctx(), seq, tx, ty, c, n, h, w, s);
+    seq.submit();
+    std::vector<float> got = ty.download<float>();
+    for (uint32_t ch = 0; ch < c * n; ++ch)
+      for (uint32_t oy = 0; oy < ho; ++oy)
+        for (uint32_t ox = 0; ox < wo; ++ox) {
+          double acc = s.mode == PoolMode::max ? -1e30 : 0;
+          int valid = 0;
+          for (uint32_t ky = 0; ky < s.kh; ++ky)
+            for (uint32_t kx = 0; kx < s.kw; ++kx) {
+              int iy = int(oy * s.sh + ky) - int(s.ph), ix = int(ox * s.sw + kx) - int(s.pw);
+              if (iy < 0 || ix < 0 || iy >= int(h) || ix >= int(w)) continue;
+              float v = x[(std::size_t(ch) * h + iy) * w + ix];
+              acc = s.mode == PoolMode::max ? std::max(acc, double(v)) : acc + v;
+              ++valid;
+            }
+          if (s.mode == PoolMode::average) acc /= s.kh * s.kw;
+          if (s.mode == PoolMode::average_valid) acc /= valid;
+          ASSERT_NEAR(got[(std::size_t(ch) * ho + oy) * wo + ox], acc, 1e-5) << int(s.mode);
+        }
+  }
+}
+
+TEST(FoldBatchNorm, EqualsConvolutionThenBatchNorm) {
+  std::vector<float> w = {1, 2, 3, 4}, b = {0.5f, -1};  // 2 output channels of 2 weights
+  std::vector<float> gamma = {2, 0.5f}, beta = {0.1f, 0.2f}, mean = {1, -2}, var = {4, 0.25f};
+  fold_batch_norm(w, b, 2, gamma, beta, mean, var, 0);
+  // Channel 0: scale 1 -> w (1, 2), b = 0.1 + (0.5 - 1) = -0.4; channel 1: scale 1 -> b = 0.2 + (-1 + 2).
+  EXPECT_FLOAT_EQ(w[0], 1);
+  EXPECT_FLOAT_EQ(b[0], -0.4f);
+  EXPECT_FLOAT_EQ(w[3], 4);
+  EXPECT_FLOAT_EQ(b[1], 1.2f);
+}
+
+}  // namespace
+}  // namespace vkm
