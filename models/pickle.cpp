@@ -53,6 +53,29 @@ struct Reader {
   }
 };
 
+// _codecs.encode(text, "latin1"): how Python 3 stores bytes (numpy's raw array
+// data) in a protocol-2 pickle. The UTF-8 text holds code points 0..255, one per byte.
+PickleRef latin1_bytes(const PickleRef& args, Reader& in) {
+  if (!args->is(Kind::tuple) || args->items.size() != 2 || !args->items[0]->is(Kind::string) ||
+      !args->items[1]->is(Kind::string) || (args->items[1]->text != "latin1" && args->items[1]->text != "latin-1"))
+    in.fail("_codecs.encode is only accepted as encode(text, 'latin1')");
+  const std::string& utf8 = args->items[0]->text;
+  PickleRef out = make(Kind::bytes);
+  for (std::size_t i = 0; i < utf8.size(); ++i) {
+    const uint8_t c = uint8_t(utf8[i]);
+    if (c < 0x80) {
+      out->text.push_back(char(c));
+    } else if ((c & 0xe0) == 0xc0 && i + 1 < utf8.size()) {
+      const uint32_t cp = ((c & 0x1fu) << 6) | (uint8_t(utf8[++i]) & 0x3fu);
+      if (cp > 0xff) in.fail("latin-1 text with a code point above 255");
+      out->text.push_back(char(cp));
+    } else {
+      in.fail("latin-1 text with a code point above 255");
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 const std::set<std::string>& default_allowed_globals() {
@@ -73,6 +96,7 @@ const std::set<std::string>& default_allowed_globals() {
       "numpy.core.multiarray.scalar",
       "numpy.ndarray",
       "numpy.dtype",
+      "_codecs.encode",  // Python 3 writing bytes at protocol 2: evaluated here as data, see latin1_bytes
   };
   return allowed;
 }
@@ -278,6 +302,10 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
       case 'R': case 0x81: {  // REDUCE, NEWOBJ: recorded, never called
         PickleRef args = pop(), callable = pop();
         if (!callable->is(Kind::global)) in.fail("call of something that is not an allowed global");
+        if (callable->text == "_codecs.encode") {
+          stack.push_back(latin1_bytes(args, in));
+          break;
+        }
         PickleRef call = make(Kind::call);
         call->items = {callable, args};
         stack.push_back(call);

@@ -9,6 +9,8 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers glslang-tools spirv-tools vulkan-validationlayers vulkan-tools
   libeigen3-dev libceres-dev libopencv-dev libgtest-dev libbenchmark-dev
   nlohmann-json3-dev libzip-dev libcli11-dev
+  # Test references made at test time (PyTorch on the CPU); never needed to run vkmocap.
+  python3 python3-numpy python3-torch python3-torchvision
 )
 
 missing=()

@@ -27,6 +27,18 @@ target_compile_definitions(vkmocap_model_tests PRIVATE VKMOCAP_SOURCE_DIR="${PRO
 target_link_libraries(vkmocap_model_tests PRIVATE vkmocap_models GTest::gtest_main)
 add_test(NAME models COMMAND vkmocap_model_tests)
 
+# Regressors against PyTorch: the references are made at test time with Debian's python3-torch.
+add_executable(vkmocap_regressor_tests test_regressors.cpp vulkan_test.cpp)
+target_include_directories(vkmocap_regressor_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(vkmocap_regressor_tests PRIVATE vkmocap_models GTest::gtest_main)
+set(VKMOCAP_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+add_test(NAME make_regressor_reference
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/make_regressor_reference.py ${VKMOCAP_FIXTURE_DIR})
+set_tests_properties(make_regressor_reference PROPERTIES FIXTURES_SETUP regressor_reference)
+add_test(NAME regressors COMMAND vkmocap_regressor_tests)
+set_tests_properties(regressors PROPERTIES FIXTURES_REQUIRED regressor_reference
+  ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR}")
+
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)
 set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 512)

@@ -1,0 +1,123 @@
+#include "models/resnet50.hpp"
+
+#include "compute/context.hpp"
+#include "compute/elementwise.hpp"
+#include "compute/error.hpp"
+#include "compute/sequence.hpp"
+
+namespace vkm::models {
+namespace {
+
+const io::TensorData& get(const io::StateDict& sd, const std::string& name, std::size_t numel) {
+  auto it = sd.find(name);
+  if (it == sd.end()) throw io::FormatError("checkpoint: missing tensor '" + name + "' (ResNet-50)");
+  if (std::size_t(it->second.numel()) != numel)
+    throw io::FormatError("checkpoint: tensor '" + name + "' has " + std::to_string(it->second.numel()) +
+                          " values, expected " + std::to_string(numel));
+  return it->second;
+}
+
+std::span<const float> values(const io::TensorData& t) { return t.values; }
+
+}  // namespace
+
+std::unique_ptr<Conv2d> ResNet50::conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
+                                          Conv2dShape s, Activation act) {
+  std::vector<float> w = get(sd, prefix_ + conv + ".weight", std::size_t(s.cout) * s.cin * s.kh * s.kw).values;
+  std::vector<float> b;
+  const std::string p = prefix_ + bn;
+  fold_batch_norm(w, b, s.cout, values(get(sd, p + ".weight", s.cout)), values(get(sd, p + ".bias", s.cout)),
+                  values(get(sd, p + ".running_mean", s.cout)), values(get(sd, p + ".running_var", s.cout)), 1e-5f);
+  return std::make_unique<Conv2d>(ctx_, gemm_, s, w, b, act);
+}
+
+ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix)
+    : ctx_(ctx), gemm_(gemm), prefix_(prefix) {
+  stem_ = conv_bn(sd, "conv1", "bn1", {3, 64, 7, 7, 2, 2, 3, 3}, Activation::relu);
+  const uint32_t blocks[4] = {3, 4, 6, 3}, planes[4] = {64, 128, 256, 512};
+  uint32_t inplanes = 64;
+  for (int layer = 0; layer < 4; ++layer)
+    for (uint32_t i = 0; i < blocks[layer]; ++i) {
+      const std::string name = "layer" + std::to_string(layer + 1) + "." + std::to_string(i);
+      const uint32_t p = planes[layer], stride = (i == 0 && layer > 0) ? 2 : 1;
+      Block b;
+      b.conv1 = conv_bn(sd, name + ".conv1", name + ".bn1", {inplanes, p, 1, 1}, Activation::relu);
+      b.conv2 = conv_bn(sd, name + ".conv2", name + ".bn2", {p, p, 3, 3, stride, stride, 1, 1}, Activation::relu);
+      b.conv3 = conv_bn(sd, name + ".conv3", name + ".bn3", {p, p * 4, 1, 1}, Activation::none);
+      if (i == 0)
+        b.downsample = conv_bn(sd, name + ".downsample.0", name + ".downsample.1",
+                               {inplanes, p * 4, 1, 1, stride, stride}, Activation::none);
+      inplanes = p * 4;
+      blocks_.push_back(std::move(b));
+    }
+}
+
+const Tensor& ResNet50::run(Sequence& seq, const Conv2d& conv, const Tensor& x, uint32_t n, uint32_t& h,
+                            uint32_t& w, TensorPool& pool) const {
+  const Conv2dShape& s = conv.shape();
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+  const Tensor& y = pool.acquire(std::size_t(s.cout) * n * ho * wo);
+  const std::size_t scratch_floats = conv.scratch_floats(n, h, w);
+  const Tensor* scratch = scratch_floats ? &pool.acquire(scratch_floats) : nullptr;
+  conv.record(seq, x, y, n, h, w, scratch);
+  if (scratch) pool.release(*scratch);
+  h = ho, w = wo;
+  return y;
+}
+
+void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h,
+                      uint32_t w, TensorPool& pool) const {
+  const Tensor* x = &run(seq, *stem_, input, n, h, w, pool);
+  {
+    Pool2dShape max_pool{3, 3, 2, 2, 1, 1, PoolMode::max};
+    const Tensor& y = pool.acquire(std::size_t(64) * n * max_pool.out_h(h) * max_pool.out_w(w));
+    record_pool2d(ctx_, seq, *x, y, 64, n, h, w, max_pool);
+    pool.release(*x);
+    h = max_pool.out_h(h), w = max_pool.out_w(w);
+    x = &y;
+  }
+  for (const Block& b : blocks_) {
+    uint32_t h1 = h, w1 = w;
+    const Tensor& t1 = run(seq, *b.conv1, *x, n, h1, w1, pool);
+    const Tensor& t2 = run(seq, *b.conv2, t1, n, h1, w1, pool);
+    pool.release(t1);
+    const Tensor& t3 = run(seq, *b.conv3, t2, n, h1, w1, pool);
+    pool.release(t2);
+    const Tensor* identity = x;
+    if (b.downsample) {
+      uint32_t hd = h, wd = w;
+      identity = &run(seq, *b.downsample, *x, n, hd, wd, pool);
+    }
+    const uint32_t count = b.conv3->shape().cout * n * h1 * w1;
+    record_add(ctx_, seq, t3, *identity, t3, count, Activation::relu);  // out = relu(F(x) + x)
+    if (identity != x) pool.release(*identity);
+    pool.release(*x);
+    x = &t3;
+    h = h1, w = w1;
+  }
+  record_pool2d(ctx_, seq, *x, features, kFeatures, n, h, w, {h, w, 1, 1, 0, 0, PoolMode::average});
+  pool.release(*x);
+}
+
+double ResNet50::macs(uint32_t h, uint32_t w) const {
+  double total = 0;
+  auto add = [&](const Conv2d& c, uint32_t& hh, uint32_t& ww) {
+    const Conv2dShape& s = c.shape();
+    uint32_t ho = s.out_h(hh), wo = s.out_w(ww);
+    total += double(s.cout) * ho * wo * (s.cin / s.groups) * s.kh * s.kw;
+    hh = ho, ww = wo;
+  };
+  add(*stem_, h, w);
+  h = (h + 2 - 3) / 2 + 1, w = (w + 2 - 3) / 2 + 1;
+  for (const Block& b : blocks_) {
+    uint32_t h1 = h, w1 = w, hd = h, wd = w;
+    add(*b.conv1, h1, w1);
+    add(*b.conv2, h1, w1);
+    add(*b.conv3, h1, w1);
+    if (b.downsample) add(*b.downsample, hd, wd);
+    h = h1, w = w1;
+  }
+  return total;
+}
+
+}  // namespace vkm::models

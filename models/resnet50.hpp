@@ -1,0 +1,47 @@
+#pragma once
+// ResNet-50 exactly as torchvision defines it (7x7/2 stem, 3x3/2 max-pool,
+// Bottleneck blocks [3, 4, 6, 3] with the stride on the 3x3 convolution and
+// a strided 1x1 projection in the first block of each stage, global average
+// pool), on the Vulkan operators, batch-norm folded at load. Weights are bound
+// by their PyTorch names under a prefix ("" for the body module,
+// "main_encoder." for the hand module).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compute/conv2d.hpp"
+#include "compute/tensor_pool.hpp"
+#include "models/checkpoint.hpp"
+
+namespace vkm::models {
+
+class ResNet50 {
+ public:
+  ResNet50(Context& context, const Gemm& gemm, const io::StateDict& weights, const std::string& prefix = "");
+
+  // input [3][N][H][W] -> features [2048][N]; intermediates come from `pool`.
+  void record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h, uint32_t w,
+              TensorPool& pool) const;
+
+  static constexpr uint32_t kFeatures = 2048;
+  // Multiply-accumulates of one forward at h x w.
+  double macs(uint32_t h, uint32_t w) const;
+
+ private:
+  struct Block {
+    std::unique_ptr<Conv2d> conv1, conv2, conv3, downsample;
+  };
+  std::unique_ptr<Conv2d> conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
+                                  Conv2dShape shape, Activation act);
+  // Records conv, with its im2col scratch from the pool; returns the output tensor.
+  const Tensor& run(Sequence& seq, const Conv2d& conv, const Tensor& x, uint32_t n, uint32_t& h, uint32_t& w,
+                    TensorPool& pool) const;
+
+  Context& ctx_;
+  const Gemm& gemm_;
+  std::string prefix_;
+  std::unique_ptr<Conv2d> stem_;
+  std::vector<Block> blocks_;
+};
+
+}  // namespace vkm::models
