@@ -1,6 +1,6 @@
 # The application: pipeline, integration, I/O and the `vkmocap` CLI.
 find_package(OpenCV REQUIRED core imgproc imgcodecs)
-add_executable(vkmocap main.cpp command_devices.cpp command_selfcheck.cpp command_smplx.cpp mesh_preview.cpp)
-target_link_libraries(vkmocap PRIVATE vkmocap_compute vkmocap_smplx CLI11::CLI11 ${OpenCV_LIBS})
+add_executable(vkmocap main.cpp command_devices.cpp command_selfcheck.cpp command_smplx.cpp command_regress.cpp mesh_preview.cpp)
+target_link_libraries(vkmocap PRIVATE vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(vkmocap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

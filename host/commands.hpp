@@ -28,5 +28,7 @@ struct Command {
 Command add_devices_command(CLI::App& app, const GlobalOptions& global);
 Command add_selfcheck_command(CLI::App& app, const GlobalOptions& global);
 Command add_smplx_command(CLI::App& app, const GlobalOptions& global);
+Command add_regress_command(CLI::App& app, const GlobalOptions& global);
+Command add_inspect_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vkm::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       add_devices_command(app, global),
       add_selfcheck_command(app, global),
       add_smplx_command(app, global),
+      add_regress_command(app, global),
+      add_inspect_command(app, global),
   };
 
   try {

@@ -3,7 +3,10 @@
 // tests/fixtures/make_regressor_reference.py.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cstdlib>
+#include <filesystem>
 
 #include "models/checkpoint.hpp"
 #include "models/heads.hpp"
@@ -71,6 +74,37 @@ TEST_F(RegressorTest, HandModuleMatchesPyTorch) {
   HandOutput out = hand.run(as_floats(x), uint32_t(x.dim(0)));
   EXPECT_LT(relative_error(out.feature_2048, as_rows(reference().at("hand_feature"))), 1e-4) << "ResNet-50 features";
   EXPECT_LT(relative_error(out.output_61, as_rows(reference().at("hand_output_61"))), 1e-4);
+}
+
+}  // namespace
+}  // namespace vkm::models
+
+namespace vkm::models {
+namespace {
+
+TEST(RegressCli, WritesTheModulesOutputs) {
+  const io::NpzFile ref = io::read_npz(fixture("regressor_reference.npz"));
+  const std::string out = (std::filesystem::temp_directory_path() / "vkmocap_regress.npz").string();
+  std::string body = std::string(VKMOCAP_BINARY) + " regress --module body --checkpoint " +
+                     fixture("body_full_random.pt") + " --input " + fixture("body_input.npy") + " --out " + out +
+                     " > /dev/null";
+  ASSERT_EQ(std::system(body.c_str()), 0) << body;
+  io::NpzFile got = io::read_npz(out);
+  EXPECT_EQ(got.at("pred_rotmat").shape, (std::vector<std::size_t>{2, 24, 3, 3}));
+  EXPECT_EQ(got.at("smplx_body_pose").shape, (std::vector<std::size_t>{2, 63}));
+  EXPECT_LT(relative_error(as_rows(got.at("pred_betas")), as_rows(ref.at("body_betas"))), 1e-4);
+  EXPECT_LT(relative_error(as_rows(got.at("pred_camera")), as_rows(ref.at("body_camera"))), 1e-4);
+  std::string hand = std::string(VKMOCAP_BINARY) + " regress --module hand --checkpoint " +
+                     fixture("hand_full_random.pth") + " --input " + fixture("hand_input.npy") + " --hand-mean " +
+                     fixture("mean_mano_params.pkl") + " --out " + out + " > /dev/null";
+  ASSERT_EQ(std::system(hand.c_str()), 0) << hand;
+  got = io::read_npz(out);
+  EXPECT_LT(relative_error(as_rows(got.at("output_61")), as_rows(ref.at("hand_output_61"))), 1e-4);
+  // A bad input is a clear error (exit 1), not a crash.
+  std::string bad = std::string(VKMOCAP_BINARY) + " regress --module body --checkpoint " + fixture("body_input.npy") +
+                    " --input " + fixture("body_input.npy") + " --out " + out + " 2> /dev/null";
+  int status = std::system(bad.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
 }
 
 }  // namespace
