@@ -11,3 +11,7 @@ add_executable(bench_smplx bench_smplx.cpp)
 target_compile_definitions(bench_smplx PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_smplx PRIVATE vkmocap_smplx benchmark::benchmark)
 set_target_properties(bench_smplx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_resnet50 bench_resnet50.cpp)
+target_link_libraries(bench_resnet50 PRIVATE vkmocap_models benchmark::benchmark)
+set_target_properties(bench_resnet50 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -163,6 +163,7 @@ Sequence& Sequence::dispatch(Kernel& kernel, std::span<const Binding> bindings, 
   vkCmdDispatch(cb_, groups.x, groups.y, groups.z);
   if (profiling_) timestamp(VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
   dispatch_names_.push_back(kernel.name());
+  dispatch_labels_.push_back(label_);
   return *this;
 }
 
@@ -220,7 +221,7 @@ void Sequence::read_timestamps() {
   times_.clear();
   for (std::size_t d = 0; d < dispatch_names_.size(); ++d) {
     uint64_t t0 = ticks[2 * d], t1 = ticks[2 * d + 1];
-    times_.push_back({dispatch_names_[d], t1 >= t0 ? double(t1 - t0) * ns_per_tick * 1e-6 : 0.0});
+    times_.push_back({dispatch_names_[d], dispatch_labels_[d], t1 >= t0 ? double(t1 - t0) * ns_per_tick * 1e-6 : 0.0});
   }
 }
 
@@ -248,6 +249,8 @@ void Sequence::reset() {
   query_pools_.clear();
   queries_used_ = 0;
   dispatch_names_.clear();
+  dispatch_labels_.clear();
+  label_.clear();
   times_.clear();
   written_.clear();
   read_.clear();

@@ -45,6 +45,7 @@ struct Groups {
 
 struct DispatchTime {
   std::string kernel;
+  std::string label;  // what the caller was recording (set_label), e.g. a layer name
   double ms = 0;
 };
 
@@ -76,6 +77,9 @@ class Sequence {
   Sequence& copy(const Tensor& src, const Tensor& dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0,
                  VkDeviceSize dst_offset = 0);
   Sequence& fill(const Tensor& dst, uint32_t word = 0);
+
+  // Names the dispatches recorded from now on in the timings (e.g. a layer name).
+  void set_label(std::string label) { label_ = std::move(label); }
 
   // Runs what was recorded and waits. May be called again to re-run.
   void submit();
@@ -109,7 +113,8 @@ class Sequence {
   bool profiling_ = false;
   std::vector<VkQueryPool> query_pools_;
   uint32_t queries_used_ = 0;
-  std::vector<std::string> dispatch_names_;
+  std::vector<std::string> dispatch_names_, dispatch_labels_;
+  std::string label_;
   std::vector<DispatchTime> times_;
 };
 

@@ -49,6 +49,7 @@ ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, cons
                                {inplanes, p * 4, 1, 1, stride, stride}, Activation::none);
       inplanes = p * 4;
       blocks_.push_back(std::move(b));
+      block_names_.push_back(name);
     }
 }
 
@@ -67,8 +68,10 @@ const Tensor& ResNet50::run(Sequence& seq, const Conv2d& conv, const Tensor& x, 
 
 void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h,
                       uint32_t w, TensorPool& pool) const {
+  seq.set_label("conv1");
   const Tensor* x = &run(seq, *stem_, input, n, h, w, pool);
   {
+    seq.set_label("maxpool");
     Pool2dShape max_pool{3, 3, 2, 2, 1, 1, PoolMode::max};
     const Tensor& y = pool.acquire(std::size_t(64) * n * max_pool.out_h(h) * max_pool.out_w(w));
     record_pool2d(ctx_, seq, *x, y, 64, n, h, w, max_pool);
@@ -76,7 +79,9 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     h = max_pool.out_h(h), w = max_pool.out_w(w);
     x = &y;
   }
-  for (const Block& b : blocks_) {
+  for (std::size_t i = 0; i < blocks_.size(); ++i) {
+    const Block& b = blocks_[i];
+    seq.set_label(block_names_[i]);
     uint32_t h1 = h, w1 = w;
     const Tensor& t1 = run(seq, *b.conv1, *x, n, h1, w1, pool);
     const Tensor& t2 = run(seq, *b.conv2, t1, n, h1, w1, pool);
@@ -95,8 +100,10 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     x = &t3;
     h = h1, w = w1;
   }
+  seq.set_label("avgpool");
   record_pool2d(ctx_, seq, *x, features, kFeatures, n, h, w, {h, w, 1, 1, 0, 0, PoolMode::average});
   pool.release(*x);
+  seq.set_label("");
 }
 
 double ResNet50::macs(uint32_t h, uint32_t w) const {

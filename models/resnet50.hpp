@@ -42,6 +42,7 @@ class ResNet50 {
   std::string prefix_;
   std::unique_ptr<Conv2d> stem_;
   std::vector<Block> blocks_;
+  std::vector<std::string> block_names_;  // "layer1.0", ... (labels of the timings)
 };
 
 }  // namespace vkm::models
