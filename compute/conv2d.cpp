@@ -88,7 +88,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
   const Tensor* b = &input;
   if (!pointwise()) {
     if (!scratch || scratch->bytes() < scratch_floats(n, h, w) * 4) throw Error("Conv2d: scratch tensor too small");
-    seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, uint64_t(K) * columns));
+    seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, columns));
     b = scratch;
   }
   gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_);
