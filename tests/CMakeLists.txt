@@ -40,6 +40,11 @@ set_tests_properties(make_regressor_reference PROPERTIES FIXTURES_SETUP regresso
 add_test(NAME regressors COMMAND vkmocap_regressor_tests)
 set_tests_properties(regressors PROPERTIES FIXTURES_REQUIRED regressor_reference
   ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR}")
+foreach(width 128 512)
+  add_test(NAME regressors_vector_width_${width} COMMAND vkmocap_regressor_tests --gtest_filter=RegressorTest.*)
+  set_tests_properties(regressors_vector_width_${width} PROPERTIES FIXTURES_REQUIRED regressor_reference
+    ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
+endforeach()
 
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)
 set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
