@@ -11,6 +11,8 @@ PACKAGES=(
   nlohmann-json3-dev libzip-dev libcli11-dev
   # Test references made at test time (PyTorch on the CPU); never needed to run vkmocap.
   python3 python3-numpy python3-torch python3-torchvision
+  # Real photographs and video for tests and the demo (messi5.jpg, vtest.avi, ...).
+  opencv-doc
 )
 
 missing=()
