@@ -1,0 +1,32 @@
+#include "host/weak_perspective.hpp"
+
+namespace vkm::host {
+
+Points camera_to_crop(const Points& p, const Eigen::Vector3f& cam, CameraModel model) {
+  const float s = cam[0], tx = cam[1], ty = cam[2];
+  Points b(p.rows(), 3);
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    if (model == CameraModel::body) {
+      b(i, 0) = (p(i, 0) * s + tx) * 112.f;
+      b(i, 1) = (p(i, 1) * s + ty) * 112.f;
+    } else {
+      b(i, 0) = (p(i, 0) + tx) * s * 112.f;
+      b(i, 1) = (p(i, 1) + ty) * s * 112.f;
+    }
+    b(i, 2) = p(i, 2) * s * 112.f;
+  }
+  return b;
+}
+
+Points crop_to_image(const Points& b, double ratio, Eigen::Vector2d top_left) {
+  const float r = float(ratio);  // the division uses the ratio in float32, as numpy does
+  const Eigen::Vector2d offset = top_left + Eigen::Vector2d::Constant(112.0 / ratio);  // float64
+  Points o(b.rows(), 3);
+  for (Eigen::Index i = 0; i < b.rows(); ++i) {
+    for (int c = 0; c < 3; ++c) o(i, c) = b(i, c) / r;
+    for (int c = 0; c < 2; ++c) o(i, c) = float(double(o(i, c)) + offset[c]);
+  }
+  return o;
+}
+
+}  // namespace vkm::host

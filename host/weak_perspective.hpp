@@ -1,0 +1,20 @@
+#pragma once
+// The networks' weak-perspective cameras (s, tx, ty) and the way back from
+// crop coordinates to the original image, as the reference computes them
+// (float32, see ../shared/golden/frankmocap/README.md section 5):
+//   body (scale first):       b_xy = 112 (s p_xy + t),  b_z = 112 s p_z
+//   hand (translation first): b_xy = 112 s (p_xy + t),  b_z = 112 s p_z
+//   image:                    o = b / ratio;  o_xy += top_left + 112 / ratio
+#include <Eigen/Dense>
+
+namespace vkm::host {
+
+using Points = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+enum class CameraModel { body, hand };
+
+Points camera_to_crop(const Points& points, const Eigen::Vector3f& camera, CameraModel model);
+// ratio = crop pixels per image pixel (BodyCrop/HandCrop::scale_ratio).
+Points crop_to_image(const Points& crop_points, double ratio, Eigen::Vector2d top_left);
+
+}  // namespace vkm::host
