@@ -30,5 +30,6 @@ Command add_selfcheck_command(CLI::App& app, const GlobalOptions& global);
 Command add_smplx_command(CLI::App& app, const GlobalOptions& global);
 Command add_regress_command(CLI::App& app, const GlobalOptions& global);
 Command add_inspect_command(CLI::App& app, const GlobalOptions& global);
+Command add_run_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vkm::cli

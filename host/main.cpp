@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       add_smplx_command(app, global),
       add_regress_command(app, global),
       add_inspect_command(app, global),
+      add_run_command(app, global),
   };
 
   try {

@@ -31,7 +31,9 @@ add_test(NAME models COMMAND vkmocap_model_tests)
 add_executable(vkmocap_regressor_tests test_regressors.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_regressor_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_regressor_tests PRIVATE vkmocap_models GTest::gtest_main)
-target_compile_definitions(vkmocap_regressor_tests PRIVATE VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>")
+target_compile_definitions(vkmocap_regressor_tests PRIVATE VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>"
+  VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vkmocap_regressor_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(vkmocap_regressor_tests vkmocap)
 set(VKMOCAP_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 add_test(NAME make_regressor_reference

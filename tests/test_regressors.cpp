@@ -109,3 +109,99 @@ TEST(RegressCli, WritesTheModulesOutputs) {
 
 }  // namespace
 }  // namespace vkm::models
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+namespace vkm::models {
+namespace {
+
+const char* kMessi = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
+
+std::string run_command(const std::string& args) {
+  const std::string f = std::getenv("VKMOCAP_FIXTURES") ? std::getenv("VKMOCAP_FIXTURES") : "fixtures";
+  return std::string(VKMOCAP_BINARY) + " run --smplx " VKMOCAP_SOURCE_DIR "/../shared/golden/smplx/SMPLX_NEUTRAL.npz" +
+         " --body-checkpoint " + f + "/body_full_random.pt --hand-checkpoint " + f + "/hand_full_random.pth" +
+         " --hand-mean " + f + "/mean_mano_params.pkl " + args;
+}
+
+TEST(RunCli, WritesEveryOutputForAPhotoWithBoxes) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "vkmocap_run_test";
+  fs::remove_all(out);
+  const std::string boxes = (fs::temp_directory_path() / "vkmocap_messi_boxes.json").string();
+  std::ofstream(boxes) << R"({"body_bbox_list": [[150, 80, 181, 163], [65, 61, 395, 281]],
+    "hand_bbox_list": [{"right_hand": [505.0, 296.0, 43.0, 46.0]},
+                       {"left_hand": [337.4, 149.6, 40.2, 33.9], "right_hand": [66.7, 84.2, 40.9, 28.3]}]})";
+  const std::string cmd = run_command(std::string("--input ") + kMessi + " --boxes " + boxes + " --out " +
+                                      out.string() + " --save-mesh > /dev/null");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* f : {"messi5.json", "messi5.npz", "overlay/messi5.png", "mesh/messi5_person0.obj",
+                        "mesh/messi5_person0.ply", "mesh/messi5_person1.obj"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
+  ASSERT_EQ(j["people"].size(), 2u);
+  // Larger body first, whatever the order in the file.
+  EXPECT_EQ(j["people"][0]["body_box"][2].get<double>(), 395.0);
+  for (const auto& p : j["people"]) {
+    for (const char* key : {"global_orient", "body_pose", "left_hand_pose", "right_hand_pose", "jaw_pose", "betas",
+                            "expression"})
+      EXPECT_TRUE(p["smplx"].contains(key)) << key;
+    EXPECT_EQ(p["smplx"]["body_pose"].size(), 63u);
+    EXPECT_EQ(p["smplx"]["right_hand_pose"].size(), 45u);
+    EXPECT_EQ(p["joints_2d"].size(), 118u);
+    EXPECT_EQ(p["joints_3d"][0].size(), 3u);
+    EXPECT_TRUE(p["camera"].contains("crop") && p["camera"].contains("image_scale"));
+  }
+  EXPECT_TRUE(j["people"][1]["left_hand_box"].is_null());  // the small person has only a right hand
+  io::NpzFile npz = io::read_npz((out / "messi5.npz").string());
+  EXPECT_EQ(npz.at("body_pose").shape, (std::vector<std::size_t>{2, 63}));
+  EXPECT_EQ(npz.at("joints_2d").shape, (std::vector<std::size_t>{2, 118, 2}));
+}
+
+TEST(RunCli, NoPersonIsAnEmptyResultAndBadInputsAreErrors) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "vkmocap_run_empty";
+  fs::remove_all(out);
+  const std::string boxes = (fs::temp_directory_path() / "vkmocap_no_boxes.json").string();
+  std::ofstream(boxes) << R"({"body_bbox_list": [], "hand_bbox_list": []})";
+  std::string cmd = run_command(std::string("--input ") + kMessi + " --boxes " + boxes + " --out " + out.string() + " > /dev/null");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
+  EXPECT_TRUE(j["people"].empty());
+  // A missing checkpoint: exit 1 and a message naming the file.
+  std::string missing = std::string(VKMOCAP_BINARY) + " run --input " + kMessi + " --boxes " + boxes +
+                        " --body-checkpoint /nonexistent/body.pt --hand-checkpoint /nonexistent/hand.pth"
+                        " --hand-mean /nonexistent/mean.pkl --out " + out.string() + " 2>&1 | grep -q /nonexistent/body.pt";
+  EXPECT_EQ(std::system(missing.c_str()), 0);
+  std::string unreadable = run_command("--input /nonexistent/video.avi --boxes " + boxes + " --out " + out.string() + " 2>/dev/null");
+  int status = std::system(unreadable.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+}
+
+TEST(RunCli, AVideoRunsWithProgressAndWritesAnMp4) {
+  namespace fs = std::filesystem;
+  const char* video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  if (!fs::exists(video)) GTEST_SKIP() << "no vtest.avi";
+  const fs::path out = fs::temp_directory_path() / "vkmocap_run_video";
+  fs::remove_all(out);
+  const std::string boxes = (fs::temp_directory_path() / "vkmocap_vtest_boxes.json").string();
+  std::ofstream(boxes) << R"({"body_bbox_list": [[360, 140, 70, 190]], "hand_bbox_list": [{}]})";
+  const std::string log = (out.string() + ".log");
+  std::string cmd = run_command(std::string("--input ") + video + " --end-frame 2 --boxes " + boxes + " --out " +
+                                out.string() + " --profile > /dev/null 2> " + log);
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::is_regular_file(out / "vtest.mp4"));
+  EXPECT_GT(fs::file_size(out / "vtest.mp4"), 1000u);
+  for (const char* f : {"vtest_000000.json", "vtest_000002.json", "overlay/vtest_000001.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  std::ifstream in(log);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("3/3"), std::string::npos) << text;          // progress bar
+  EXPECT_NE(text.find("frames/s"), std::string::npos);
+  EXPECT_NE(text.find("mean over 3 frame(s)"), std::string::npos);  // --profile
+}
+
+}  // namespace
+}  // namespace vkm::models

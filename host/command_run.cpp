@@ -1,0 +1,141 @@
+// `vkmocap run`: the whole-body pipeline (FM-CP) over an image, a folder, a
+// video or a webcam, with boxes or OpenPose keypoints from JSON, writing
+// per-frame JSON/NPZ, overlays (PNG per frame, MP4 per video) and meshes.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "compute/context.hpp"
+#include "compute/error.hpp"
+#include "host/commands.hpp"
+#include "host/context_options.hpp"
+#include "host/detections_json.hpp"
+#include "host/frame_source.hpp"
+#include "host/output_writer.hpp"
+#include "host/overlay.hpp"
+#include "host/pipeline.hpp"
+
+namespace vkm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string input, out = "out", boxes, keypoints;
+  host::PipelineFiles files;
+  int start_frame = 0, end_frame = -1;
+  bool save_mesh = false, profile = false, no_overlay = false;
+};
+
+// The JSON for a frame: FILE itself, or DIR/<name>.json (also <name>_bbox.json, <name>_keypoints.json).
+std::optional<std::string> json_for(const std::string& where, const std::string& name, const char* suffix) {
+  if (where.empty()) return std::nullopt;
+  if (fs::is_regular_file(where)) return where;
+  for (std::string candidate : {name + ".json", name + suffix})
+    if (fs::is_regular_file(fs::path(where) / candidate)) return (fs::path(where) / candidate).string();
+  return std::nullopt;
+}
+
+void progress(int done, int total, double seconds) {
+  const double fps = seconds > 0 ? done / seconds : 0;
+  if (total > 0) {
+    const int width = 30, filled = std::min(width, done * width / std::max(total, 1));
+    std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done << "/" << total;
+  } else {
+    std::cerr << "\r" << done << " frames";
+  }
+  std::cerr << ", " << std::fixed << std::setprecision(2) << fps << " frames/s" << std::defaultfloat << std::flush;
+}
+
+int run(const GlobalOptions& global, const RunArgs& a) {
+  if (a.boxes.empty() && a.keypoints.empty())
+    throw Error("no boxes: pass --boxes (FrankMocap bbox JSON) or --keypoints (OpenPose JSON); "
+                "built-in detection is not part of this version");
+  host::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
+  Context ctx(context_options(global));
+  host::Pipeline pipeline(ctx, a.files);
+  fs::create_directories(fs::path(a.out) / "overlay");
+  if (a.save_mesh) fs::create_directories(fs::path(a.out) / "mesh");
+  cv::VideoWriter video;
+  host::StageTimer timer;
+  const auto start = std::chrono::steady_clock::now();
+  int frames = 0;
+  const bool show_progress = source.is_video() || source.frame_count() > 1;
+  while (true) {
+    std::optional<host::Frame> frame;
+    {
+      host::ScopedStage s(timer, "decode");
+      frame = source.next();
+    }
+    if (!frame) break;
+    std::vector<host::PersonDetection> people;
+    if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) people = host::read_openpose_json(*j);
+    else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) people = host::read_bbox_json(*b);
+    std::vector<host::PersonResult> results = pipeline.process(frame->image, people, timer);
+    cv::Mat picture;
+    if (!a.no_overlay) {
+      host::ScopedStage s(timer, "render");
+      picture = host::render_overlay(frame->image, results, pipeline.model().faces);
+    }
+    {
+      host::ScopedStage s(timer, "write");
+      const std::string stem = (fs::path(a.out) / frame->name).string();
+      host::write_frame_json(stem + ".json", frame->name, frame->image.size(), results);
+      host::write_frame_npz(stem + ".npz", results);
+      if (a.save_mesh) host::write_meshes((fs::path(a.out) / "mesh" / frame->name).string(), results, pipeline.model().faces);
+      if (!picture.empty()) {
+        cv::imwrite((fs::path(a.out) / "overlay" / (frame->name + ".png")).string(), picture);
+        if (source.is_video()) {
+          if (!video.isOpened())
+            video.open((fs::path(a.out) / (source.stem() + ".mp4")).string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                       source.fps(), picture.size());
+          if (video.isOpened()) video.write(picture);
+        }
+      }
+    }
+    ++frames;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (show_progress) progress(frames, source.frame_count(), seconds);
+    if (a.profile) {
+      std::cerr << (show_progress ? "\n" : "") << "frame " << frame->name << " (" << results.size() << " people):";
+      for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
+      std::cerr << "\n";
+    }
+  }
+  if (show_progress) std::cerr << "\n";
+  if (a.profile && frames > 0) {
+    std::cerr << "mean over " << frames << " frame(s):";
+    for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
+    std::cerr << "\n";
+  }
+  if (source.skipped()) std::cerr << "vkmocap: " << source.skipped() << " frame(s) could not be decoded and were skipped\n";
+  std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
+  return kOk;
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* sub = app.add_subcommand("run", "whole-body capture (FM-CP) of images, a folder, a video or a webcam");
+  auto a = std::make_shared<RunArgs>();
+  sub->add_option("--input", a->input, "image, folder of images, video file, or webcam[:N]")->required();
+  sub->add_option("--out", a->out, "output folder (default: out)");
+  sub->add_option("--boxes", a->boxes, "FrankMocap bbox JSON: a file, or a folder with <frame>.json");
+  sub->add_option("--keypoints", a->keypoints, "OpenPose JSON: a file, or a folder with <frame>_keypoints.json");
+  sub->add_option("--smplx", a->files.smplx_model, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
+  sub->add_option("--body-checkpoint", a->files.body_checkpoint, "FrankMocap body module checkpoint");
+  sub->add_option("--hand-checkpoint", a->files.hand_checkpoint, "FrankMocap hand module checkpoint");
+  sub->add_option("--hand-mean", a->files.hand_mean, "FrankMocap's mean_mano_params.pkl");
+  sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
+  sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
+  sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
+  sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");
+  sub->add_flag("--no-overlay", a->no_overlay, "skip the rendered overlays");
+  return {sub, [&global, a]() { return run(global, *a); }};
+}
+
+}  // namespace vkm::cli

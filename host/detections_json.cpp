@@ -1,0 +1,100 @@
+#include "host/detections_json.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <stdexcept>
+
+namespace vkm::host {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+std::optional<Box> box_from(const nlohmann::json& j, const std::string& path, const char* what) {
+  if (j.is_null()) return std::nullopt;
+  if (!j.is_array() || j.size() != 4 || !std::all_of(j.begin(), j.end(), [](auto& v) { return v.is_number(); }))
+    throw std::runtime_error(path + ": " + what + " must be [x, y, w, h] numbers");
+  Box b{j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), j[3].get<double>()};
+  if (!(b.w > 0 && b.h > 0)) return std::nullopt;
+  return b;
+}
+
+void append_points(const nlohmann::json& person, const char* key, std::size_t count, std::vector<Keypoint>& out,
+                   const std::string& path) {
+  const std::size_t first = out.size();
+  out.resize(first + count);
+  if (!person.contains(key) || person[key].empty()) return;  // absent: zero confidence
+  const auto& a = person[key];
+  if (!a.is_array() || a.size() != 3 * count)
+    throw std::runtime_error(path + ": '" + key + "' must hold " + std::to_string(3 * count) + " numbers");
+  for (std::size_t i = 0; i < count; ++i)
+    out[first + i] = {a[3 * i].get<float>(), a[3 * i + 1].get<float>(), a[3 * i + 2].get<float>()};
+}
+
+}  // namespace
+
+std::vector<PersonDetection> read_bbox_json(const std::string& path) {
+  nlohmann::json j = read_json(path);
+  std::vector<PersonDetection> people;
+  if (!j.contains("body_bbox_list")) throw std::runtime_error(path + ": no 'body_bbox_list'");
+  const auto& bodies = j["body_bbox_list"];
+  const nlohmann::json hands = j.value("hand_bbox_list", nlohmann::json::array());
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    std::optional<Box> body = box_from(bodies[i], path, "a body box");
+    if (!body) continue;
+    PersonDetection p;
+    p.body = *body;
+    if (i < hands.size() && hands[i].is_object()) {
+      if (hands[i].contains("left_hand")) p.left_hand = box_from(hands[i]["left_hand"], path, "a hand box");
+      if (hands[i].contains("right_hand")) p.right_hand = box_from(hands[i]["right_hand"], path, "a hand box");
+    }
+    people.push_back(p);
+  }
+  return people;
+}
+
+std::optional<Box> box_of(const std::vector<Keypoint>& pts, std::size_t first, std::size_t count, float threshold) {
+  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+  int n = 0;
+  for (std::size_t i = first; i < first + count && i < pts.size(); ++i)
+    if (pts[i].confidence > threshold) {
+      x0 = std::min(x0, pts[i].x), y0 = std::min(y0, pts[i].y), x1 = std::max(x1, pts[i].x), y1 = std::max(y1, pts[i].y);
+      ++n;
+    }
+  if (n < 2 || x1 - x0 < 1 || y1 - y0 < 1) return std::nullopt;
+  return Box{x0, y0, x1 - x0, y1 - y0};
+}
+
+std::vector<PersonDetection> read_openpose_json(const std::string& path) {
+  nlohmann::json j = read_json(path);
+  if (!j.contains("people") || !j["people"].is_array()) throw std::runtime_error(path + ": no 'people' list");
+  std::vector<PersonDetection> people;
+  for (const auto& person : j["people"]) {
+    PersonDetection p;
+    append_points(person, "pose_keypoints_2d", 25, p.keypoints, path);
+    append_points(person, "hand_left_keypoints_2d", 21, p.keypoints, path);
+    append_points(person, "hand_right_keypoints_2d", 21, p.keypoints, path);
+    append_points(person, "face_keypoints_2d", 70, p.keypoints, path);
+    // The body box spans the body keypoints, grown for the head and feet the skeleton
+    // misses; hand boxes span each hand's keypoints.
+    std::optional<Box> body = box_of(p.keypoints, 0, 25, 0.05f);
+    if (!body) continue;
+    const double grow = 0.1 * std::max(body->w, body->h);
+    p.body = {body->x - grow, body->y - grow, body->w + 2 * grow, body->h + 2 * grow};
+    p.left_hand = box_of(p.keypoints, 25, 21, 0.05f);
+    p.right_hand = box_of(p.keypoints, 46, 21, 0.05f);
+    people.push_back(p);
+  }
+  return people;
+}
+
+}  // namespace vkm::host

@@ -1,0 +1,36 @@
+#pragma once
+// Boxes and keypoints from JSON files, the formats FrankMocap and OpenPose write:
+//  FrankMocap bbox JSON: {"body_bbox_list": [[x, y, w, h], ...],
+//                         "hand_bbox_list": [{"left_hand": [x, y, w, h], "right_hand": [...]}, ...]}
+//  OpenPose JSON: {"people": [{"pose_keypoints_2d": [x, y, c] * 25,
+//                  "hand_left_keypoints_2d": 21 * 3, "hand_right_keypoints_2d": 21 * 3,
+//                  "face_keypoints_2d": 70 * 3}, ...]}
+// Boxes from keypoints: the body keypoints' extent grown by 10% of its long side
+// (the skeleton misses the top of the head and the feet), and each hand's extent
+// (the hand crop adds its own margin). Errors name the file.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "host/crops.hpp"
+
+namespace vkm::host {
+
+struct Keypoint {
+  float x = 0, y = 0, confidence = 0;
+};
+
+struct PersonDetection {
+  Box body;
+  std::optional<Box> left_hand, right_hand;
+  // OpenPose order: BODY_25, left hand 21, right hand 21, face 70 (empty when not given).
+  std::vector<Keypoint> keypoints;
+};
+
+std::vector<PersonDetection> read_bbox_json(const std::string& path);
+std::vector<PersonDetection> read_openpose_json(const std::string& path);
+
+// Box of the keypoints with confidence above `threshold`, or nothing.
+std::optional<Box> box_of(const std::vector<Keypoint>& points, std::size_t first, std::size_t count, float threshold);
+
+}  // namespace vkm::host

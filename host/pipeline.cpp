@@ -1,0 +1,135 @@
+#include "host/pipeline.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "host/weak_perspective.hpp"
+#include "models/checkpoint.hpp"
+
+namespace vkm::host {
+namespace {
+
+void require(const std::string& path, const std::string& what, const std::string& where) {
+  if (path.empty()) throw std::runtime_error("missing " + what + " (" + where + ")");
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(path + ": no such file; it is the " + what + " (" + where + ")");
+}
+
+// Left hands go through the network mirrored: x of the translation and y, z of every axis-angle negate back.
+HandEstimate unmirror(const models::RowMatrixF& out, Eigen::Index row, bool left) {
+  HandEstimate h;
+  Eigen::Matrix<float, 48, 1> pose = out.row(row).segment(3, 48).transpose();
+  if (left)
+    for (int k = 0; k < 16; ++k) pose[3 * k + 1] = -pose[3 * k + 1], pose[3 * k + 2] = -pose[3 * k + 2];
+  h.global_orient = pose.head<3>();
+  h.fingers = pose.tail<45>();
+  return h;
+}
+
+}  // namespace
+
+Pipeline::Pipeline(Context& ctx, const PipelineFiles& f) : ctx_(ctx) {
+  require(f.smplx_model, "SMPL-X body model",
+          "--smplx: the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup");
+  require(f.body_checkpoint, "body module checkpoint",
+          "--body-checkpoint: FrankMocap's extra_data/body_module/pretrained_weights/*.pt");
+  require(f.hand_checkpoint, "hand module checkpoint",
+          "--hand-checkpoint: FrankMocap's extra_data/hand_module/pretrained_weights/pose_shape_best.pth");
+  require(f.hand_mean, "hand module's mean parameters", "--hand-mean: FrankMocap's extra_data/hand_module/mean_mano_params.pkl");
+  model_ = smplx::load_model(f.smplx_model);
+  model_f_ = model_.cast<float>();
+  body_ = std::make_unique<models::BodyRegressor>(ctx, io::load_checkpoint(f.body_checkpoint));
+  hand_ = std::make_unique<models::HandRegressor>(ctx, io::load_checkpoint(f.hand_checkpoint),
+                                                  models::read_hand_mean_pose(f.hand_mean));
+}
+
+std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<PersonDetection> people,
+                                            StageTimer& timer) {
+  // Stable order: larger bodies first.
+  std::stable_sort(people.begin(), people.end(),
+                   [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
+  std::vector<PersonResult> results;
+  std::vector<float> body_batch, hand_batch;
+  struct HandRef {
+    std::size_t person;
+    bool left;
+  };
+  std::vector<HandRef> hands;
+  {
+    ScopedStage s(timer, "crop");
+    for (const PersonDetection& d : people) {
+      PersonResult r;
+      r.detection = d;
+      if (!crop_body(image, d.body, r.body_crop)) continue;
+      body_batch.insert(body_batch.end(), r.body_crop.input.begin(), r.body_crop.input.end());
+      for (bool left : {false, true}) {
+        const std::optional<Box>& box = left ? d.left_hand : d.right_hand;
+        HandCrop hc;
+        if (!box || !crop_hand(image, *box, left, hc)) continue;
+        hand_batch.insert(hand_batch.end(), hc.input.begin(), hc.input.end());
+        hands.push_back({results.size(), left});
+        (left ? r.left_crop : r.right_crop) = std::move(hc);
+      }
+      results.push_back(std::move(r));
+    }
+  }
+  if (results.empty()) return results;
+
+  models::BodyOutput body;
+  {
+    ScopedStage s(timer, "body net");
+    body = body_->run(body_batch, uint32_t(results.size()));
+  }
+  models::HandOutput hand;
+  if (!hands.empty()) {
+    ScopedStage s(timer, "hand nets");
+    hand = hand_->run(hand_batch, uint32_t(hands.size()));
+  }
+  {
+    ScopedStage s(timer, "integration");
+    for (std::size_t p = 0; p < results.size(); ++p) {
+      CopyPasteInput in;
+      for (int j = 0; j < 24; ++j)
+        in.body_rotmat[j] = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&body.rotmat[(p * 24 + j) * 9]);
+      in.betas = body.betas.row(Eigen::Index(p)).transpose();
+      for (std::size_t h = 0; h < hands.size(); ++h)
+        if (hands[h].person == p) (hands[h].left ? in.left : in.right) = unmirror(hand.output_61, Eigen::Index(h), hands[h].left);
+      results[p].params = copy_paste(in);
+      results[p].body_camera = body.camera.row(Eigen::Index(p)).transpose();
+    }
+  }
+  {
+    ScopedStage s(timer, "skinning");
+    const int B = int(results.size());
+    smplx::Params<float> params = smplx::Params<float>::zeros(B, model_f_.num_betas(), model_f_.num_expression(), 45);
+    for (int b = 0; b < B; ++b) {
+      const CopyPasteResult& c = results[b].params;
+      params.global_orient.row(b) = c.global_orient.transpose();
+      params.body_pose.row(b) = c.body_pose.transpose();
+      params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
+      params.right_hand_pose.row(b) = c.right_hand_pose.transpose();
+      const int nb = std::min(10, model_f_.num_betas());
+      params.betas.row(b).head(nb) = c.betas.head(nb).transpose();
+    }
+    smplx::ForwardOptions options;
+    options.use_pca = false;  // FrankMocap: 45-d hand poses relative to the mean hand
+    options.flat_hand_mean = false;
+    smplx::Output<float> out = smplx::forward(model_f_, params, options);
+    const std::vector<int> openpose = smplx::openpose_joint_map(false);
+    for (int b = 0; b < B; ++b) {
+      PersonResult& r = results[b];
+      const double ratio = r.body_crop.scale_ratio;
+      const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
+      r.vertices = crop_to_image(camera_to_crop(out.vertices[b], r.body_camera, CameraModel::body), ratio, tl);
+      r.joints_3d.resize(Eigen::Index(openpose.size()), 3);
+      for (std::size_t k = 0; k < openpose.size(); ++k) r.joints_3d.row(Eigen::Index(k)) = out.joints[b].row(openpose[k]);
+      r.joints_2d = crop_to_image(camera_to_crop(r.joints_3d, r.body_camera, CameraModel::body), ratio, tl).leftCols(2);
+      r.image_scale = r.body_camera[0] * 112.0 / ratio;
+      r.image_translation = tl + Eigen::Vector2d::Constant(112.0 / ratio) +
+                            112.0 / ratio * Eigen::Vector2d(r.body_camera[1], r.body_camera[2]);
+    }
+  }
+  return results;
+}
+
+}  // namespace vkm::host

@@ -1,0 +1,85 @@
+#pragma once
+// One frame through the system (FM-CP): boxes -> crops -> body and hand
+// regression (every person's body and both hands batched) -> copy-paste
+// integration -> SMPL-X -> projection to the image.
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compute/context.hpp"
+#include "host/copy_paste.hpp"
+#include "host/crops.hpp"
+#include "host/detections_json.hpp"
+#include "models/regressors.hpp"
+#include "smplx/forward.hpp"
+#include "smplx/model.hpp"
+
+namespace vkm::host {
+
+struct PipelineFiles {
+  std::string smplx_model, body_checkpoint, hand_checkpoint, hand_mean;
+};
+
+struct PersonResult {
+  PersonDetection detection;
+  BodyCrop body_crop;
+  std::optional<HandCrop> left_crop, right_crop;
+  Eigen::Vector3f body_camera;  // (s, tx, ty) in crop terms
+  CopyPasteResult params;
+  smplx::RowMatrix<float> vertices;   // V x 3, image coordinates (x, y pixels; z relative depth)
+  smplx::RowMatrix<float> joints_3d;  // OpenPose order (118), model space (metres, camera-aligned)
+  smplx::RowMatrix<float> joints_2d;  // OpenPose order, image pixels
+  double image_scale = 0;             // pixels per model unit in the original image
+  Eigen::Vector2d image_translation;  // image position of the model origin
+};
+
+// Wall-clock time per stage, accumulated over frames.
+class StageTimer {
+ public:
+  void add(const std::string& stage, double ms) {
+    if (!totals_.count(stage)) order_.push_back(stage);
+    totals_[stage] += ms;
+    last_[stage] = ms;
+  }
+  const std::vector<std::string>& stages() const { return order_; }
+  double total(const std::string& s) const { return totals_.count(s) ? totals_.at(s) : 0; }
+  double last(const std::string& s) const { return last_.count(s) ? last_.at(s) : 0; }
+
+ private:
+  std::vector<std::string> order_;
+  std::map<std::string, double> totals_, last_;
+};
+
+class ScopedStage {
+ public:
+  ScopedStage(StageTimer& timer, std::string stage) : timer_(timer), stage_(std::move(stage)) {}
+  ~ScopedStage() {
+    timer_.add(stage_, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count());
+  }
+
+ private:
+  StageTimer& timer_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+class Pipeline {
+ public:
+  // Throws with a message naming the missing file, what it is for and where to get it.
+  Pipeline(Context& context, const PipelineFiles& files);
+
+  std::vector<PersonResult> process(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer);
+  const smplx::ModelData<float>& model() const { return model_f_; }
+
+ private:
+  Context& ctx_;
+  smplx::Model model_;
+  smplx::ModelData<float> model_f_;
+  std::unique_ptr<models::BodyRegressor> body_;
+  std::unique_ptr<models::HandRegressor> hand_;
+};
+
+}  // namespace vkm::host
