@@ -29,6 +29,7 @@ struct RunArgs {
   host::PipelineFiles files;
   int start_frame = 0, end_frame = -1;
   bool save_mesh = false, profile = false, no_overlay = false;
+  host::PipelineOptions options;
 };
 
 // The JSON for a frame: FILE itself, or DIR/<name>.json (also <name>_bbox.json, <name>_keypoints.json).
@@ -57,7 +58,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
                 "built-in detection is not part of this version");
   host::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
   Context ctx(context_options(global));
-  host::Pipeline pipeline(ctx, a.files);
+  host::Pipeline pipeline(ctx, a.files, a.options);
   fs::create_directories(fs::path(a.out) / "overlay");
   if (a.save_mesh) fs::create_directories(fs::path(a.out) / "mesh");
   cv::VideoWriter video;
@@ -133,6 +134,7 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
   sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
+  sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");
   sub->add_flag("--no-overlay", a->no_overlay, "skip the rendered overlays");
   return {sub, [&global, a]() { return run(global, *a); }};

@@ -28,7 +28,7 @@ HandEstimate unmirror(const models::RowMatrixF& out, Eigen::Index row, bool left
 
 }  // namespace
 
-Pipeline::Pipeline(Context& ctx, const PipelineFiles& f) : ctx_(ctx) {
+Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options) : ctx_(ctx), options_(options) {
   require(f.smplx_model, "SMPL-X body model",
           "--smplx: the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup");
   require(f.body_checkpoint, "body module checkpoint",
@@ -43,18 +43,46 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f) : ctx_(ctx) {
                                                   models::read_hand_mean_pose(f.hand_mean));
 }
 
+smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, bool with_hands) const {
+  const int B = int(people.size());
+  smplx::Params<float> params = smplx::Params<float>::zeros(B, model_f_.num_betas(), model_f_.num_expression(), 45);
+  for (int b = 0; b < B; ++b) {
+    const CopyPasteResult& c = people[b].params;
+    params.global_orient.row(b) = c.global_orient.transpose();
+    params.body_pose.row(b) = c.body_pose.transpose();
+    if (with_hands) {
+      params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
+      params.right_hand_pose.row(b) = c.right_hand_pose.transpose();
+    }
+    const int nb = std::min(10, model_f_.num_betas());
+    params.betas.row(b).head(nb) = c.betas.head(nb).transpose();
+  }
+  smplx::ForwardOptions options;
+  options.use_pca = false;  // FrankMocap: 45-d hand poses relative to the mean hand
+  options.flat_hand_mean = false;
+  return smplx::forward(model_f_, params, options);
+}
+
+void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b) const {
+  static const std::vector<int> openpose = smplx::openpose_joint_map(false);
+  const double ratio = r.body_crop.scale_ratio;
+  const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
+  r.vertices = crop_to_image(camera_to_crop(out.vertices[b], r.body_camera, CameraModel::body), ratio, tl);
+  r.joints_3d.resize(Eigen::Index(openpose.size()), 3);
+  for (std::size_t k = 0; k < openpose.size(); ++k) r.joints_3d.row(Eigen::Index(k)) = out.joints[b].row(openpose[k]);
+  r.joints_2d = crop_to_image(camera_to_crop(r.joints_3d, r.body_camera, CameraModel::body), ratio, tl).leftCols(2);
+  r.image_scale = r.body_camera[0] * 112.0 / ratio;
+  r.image_translation = tl + Eigen::Vector2d::Constant(112.0 / ratio) +
+                        112.0 / ratio * Eigen::Vector2d(r.body_camera[1], r.body_camera[2]);
+}
+
 std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<PersonDetection> people,
                                             StageTimer& timer) {
   // Stable order: larger bodies first.
   std::stable_sort(people.begin(), people.end(),
                    [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
   std::vector<PersonResult> results;
-  std::vector<float> body_batch, hand_batch;
-  struct HandRef {
-    std::size_t person;
-    bool left;
-  };
-  std::vector<HandRef> hands;
+  std::vector<float> body_batch;
   {
     ScopedStage s(timer, "crop");
     for (const PersonDetection& d : people) {
@@ -62,14 +90,6 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
       r.detection = d;
       if (!crop_body(image, d.body, r.body_crop)) continue;
       body_batch.insert(body_batch.end(), r.body_crop.input.begin(), r.body_crop.input.end());
-      for (bool left : {false, true}) {
-        const std::optional<Box>& box = left ? d.left_hand : d.right_hand;
-        HandCrop hc;
-        if (!box || !crop_hand(image, *box, left, hc)) continue;
-        hand_batch.insert(hand_batch.end(), hc.input.begin(), hc.input.end());
-        hands.push_back({results.size(), left});
-        (left ? r.left_crop : r.right_crop) = std::move(hc);
-      }
       results.push_back(std::move(r));
     }
   }
@@ -79,6 +99,47 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   {
     ScopedStage s(timer, "body net");
     body = body_->run(body_batch, uint32_t(results.size()));
+  }
+  for (std::size_t p = 0; p < results.size(); ++p) {
+    CopyPasteInput in;
+    for (int j = 0; j < 24; ++j)
+      in.body_rotmat[j] = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&body.rotmat[(p * 24 + j) * 9]);
+    in.betas = body.betas.row(Eigen::Index(p)).transpose();
+    results[p].params = copy_paste(in);  // the body alone; hands are pasted below
+    results[p].body_camera = body.camera.row(Eigen::Index(p)).transpose();
+  }
+  if (options_.fast) {
+    // Hand boxes from the body's own hand joints (OpenPose rows 25..45 left, 46..66 right).
+    ScopedStage s(timer, "fast hand boxes");
+    smplx::Output<float> out = skin(results, false);
+    for (std::size_t p = 0; p < results.size(); ++p) {
+      project(results[p], out, int(p));
+      std::vector<Keypoint> pts;
+      for (Eigen::Index k = 0; k < results[p].joints_2d.rows(); ++k)
+        pts.push_back({results[p].joints_2d(k, 0), results[p].joints_2d(k, 1), 1.f});
+      PersonDetection& d = results[p].detection;
+      if (!d.left_hand) d.left_hand = box_of(pts, 25, 21, 0.5f);
+      if (!d.right_hand) d.right_hand = box_of(pts, 46, 21, 0.5f);
+    }
+  }
+
+  struct HandRef {
+    std::size_t person;
+    bool left;
+  };
+  std::vector<HandRef> hands;
+  std::vector<float> hand_batch;
+  {
+    ScopedStage s(timer, "crop");
+    for (std::size_t p = 0; p < results.size(); ++p)
+      for (bool left : {false, true}) {
+        const std::optional<Box>& box = left ? results[p].detection.left_hand : results[p].detection.right_hand;
+        HandCrop hc;
+        if (!box || !crop_hand(image, *box, left, hc)) continue;
+        hand_batch.insert(hand_batch.end(), hc.input.begin(), hc.input.end());
+        hands.push_back({p, left});
+        (left ? results[p].left_crop : results[p].right_crop) = std::move(hc);
+      }
   }
   models::HandOutput hand;
   if (!hands.empty()) {
@@ -95,39 +156,12 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
       for (std::size_t h = 0; h < hands.size(); ++h)
         if (hands[h].person == p) (hands[h].left ? in.left : in.right) = unmirror(hand.output_61, Eigen::Index(h), hands[h].left);
       results[p].params = copy_paste(in);
-      results[p].body_camera = body.camera.row(Eigen::Index(p)).transpose();
     }
   }
   {
     ScopedStage s(timer, "skinning");
-    const int B = int(results.size());
-    smplx::Params<float> params = smplx::Params<float>::zeros(B, model_f_.num_betas(), model_f_.num_expression(), 45);
-    for (int b = 0; b < B; ++b) {
-      const CopyPasteResult& c = results[b].params;
-      params.global_orient.row(b) = c.global_orient.transpose();
-      params.body_pose.row(b) = c.body_pose.transpose();
-      params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
-      params.right_hand_pose.row(b) = c.right_hand_pose.transpose();
-      const int nb = std::min(10, model_f_.num_betas());
-      params.betas.row(b).head(nb) = c.betas.head(nb).transpose();
-    }
-    smplx::ForwardOptions options;
-    options.use_pca = false;  // FrankMocap: 45-d hand poses relative to the mean hand
-    options.flat_hand_mean = false;
-    smplx::Output<float> out = smplx::forward(model_f_, params, options);
-    const std::vector<int> openpose = smplx::openpose_joint_map(false);
-    for (int b = 0; b < B; ++b) {
-      PersonResult& r = results[b];
-      const double ratio = r.body_crop.scale_ratio;
-      const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
-      r.vertices = crop_to_image(camera_to_crop(out.vertices[b], r.body_camera, CameraModel::body), ratio, tl);
-      r.joints_3d.resize(Eigen::Index(openpose.size()), 3);
-      for (std::size_t k = 0; k < openpose.size(); ++k) r.joints_3d.row(Eigen::Index(k)) = out.joints[b].row(openpose[k]);
-      r.joints_2d = crop_to_image(camera_to_crop(r.joints_3d, r.body_camera, CameraModel::body), ratio, tl).leftCols(2);
-      r.image_scale = r.body_camera[0] * 112.0 / ratio;
-      r.image_translation = tl + Eigen::Vector2d::Constant(112.0 / ratio) +
-                            112.0 / ratio * Eigen::Vector2d(r.body_camera[1], r.body_camera[2]);
-    }
+    smplx::Output<float> out = skin(results, true);
+    for (std::size_t p = 0; p < results.size(); ++p) project(results[p], out, int(p));
   }
   return results;
 }

@@ -23,6 +23,12 @@ struct PipelineFiles {
   std::string smplx_model, body_checkpoint, hand_checkpoint, hand_mean;
 };
 
+struct PipelineOptions {
+  // The paper's fast mode: hand boxes from the body estimate's projected hand
+  // joints, for people whose hand boxes were not given.
+  bool fast = false;
+};
+
 struct PersonResult {
   PersonDetection detection;
   BodyCrop body_crop;
@@ -69,7 +75,7 @@ class ScopedStage {
 class Pipeline {
  public:
   // Throws with a message naming the missing file, what it is for and where to get it.
-  Pipeline(Context& context, const PipelineFiles& files);
+  Pipeline(Context& context, const PipelineFiles& files, PipelineOptions options = {});
 
   std::vector<PersonResult> process(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer);
   const smplx::ModelData<float>& model() const { return model_f_; }
@@ -80,6 +86,10 @@ class Pipeline {
   smplx::ModelData<float> model_f_;
   std::unique_ptr<models::BodyRegressor> body_;
   std::unique_ptr<models::HandRegressor> hand_;
+  PipelineOptions options_;
+
+  smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;
+  void project(PersonResult& person, const smplx::Output<float>& out, int b) const;
 };
 
 }  // namespace vkm::host

@@ -205,3 +205,37 @@ TEST(RunCli, AVideoRunsWithProgressAndWritesAnMp4) {
 
 }  // namespace
 }  // namespace vkm::models
+
+namespace vkm::models {
+namespace {
+
+TEST(RunCli, FastModeTakesHandBoxesFromTheBodyEstimate) {
+  namespace fs = std::filesystem;
+  const std::string f = std::getenv("VKMOCAP_FIXTURES") ? std::getenv("VKMOCAP_FIXTURES") : "fixtures";
+  const fs::path out = fs::temp_directory_path() / "vkmocap_run_fast";
+  fs::remove_all(out);
+  const std::string boxes = (fs::temp_directory_path() / "vkmocap_body_only.json").string();
+  std::ofstream(boxes) << R"({"body_bbox_list": [[150, 20, 200, 300]], "hand_bbox_list": [{}]})";
+  // A head that returns an upright rest pose: the T-pose's hands are left and right of the box's centre.
+  const std::string cmd = std::string(VKMOCAP_BINARY) + " run --fast --smplx " VKMOCAP_SOURCE_DIR
+                          "/../shared/golden/smplx/SMPLX_NEUTRAL.npz --body-checkpoint " + f +
+                          "/body_rest_pose.pt --hand-checkpoint " + f + "/hand_full_random.pth --hand-mean " + f +
+                          "/mean_mano_params.pkl --input " + kMessi + " --boxes " + boxes + " --out " + out.string() +
+                          " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
+  ASSERT_EQ(j["people"].size(), 1u);
+  const auto& p = j["people"][0];
+  ASSERT_FALSE(p["left_hand_box"].is_null());
+  ASSERT_FALSE(p["right_hand_box"].is_null());
+  const double centre = 150 + 100;
+  EXPECT_GT(p["left_hand_box"][0].get<double>(), centre);   // the body's left is the image's right
+  EXPECT_LT(p["right_hand_box"][0].get<double>(), centre);
+  // The hands were regressed: their finger poses are not the zeros of a missing hand.
+  double sum = 0;
+  for (const auto& v : p["smplx"]["left_hand_pose"]) sum += std::abs(v.get<double>());
+  EXPECT_GT(sum, 0.0);
+}
+
+}  // namespace
+}  // namespace vkm::models
