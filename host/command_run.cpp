@@ -49,7 +49,7 @@ void progress(int done, int total, double seconds) {
   } else {
     std::cerr << "\r" << done << " frames";
   }
-  std::cerr << ", " << std::fixed << std::setprecision(2) << fps << " frames/s" << std::defaultfloat << std::flush;
+  std::cerr << ", " << std::fixed << std::setprecision(2) << fps << " frames/s" << std::flush;
 }
 
 int run(const GlobalOptions& global, const RunArgs& a) {
@@ -102,14 +102,15 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (show_progress) progress(frames, source.frame_count(), seconds);
     if (a.profile) {
-      std::cerr << (show_progress ? "\n" : "") << "frame " << frame->name << " (" << results.size() << " people):";
+      std::cerr << (show_progress ? "\n" : "") << std::fixed << std::setprecision(1) << "frame " << frame->name << " ("
+                << results.size() << " people):";
       for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
       std::cerr << "\n";
     }
   }
   if (show_progress) std::cerr << "\n";
   if (a.profile && frames > 0) {
-    std::cerr << "mean over " << frames << " frame(s):";
+    std::cerr << std::fixed << std::setprecision(1) << "mean over " << frames << " frame(s):";
     for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
     std::cerr << "\n";
   }

@@ -84,7 +84,7 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   std::vector<PersonResult> results;
   std::vector<float> body_batch;
   {
-    ScopedStage s(timer, "crop");
+    ScopedStage s(timer, "crop bodies");
     for (const PersonDetection& d : people) {
       PersonResult r;
       r.detection = d;
@@ -130,7 +130,7 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   std::vector<HandRef> hands;
   std::vector<float> hand_batch;
   {
-    ScopedStage s(timer, "crop");
+    ScopedStage s(timer, "crop hands");
     for (std::size_t p = 0; p < results.size(); ++p)
       for (bool left : {false, true}) {
         const std::optional<Box>& box = left ? results[p].detection.left_hand : results[p].detection.right_hand;
