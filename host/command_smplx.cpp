@@ -48,21 +48,6 @@ void apply_demo_pose(smplx::CaseFile& c) {
   if (c.params.expression.cols() > 1) c.params.expression(0, 1) = 1.5;  // smile, where the model has it
 }
 
-smplx::Params<float> to_float(const smplx::Params<double>& d) {
-  smplx::Params<float> p;
-  p.betas = d.betas.cast<float>();
-  p.expression = d.expression.cast<float>();
-  p.global_orient = d.global_orient.cast<float>();
-  p.body_pose = d.body_pose.cast<float>();
-  p.left_hand_pose = d.left_hand_pose.cast<float>();
-  p.right_hand_pose = d.right_hand_pose.cast<float>();
-  p.jaw_pose = d.jaw_pose.cast<float>();
-  p.leye_pose = d.leye_pose.cast<float>();
-  p.reye_pose = d.reye_pose.cast<float>();
-  p.transl = d.transl.cast<float>();
-  return p;
-}
-
 template <class S>
 io::NpzEntry stack(const std::vector<smplx::RowMatrix<S>>& mats) {
   io::NpzEntry e;
@@ -82,7 +67,7 @@ std::pair<std::vector<smplx::RowMatrix<double>>, std::vector<smplx::RowMatrix<do
   Context ctx(context_options(global));
   smplx::ModelData<float> model_f = model.cast<float>();
   smplx::VulkanForward vulkan(ctx, model_f, c.options);
-  smplx::Output<float> out = vulkan.forward(to_float(c.params));
+  smplx::Output<float> out = vulkan.forward(c.params.cast<float>());
   for (auto& v : out.vertices) verts.push_back(v.cast<double>());
   for (auto& j : out.joints) joints.push_back(j.cast<double>());
   return {verts, joints};

@@ -100,12 +100,16 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
     ScopedStage s(timer, "body net");
     body = body_->run(body_batch, uint32_t(results.size()));
   }
-  for (std::size_t p = 0; p < results.size(); ++p) {
+  // The body module's estimate of person p, before any hand is pasted in.
+  auto body_estimate = [&](std::size_t p) {
     CopyPasteInput in;
     for (int j = 0; j < 24; ++j)
       in.body_rotmat[j] = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&body.rotmat[(p * 24 + j) * 9]);
     in.betas = body.betas.row(Eigen::Index(p)).transpose();
-    results[p].params = copy_paste(in);  // the body alone; hands are pasted below
+    return in;
+  };
+  for (std::size_t p = 0; p < results.size(); ++p) {
+    results[p].params = copy_paste(body_estimate(p));  // the body alone; hands are pasted below
     results[p].body_camera = body.camera.row(Eigen::Index(p)).transpose();
   }
   if (options_.fast) {
@@ -149,10 +153,7 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   {
     ScopedStage s(timer, "integration");
     for (std::size_t p = 0; p < results.size(); ++p) {
-      CopyPasteInput in;
-      for (int j = 0; j < 24; ++j)
-        in.body_rotmat[j] = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&body.rotmat[(p * 24 + j) * 9]);
-      in.betas = body.betas.row(Eigen::Index(p)).transpose();
+      CopyPasteInput in = body_estimate(p);
       for (std::size_t h = 0; h < hands.size(); ++h)
         if (hands[h].person == p) (hands[h].left ? in.left : in.right) = unmirror(hand.output_61, Eigen::Index(h), hands[h].left);
       results[p].params = copy_paste(in);

@@ -34,6 +34,17 @@ struct Params {
 
   static Params zeros(int batch, int num_betas, int num_expression, int hand_dims);
   int batch() const { return int(global_orient.rows()); }
+
+  template <class T>
+  Params<T> cast() const {
+    Params<T> p;
+    p.betas = betas.template cast<T>(), p.expression = expression.template cast<T>();
+    p.global_orient = global_orient.template cast<T>(), p.body_pose = body_pose.template cast<T>();
+    p.left_hand_pose = left_hand_pose.template cast<T>(), p.right_hand_pose = right_hand_pose.template cast<T>();
+    p.jaw_pose = jaw_pose.template cast<T>(), p.leye_pose = leye_pose.template cast<T>();
+    p.reye_pose = reye_pose.template cast<T>(), p.transl = transl.template cast<T>();
+    return p;
+  }
 };
 
 template <class S>

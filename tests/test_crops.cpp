@@ -12,6 +12,18 @@ namespace {
 
 const char* kMessi = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
 
+// Crop i of the reference: the same bytes, and the network input within float rounding.
+void expect_reference_crop(const cv::Mat& crop, const std::vector<float>& input, const io::NpzFile& ref,
+                           const std::string& crop_key, std::size_t i) {
+  const std::size_t n = 224 * 224 * 3;
+  int differing = 0;
+  for (std::size_t k = 0; k < n; ++k) differing += crop.data[k] != ref.at(crop_key).values[i * n + k];
+  EXPECT_EQ(differing, 0) << crop_key << " " << i;
+  double worst = 0;
+  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(input[k] - ref.at("norm_input").values[i * n + k]));
+  EXPECT_LT(worst, 1e-6) << "network input " << i;
+}
+
 TEST(Crops, BodyCropsMatchTheReference) {
   cv::Mat image = cv::imread(kMessi);
   ASSERT_FALSE(image.empty()) << "needs Debian's opencv-doc (" << kMessi << ")";
@@ -27,13 +39,7 @@ TEST(Crops, BodyCropsMatchTheReference) {
     EXPECT_EQ(crop.br.x, ref.at("crop_br").values[2 * i]);
     EXPECT_EQ(crop.br.y, ref.at("crop_br").values[2 * i + 1]);
     EXPECT_DOUBLE_EQ(crop.scale_ratio, ref.at("bbox_scale_ratio").values[i]);
-    const std::size_t n = 224 * 224 * 3;
-    int differing = 0;
-    for (std::size_t k = 0; k < n; ++k) differing += crop.rgb.data[k] != ref.at("crop_rgb").values[i * n + k];
-    EXPECT_EQ(differing, 0) << "body crop " << i;
-    double worst = 0;
-    for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(crop.input[k] - ref.at("norm_input").values[i * n + k]));
-    EXPECT_LT(worst, 1e-6) << "body input " << i;
+    expect_reference_crop(crop.rgb, crop.input, ref, "crop_rgb", std::size_t(i));
   }
 }
 
@@ -49,13 +55,7 @@ TEST(Crops, HandCropsMatchTheReference) {
     const auto& proc = ref.at("bbox_processed").values;
     EXPECT_EQ(crop.processed, cv::Rect(int(proc[4 * i]), int(proc[4 * i + 1]), int(proc[4 * i + 2]), int(proc[4 * i + 3])));
     EXPECT_DOUBLE_EQ(crop.scale_ratio, ref.at("bbox_scale_ratio").values[i]);
-    const std::size_t n = 224 * 224 * 3;
-    int differing = 0;
-    for (std::size_t k = 0; k < n; ++k) differing += crop.bgr.data[k] != ref.at("crop_bgr").values[i * n + k];
-    EXPECT_EQ(differing, 0) << "hand crop " << i;
-    double worst = 0;
-    for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(crop.input[k] - ref.at("norm_input").values[i * n + k]));
-    EXPECT_LT(worst, 1e-6) << "hand input " << i;
+    expect_reference_crop(crop.bgr, crop.input, ref, "crop_bgr", std::size_t(i));
   }
 }
 

@@ -157,12 +157,7 @@ TEST_P(DefaultModelVulkan, MatchesTheCpuReference) {
                   &p.jaw_pose, &p.transl})
     for (Eigen::Index i = 0; i < x->size(); ++i) x->data()[i] = d(rng);
   Output<double> cpu = pose(p);
-  Params<float> pf;
-  pf.betas = p.betas.cast<float>(), pf.expression = p.expression.cast<float>();
-  pf.global_orient = p.global_orient.cast<float>(), pf.body_pose = p.body_pose.cast<float>();
-  pf.left_hand_pose = p.left_hand_pose.cast<float>(), pf.right_hand_pose = p.right_hand_pose.cast<float>();
-  pf.jaw_pose = p.jaw_pose.cast<float>(), pf.leye_pose = p.leye_pose.cast<float>();
-  pf.reye_pose = p.reye_pose.cast<float>(), pf.transl = p.transl.cast<float>();
+  Params<float> pf = p.cast<float>();
   VulkanForward vulkan(ctx(), mf, full_hands());
   Output<float> gpu = vulkan.forward(pf);
   for (int b = 0; b < batch; ++b) {

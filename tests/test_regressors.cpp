@@ -172,9 +172,15 @@ TEST(RunCli, NoPersonIsAnEmptyResultAndBadInputsAreErrors) {
   EXPECT_TRUE(j["people"].empty());
   // A missing checkpoint: exit 1 and a message naming the file.
   std::string missing = std::string(VKMOCAP_BINARY) + " run --input " + kMessi + " --boxes " + boxes +
+                        " --smplx " VKMOCAP_SOURCE_DIR "/../shared/golden/smplx/SMPLX_NEUTRAL.npz"
                         " --body-checkpoint /nonexistent/body.pt --hand-checkpoint /nonexistent/hand.pth"
                         " --hand-mean /nonexistent/mean.pkl --out " + out.string() + " 2>&1 | grep -q /nonexistent/body.pt";
-  EXPECT_EQ(std::system(missing.c_str()), 0);
+  EXPECT_EQ(std::system(missing.c_str()), 0) << missing;
+  // Without --smplx the default model is data/smplx_default.npz; absent, the message says what it is.
+  std::string no_model = std::string(VKMOCAP_BINARY) + " run --input " + kMessi + " --boxes " + boxes +
+                         " --smplx /nonexistent/model.npz --out " + out.string() +
+                         " 2>&1 | grep -q 'SMPL-X body model'";
+  EXPECT_EQ(std::system(no_model.c_str()), 0) << no_model;
   std::string unreadable = run_command("--input /nonexistent/video.avi --boxes " + boxes + " --out " + out.string() + " 2>/dev/null");
   int status = std::system(unreadable.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);

@@ -54,17 +54,7 @@ TEST_P(GoldenCase, FloatMatchesReference) {
   std::string path = (test::golden_dir() / "smplx" / (GetParam() + ".npz")).string();
   io::NpzFile file = io::read_npz(path);
   CaseFile c = case_from_npz(file, path);
-  Params<float> p;
-  p.betas = c.params.betas.cast<float>();
-  p.expression = c.params.expression.cast<float>();
-  p.global_orient = c.params.global_orient.cast<float>();
-  p.body_pose = c.params.body_pose.cast<float>();
-  p.left_hand_pose = c.params.left_hand_pose.cast<float>();
-  p.right_hand_pose = c.params.right_hand_pose.cast<float>();
-  p.jaw_pose = c.params.jaw_pose.cast<float>();
-  p.leye_pose = c.params.leye_pose.cast<float>();
-  p.reye_pose = c.params.reye_pose.cast<float>();
-  p.transl = c.params.transl.cast<float>();
+  Params<float> p = c.params.cast<float>();
   Output<float> out = forward(model, p, c.options);
   EXPECT_LT(max_abs_difference(out.vertices, file.at("vertices")), 1e-5);
   EXPECT_LT(max_abs_difference(out.joints, file.at("joints")), 1e-5);
@@ -101,21 +91,6 @@ TEST(SmplxCpu, OpenPoseMapSizes) {
 namespace vkm::smplx {
 namespace {
 
-Params<float> to_float(const Params<double>& d) {
-  Params<float> p;
-  p.betas = d.betas.cast<float>();
-  p.expression = d.expression.cast<float>();
-  p.global_orient = d.global_orient.cast<float>();
-  p.body_pose = d.body_pose.cast<float>();
-  p.left_hand_pose = d.left_hand_pose.cast<float>();
-  p.right_hand_pose = d.right_hand_pose.cast<float>();
-  p.jaw_pose = d.jaw_pose.cast<float>();
-  p.leye_pose = d.leye_pose.cast<float>();
-  p.reye_pose = d.reye_pose.cast<float>();
-  p.transl = d.transl.cast<float>();
-  return p;
-}
-
 class VulkanGoldenCase : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(VulkanGoldenCase, MatchesReference) {
@@ -124,11 +99,11 @@ TEST_P(VulkanGoldenCase, MatchesReference) {
   io::NpzFile file = io::read_npz(path);
   CaseFile c = case_from_npz(file, path);
   VulkanForward vulkan(ctx(), model, c.options);
-  Output<float> out = vulkan.forward(to_float(c.params));
+  Output<float> out = vulkan.forward(c.params.cast<float>());
   EXPECT_LT(max_abs_difference(out.vertices, file.at("vertices")), 1e-5);
   EXPECT_LT(max_abs_difference(out.joints, file.at("joints")), 1e-5);
   // A second call with the same batch reuses the recorded sequence.
-  Output<float> again = vulkan.forward(to_float(c.params));
+  Output<float> again = vulkan.forward(c.params.cast<float>());
   EXPECT_LT(max_abs_difference(again.joints, file.at("joints")), 1e-5);
 }
 
