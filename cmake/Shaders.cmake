@@ -9,7 +9,11 @@ function(vkmocap_add_shader_library)
   set(names)
   file(GLOB includes ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl)
   foreach(src ${ARG_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
+    # Compute shaders are named after the file (gemm.comp -> gemm); other stages
+    # keep their stage in the name (mesh.vert -> mesh_vert).
+    get_filename_component(name ${src} NAME)
+    string(REGEX REPLACE "\\.comp$" "" name "${name}")
+    string(REPLACE "." "_" name "${name}")
     set(spv ${gen_dir}/${name}.spv)
     set(cpp ${gen_dir}/${name}.spv.cpp)
     add_custom_command(

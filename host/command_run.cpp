@@ -62,6 +62,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   fs::create_directories(fs::path(a.out) / "overlay");
   if (a.save_mesh) fs::create_directories(fs::path(a.out) / "mesh");
   cv::VideoWriter video;
+  std::unique_ptr<host::MeshRenderer> renderer;  // off-screen Vulkan rendering, one per frame size
   host::StageTimer timer;
   const auto start = std::chrono::steady_clock::now();
   int frames = 0;
@@ -80,7 +81,9 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     cv::Mat picture;
     if (!a.no_overlay) {
       host::ScopedStage s(timer, "render");
-      picture = host::render_overlay(frame->image, results, pipeline.model().faces);
+      if (!renderer || renderer->width() != frame->image.cols || renderer->height() != frame->image.rows)
+        renderer = std::make_unique<host::MeshRenderer>(ctx, frame->image.cols, frame->image.rows);
+      picture = host::render_overlay(frame->image, results, pipeline.model().faces, renderer.get());
     }
     {
       host::ScopedStage s(timer, "write");

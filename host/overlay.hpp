@@ -1,16 +1,17 @@
 #pragma once
 // The picture of a result: the input frame and, beside it, the posed meshes
-// drawn over it (software rasterisation with OpenCV: depth-sorted triangles,
-// shaded by their normal, blended over the frame).
+// drawn over it — with the Vulkan graphics pipeline (MeshRenderer), or with a
+// small software rasteriser (depth-sorted triangles) where no renderer is given.
 #include <opencv2/core.hpp>
 
 #include <vector>
 
+#include "host/mesh_renderer.hpp"
 #include "host/pipeline.hpp"
 
 namespace vkm::host {
 
-cv::Mat render_overlay(const cv::Mat& image, const std::vector<PersonResult>& people,
-                       const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces);
+cv::Mat render_overlay(const cv::Mat& image, const std::vector<PersonResult>& people, const MeshFaces& faces,
+                       MeshRenderer* renderer = nullptr);
 
 }  // namespace vkm::host
