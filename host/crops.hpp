@@ -44,4 +44,8 @@ struct HandCrop {
 bool crop_body(const cv::Mat& image, const Box& box, BodyCrop& crop);
 bool crop_hand(const cv::Mat& image, const Box& box, bool left, HandCrop& crop);
 
+// The same crops' geometry only (no pixels), for crops made on the device.
+bool body_crop_geometry(const Box& box, BodyCrop& crop);
+bool hand_crop_geometry(cv::Size image, const Box& box, bool left, HandCrop& crop);
+
 }  // namespace vkm::host

@@ -28,7 +28,8 @@ HandEstimate unmirror(const models::RowMatrixF& out, Eigen::Index row, bool left
 
 }  // namespace
 
-Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options) : ctx_(ctx), options_(options) {
+Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options)
+    : ctx_(ctx), cropper_(ctx), options_(options) {
   require(f.smplx_model, "SMPL-X body model",
           "--smplx: the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup");
   require(f.body_checkpoint, "body module checkpoint",
@@ -82,23 +83,24 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   std::stable_sort(people.begin(), people.end(),
                    [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
   std::vector<PersonResult> results;
-  std::vector<float> body_batch;
-  {
-    ScopedStage s(timer, "crop bodies");
-    for (const PersonDetection& d : people) {
-      PersonResult r;
-      r.detection = d;
-      if (!crop_body(image, d.body, r.body_crop)) continue;
-      body_batch.insert(body_batch.end(), r.body_crop.input.begin(), r.body_crop.input.end());
-      results.push_back(std::move(r));
-    }
+  std::vector<CropWindow> body_windows;
+  for (const PersonDetection& d : people) {
+    PersonResult r;
+    r.detection = d;
+    if (!body_crop_geometry(d.body, r.body_crop)) continue;
+    body_windows.push_back(body_window(r.body_crop, image.size()));
+    results.push_back(std::move(r));
   }
   if (results.empty()) return results;
-
+  {
+    ScopedStage s(timer, "crop bodies");
+    cropper_.upload_frame(image.isContinuous() ? image : image.clone());
+    cropper_.crop(body_windows, body_->input(uint32_t(results.size())));
+  }
   models::BodyOutput body;
   {
     ScopedStage s(timer, "body net");
-    body = body_->run(body_batch, uint32_t(results.size()));
+    body = body_->run_on_input(uint32_t(results.size()));
   }
   // The body module's estimate of person p, before any hand is pasted in.
   auto body_estimate = [&](std::size_t p) {
@@ -132,23 +134,24 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
     bool left;
   };
   std::vector<HandRef> hands;
-  std::vector<float> hand_batch;
-  {
-    ScopedStage s(timer, "crop hands");
-    for (std::size_t p = 0; p < results.size(); ++p)
-      for (bool left : {false, true}) {
-        const std::optional<Box>& box = left ? results[p].detection.left_hand : results[p].detection.right_hand;
-        HandCrop hc;
-        if (!box || !crop_hand(image, *box, left, hc)) continue;
-        hand_batch.insert(hand_batch.end(), hc.input.begin(), hc.input.end());
-        hands.push_back({p, left});
-        (left ? results[p].left_crop : results[p].right_crop) = std::move(hc);
-      }
-  }
+  std::vector<CropWindow> hand_windows;
+  for (std::size_t p = 0; p < results.size(); ++p)
+    for (bool left : {false, true}) {
+      const std::optional<Box>& box = left ? results[p].detection.left_hand : results[p].detection.right_hand;
+      HandCrop hc;
+      if (!box || !hand_crop_geometry(image.size(), *box, left, hc)) continue;
+      hand_windows.push_back(hand_window(hc));
+      hands.push_back({p, left});
+      (left ? results[p].left_crop : results[p].right_crop) = std::move(hc);
+    }
   models::HandOutput hand;
   if (!hands.empty()) {
+    {
+      ScopedStage s(timer, "crop hands");
+      cropper_.crop(hand_windows, hand_->input(uint32_t(hands.size())));
+    }
     ScopedStage s(timer, "hand nets");
-    hand = hand_->run(hand_batch, uint32_t(hands.size()));
+    hand = hand_->run_on_input(uint32_t(hands.size()));
   }
   {
     ScopedStage s(timer, "integration");

@@ -12,6 +12,7 @@
 #include "compute/context.hpp"
 #include "host/copy_paste.hpp"
 #include "host/crops.hpp"
+#include "host/device_crops.hpp"
 #include "host/detections_json.hpp"
 #include "models/regressors.hpp"
 #include "smplx/forward.hpp"
@@ -31,7 +32,7 @@ struct PipelineOptions {
 
 struct PersonResult {
   PersonDetection detection;
-  BodyCrop body_crop;
+  BodyCrop body_crop;                            // geometry (the pixels are made on the device)
   std::optional<HandCrop> left_crop, right_crop;
   Eigen::Vector3f body_camera;  // (s, tx, ty) in crop terms
   CopyPasteResult params;
@@ -86,6 +87,7 @@ class Pipeline {
   smplx::ModelData<float> model_f_;
   std::unique_ptr<models::BodyRegressor> body_;
   std::unique_ptr<models::HandRegressor> hand_;
+  DeviceCropper cropper_;  // every crop of a frame on the device, in one dispatch per network
   PipelineOptions options_;
 
   smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;

@@ -111,10 +111,20 @@ void BodyRegressor::record(uint32_t B) {
   batch_ = B;
 }
 
+Tensor& BodyRegressor::input(uint32_t B) {
+  if (B == 0) throw Error("regressor: empty batch");
+  if (B != batch_) record(B);
+  return *input_;
+}
+
 BodyOutput BodyRegressor::run(const std::vector<float>& images, uint32_t B) {
   check_images(images, B);
-  if (B != batch_) record(B);
-  input_->upload<float>(nchw_to_channel_major(images, B, 3, 224 * 224));
+  input(B).upload<float>(nchw_to_channel_major(images, B, 3, 224 * 224));
+  return run_on_input(B);
+}
+
+BodyOutput BodyRegressor::run_on_input(uint32_t B) {
+  if (B != batch_) throw Error("regressor: run_on_input for a batch that was not prepared with input()");
   std::vector<float> init(std::size_t(kBodyEstimate) * B);
   for (uint32_t r = 0; r < kBodyEstimate; ++r)
     for (uint32_t b = 0; b < B; ++b) init[std::size_t(r) * B + b] = init_[r];
@@ -167,10 +177,20 @@ void HandRegressor::record(uint32_t B) {
   batch_ = B;
 }
 
+Tensor& HandRegressor::input(uint32_t B) {
+  if (B == 0) throw Error("regressor: empty batch");
+  if (B != batch_) record(B);
+  return *input_;
+}
+
 HandOutput HandRegressor::run(const std::vector<float>& images, uint32_t B) {
   check_images(images, B);
-  if (B != batch_) record(B);
-  input_->upload<float>(nchw_to_channel_major(images, B, 3, 224 * 224));
+  input(B).upload<float>(nchw_to_channel_major(images, B, 3, 224 * 224));
+  return run_on_input(B);
+}
+
+HandOutput HandRegressor::run_on_input(uint32_t B) {
+  if (B != batch_) throw Error("regressor: run_on_input for a batch that was not prepared with input()");
   RowMatrixF mean = hand_mean_params(mean_pose_, int(B));
   std::vector<float> init(std::size_t(kHandParams) * B);
   for (uint32_t r = 0; r < kHandParams; ++r)

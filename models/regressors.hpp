@@ -40,6 +40,9 @@ class BodyRegressor {
   BodyRegressor(Context& ctx, const io::StateDict& checkpoint);
   // images: (B, 3, 224, 224) NCHW, normalised as the reference crops are.
   BodyOutput run(const std::vector<float>& images, uint32_t batch);
+  // The device input of a batch ([3][B][224][224]) for crops made on the device, then run on it.
+  Tensor& input(uint32_t batch);
+  BodyOutput run_on_input(uint32_t batch);
   const Sequence* sequence() const { return seq_.get(); }
   double backbone_macs() const { return backbone_.macs(224, 224); }
 
@@ -65,6 +68,8 @@ class HandRegressor {
   // mean_pose48: FrankMocap's mean_mano_params.pkl `mean_pose`.
   HandRegressor(Context& ctx, const io::StateDict& checkpoint, std::vector<float> mean_pose48);
   HandOutput run(const std::vector<float>& images, uint32_t batch);
+  Tensor& input(uint32_t batch);
+  HandOutput run_on_input(uint32_t batch);
   const Sequence* sequence() const { return seq_.get(); }
 
  private:

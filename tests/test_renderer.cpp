@@ -41,3 +41,59 @@ TEST_F(RendererTest, DrawsCoverageAndKeepsTheNearestSurface) {
 
 }  // namespace
 }  // namespace vkm::host
+
+// ---- Crops on the device ----
+#include <opencv2/imgcodecs.hpp>
+
+#include "host/device_crops.hpp"
+
+namespace vkm::host {
+namespace {
+
+class DeviceCropTest : public test::VulkanTest {};
+
+TEST_F(DeviceCropTest, AllCropsOfAFrameInOneDispatchMatchTheHostCrops) {
+  cv::Mat image = cv::imread("/usr/share/doc/opencv-doc/examples/data/messi5.jpg");
+  ASSERT_FALSE(image.empty());
+  const Box bodies[] = {{65, 61, 395, 281}, {401.3, 203.7, 146.9, 138.2}};
+  const std::pair<Box, bool> hands[] = {{{66.7, 84.2, 40.9, 28.3}, false}, {{337.4, 149.6, 40.2, 33.9}, true},
+                                        {{505.0, 296.0, 43.0, 46.0}, true}};
+  std::vector<CropWindow> windows;
+  std::vector<std::vector<float>> expected;
+  for (const Box& b : bodies) {
+    BodyCrop c;
+    ASSERT_TRUE(crop_body(image, b, c));
+    windows.push_back(body_window(c, image.size()));
+    expected.push_back(c.input);
+  }
+  for (auto [b, left] : hands) {
+    HandCrop c;
+    ASSERT_TRUE(crop_hand(image, b, left, c));
+    windows.push_back(hand_window(c));
+    expected.push_back(c.input);
+  }
+  DeviceCropper cropper(ctx());
+  cropper.upload_frame(image);
+  const std::size_t N = windows.size(), plane = 224 * 224;
+  Tensor input = Tensor::of<float>(ctx(), 3 * N * plane);
+  cropper.crop(windows, input);
+  std::vector<float> got = input.download<float>();  // [3][N][224][224]
+  for (std::size_t i = 0; i < N; ++i) {
+    const float step = i < 2 ? 1 / 255.f / 0.224f : 1 / 255.f / 0.5f;  // one 8-bit step, normalised
+    double worst = 0;
+    std::size_t differing = 0;
+    for (std::size_t c = 0; c < 3; ++c)
+      for (std::size_t k = 0; k < plane; ++k) {
+        double d = std::abs(got[(c * N + i) * plane + k] - expected[i][c * plane + k]);
+        worst = std::max(worst, d);
+        differing += d > 1e-5;
+      }
+    // The kernel follows OpenCV's fixed-point arithmetic; the sample positions are computed in
+    // float (OpenCV: double), which moves a weight by one unit now and then.
+    EXPECT_LE(worst, 1.01 * step + 1e-6) << "crop " << i;
+    EXPECT_LT(double(differing) / (3 * plane), 0.01) << "crop " << i << ": " << differing << " values differ";
+  }
+}
+
+}  // namespace
+}  // namespace vkm::host
