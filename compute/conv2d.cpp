@@ -70,7 +70,7 @@ std::size_t Conv2d::scratch_floats(uint32_t n, uint32_t h, uint32_t w) const {
 }
 
 void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
-                    const Tensor* scratch) const {
+                    const Tensor* scratch, const Tensor* residual) const {
   const Conv2dShape& s = shape_;
   if (h + 2 * s.ph < s.dh * (s.kh - 1) + 1 || w + 2 * s.pw < s.dw * (s.kw - 1) + 1)
     throw Error("Conv2d: input smaller than the kernel");
@@ -80,6 +80,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
   ConvPush push{s.cin / s.groups, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
                 0, s.cin, s.cout, 0, uint32_t(activation_), s.groups};
   if (direct()) {
+    if (residual) throw Error("Conv2d: a fused residual needs the GEMM path (groups = 1)");
     seq.dispatch(ctx_.kernel("conv_direct"), {in(input), in(weights_), in(bias_), out(output)}, push,
                  grid(ctx_, uint64_t(s.cout) * n * ho * wo));
     return;
@@ -91,7 +92,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
     seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, columns));
     b = scratch;
   }
-  gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_);
+  gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_, residual);
 }
 
 void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,

@@ -39,8 +39,9 @@ class Conv2d {
   const Conv2dShape& shape() const { return shape_; }
   // Floats of scratch space record() needs for this input size (0: none).
   std::size_t scratch_floats(uint32_t n, uint32_t h, uint32_t w) const;
+  // residual (same shape as the output) is added before the activation (GEMM path only).
   void record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
-              const Tensor* scratch) const;
+              const Tensor* scratch, const Tensor* residual = nullptr) const;
 
  private:
   bool direct() const { return shape_.groups != 1; }

@@ -13,7 +13,7 @@ namespace vkm {
 namespace {
 
 struct GemmPush {
-  uint32_t M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel;
+  uint32_t M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel, residual;
 };
 
 uint32_t ceil_div(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
@@ -109,7 +109,7 @@ Gemm::Gemm(Context& context, std::optional<GemmVariant> variant)
 }
 
 void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor* bias, const Tensor& c,
-                  GemmShape s, BiasMode bias_mode, Activation activation) const {
+                  GemmShape s, BiasMode bias_mode, Activation activation, const Tensor* residual) const {
   if (s.lda == 0) s.lda = s.K;
   if (s.ldb == 0) s.ldb = s.N;
   if (s.ldc == 0) s.ldc = s.N;
@@ -123,25 +123,27 @@ void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor*
          "B");
   }
   need(c, uint64_t(s.M - 1) * s.ldc + s.N, "C");
+  if (residual) need(*residual, uint64_t(s.M - 1) * s.ldc + s.N, "residual");
   if (!bias) bias_mode = BiasMode::none;
   if (bias_mode == BiasMode::per_row) need(*bias, s.M, "bias");
   if (bias_mode == BiasMode::per_column) need(*bias, s.N, "bias");
 
   GemmPush push{s.M, s.N, s.K, s.lda, s.ldb, s.ldc, static_cast<uint32_t>(bias_mode),
-                static_cast<uint32_t>(activation), s.b_panel};
+                static_cast<uint32_t>(activation), s.b_panel, residual ? 1u : 0u};
   const Tensor& bias_tensor = bias ? *bias : no_bias_;
+  const Tensor& residual_tensor = residual ? *residual : no_bias_;
   const GemmVariant& v = variant_;
   if (v.kind == GemmVariant::Kind::lanes) {
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.tm), 1};
-    seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c)}, push, groups,
+    seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
                  {v.wg, v.tm, v.tn});
   } else if (v.kind == GemmVariant::Kind::bcast) {
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.wg * v.tm), 1};
-    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c)}, push, groups,
+    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
                  {v.wg, v.tm, v.tn});
   } else {
     Groups groups{ceil_div(s.N, v.wx * v.t), ceil_div(s.M, v.wy * v.t), 1};
-    seq.dispatch(context_.kernel("gemm_tiled"), {in(a), in(b), in(bias_tensor), out(c)}, push, groups,
+    seq.dispatch(context_.kernel("gemm_tiled"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
                  {v.wx, v.wy, v.t, v.bk});
   }
 }

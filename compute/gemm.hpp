@@ -1,5 +1,5 @@
 #pragma once
-// C[M,N] = act(A[M,K] B[K,N] + bias): the building block of fully connected
+// C[M,N] = act(A[M,K] B[K,N] + bias [+ residual]): the building block of fully connected
 // layers and 1x1 convolutions. Three kernels:
 //   bcast  (CPU Vulkan, lavapipe): one subgroup per workgroup; every A and B
 //          value is loaded once per subgroup and shared by subgroup shuffles;
@@ -55,10 +55,11 @@ class Gemm {
 
   const GemmVariant& variant() const { return variant_; }
 
-  // bias may be null (then bias_mode is ignored).
+  // bias may be null (then bias_mode is ignored); residual (M x N, leading
+  // dimension ldc) is added before the activation when given.
   void record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor* bias, const Tensor& c,
-              GemmShape shape, BiasMode bias_mode = BiasMode::none,
-              Activation activation = Activation::none) const;
+              GemmShape shape, BiasMode bias_mode = BiasMode::none, Activation activation = Activation::none,
+              const Tensor* residual = nullptr) const;
 
  private:
   Context& context_;

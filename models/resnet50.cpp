@@ -1,7 +1,6 @@
 #include "models/resnet50.hpp"
 
 #include "compute/context.hpp"
-#include "compute/elementwise.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
 
@@ -43,7 +42,8 @@ ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, cons
       Block b;
       b.conv1 = conv_bn(sd, name + ".conv1", name + ".bn1", {inplanes, p, 1, 1}, Activation::relu);
       b.conv2 = conv_bn(sd, name + ".conv2", name + ".bn2", {p, p, 3, 3, stride, stride, 1, 1}, Activation::relu);
-      b.conv3 = conv_bn(sd, name + ".conv3", name + ".bn3", {p, p * 4, 1, 1}, Activation::none);
+      // relu(bn3(conv3) + shortcut): the shortcut is added in conv3's GEMM epilogue.
+      b.conv3 = conv_bn(sd, name + ".conv3", name + ".bn3", {p, p * 4, 1, 1}, Activation::relu);
       if (i == 0)
         b.downsample = conv_bn(sd, name + ".downsample.0", name + ".downsample.1",
                                {inplanes, p * 4, 1, 1, stride, stride}, Activation::none);
@@ -54,13 +54,13 @@ ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, cons
 }
 
 const Tensor& ResNet50::run(Sequence& seq, const Conv2d& conv, const Tensor& x, uint32_t n, uint32_t& h,
-                            uint32_t& w, TensorPool& pool) const {
+                            uint32_t& w, TensorPool& pool, const Tensor* residual) const {
   const Conv2dShape& s = conv.shape();
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   const Tensor& y = pool.acquire(std::size_t(s.cout) * n * ho * wo);
   const std::size_t scratch_floats = conv.scratch_floats(n, h, w);
   const Tensor* scratch = scratch_floats ? &pool.acquire(scratch_floats) : nullptr;
-  conv.record(seq, x, y, n, h, w, scratch);
+  conv.record(seq, x, y, n, h, w, scratch, residual);
   if (scratch) pool.release(*scratch);
   h = ho, w = wo;
   return y;
@@ -86,15 +86,13 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     const Tensor& t1 = run(seq, *b.conv1, *x, n, h1, w1, pool);
     const Tensor& t2 = run(seq, *b.conv2, t1, n, h1, w1, pool);
     pool.release(t1);
-    const Tensor& t3 = run(seq, *b.conv3, t2, n, h1, w1, pool);
-    pool.release(t2);
     const Tensor* identity = x;
     if (b.downsample) {
       uint32_t hd = h, wd = w;
       identity = &run(seq, *b.downsample, *x, n, hd, wd, pool);
     }
-    const uint32_t count = b.conv3->shape().cout * n * h1 * w1;
-    record_add(ctx_, seq, t3, *identity, t3, count, Activation::relu);  // out = relu(F(x) + x)
+    const Tensor& t3 = run(seq, *b.conv3, t2, n, h1, w1, pool, identity);  // relu(F(x) + x)
+    pool.release(t2);
     if (identity != x) pool.release(*identity);
     pool.release(*x);
     x = &t3;

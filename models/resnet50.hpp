@@ -35,7 +35,7 @@ class ResNet50 {
                                   Conv2dShape shape, Activation act);
   // Records conv, with its im2col scratch from the pool; returns the output tensor.
   const Tensor& run(Sequence& seq, const Conv2d& conv, const Tensor& x, uint32_t n, uint32_t& h, uint32_t& w,
-                    TensorPool& pool) const;
+                    TensorPool& pool, const Tensor* residual = nullptr) const;
 
   Context& ctx_;
   const Gemm& gemm_;

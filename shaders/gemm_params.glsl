@@ -1,5 +1,5 @@
 // Shared interface of the GEMM kernels:
-//   C[M,N] = act(A[M,K] * B[K,N] + bias), all row-major with leading dimensions.
+//   C[M,N] = act(A[M,K] * B[K,N] + bias [+ R]), all row-major with leading dimensions.
 // bias_mode: 0 none, 1 one value per row (bias[m]), 2 one value per column (bias[n]).
 // b_panel: 0 = B row-major with leading dimension ldb; P > 0 = B packed in
 // column panels of width P, panel-major: B[k][n] at (n/P)*P*K + k*P + n%P, so
@@ -8,8 +8,11 @@ layout(std430, binding = 0) readonly buffer MatA { float a[]; };
 layout(std430, binding = 1) readonly buffer MatB { float b[]; };
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer MatC { float c[]; };
+// residual: 1 = add R[m][n] (leading dimension ldc) before the activation —
+// a ResNet block's shortcut fused into its last convolution.
+layout(std430, binding = 4) readonly buffer MatR { float r[]; };
 layout(push_constant) uniform Params {
-  uint M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel;
+  uint M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel, residual;
 } p;
 
 #include "activation.glsl"
@@ -24,5 +27,6 @@ uint b_row_step() { return p.b_panel == 0u ? p.ldb : p.b_panel; }
 void store_c(uint m, uint n, float value) {
   if (p.bias_mode == 1u) value += bias[m];
   else if (p.bias_mode == 2u) value += bias[n];
+  if (p.residual == 1u) value += r[m * p.ldc + n];
   c[m * p.ldc + n] = activate(value, p.activation);
 }

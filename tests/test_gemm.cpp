@@ -112,6 +112,28 @@ TEST_F(GemmLayoutTest, LeadingDimensionsSelectSubmatrices) {
     }
 }
 
+TEST_F(GemmLayoutTest, ResidualIsAddedBeforeTheActivation) {
+  const uint32_t M = 37, N = 29, K = 13;
+  std::vector<float> a = test::random_floats(M * K, 31), b = test::random_floats(K * N, 32),
+                     r = test::random_floats(M * N, 33), bias = test::random_floats(M, 34);
+  Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b), tr = Tensor::from<float>(ctx(), r);
+  Tensor tbias = Tensor::from<float>(ctx(), bias);
+  for (const GemmVariant& variant : variants_for(ctx().device().info())) {
+    Gemm gemm(ctx(), variant);
+    Tensor tc = Tensor::of<float>(ctx(), M * N);
+    Sequence seq(ctx());
+    gemm.record(seq, ta, tb, &tbias, tc, {M, N, K}, BiasMode::per_row, Activation::relu, &tr);
+    seq.submit();
+    std::vector<float> c = tc.download<float>();
+    for (uint32_t m = 0; m < M; ++m)
+      for (uint32_t n = 0; n < N; ++n) {
+        double e = bias[m] + r[m * N + n];
+        for (uint32_t k = 0; k < K; ++k) e += double(a[m * K + k]) * b[k * N + n];
+        ASSERT_NEAR(c[m * N + n], std::max(e, 0.0), 1e-5) << variant.describe();
+      }
+  }
+}
+
 TEST_F(GemmLayoutTest, TooSmallTensorsAreRefused) {
   Tensor small = Tensor::of<float>(ctx(), 10);
   Gemm gemm(ctx());
