@@ -83,7 +83,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       host::ScopedStage s(timer, "render");
       if (!renderer || renderer->width() != frame->image.cols || renderer->height() != frame->image.rows)
         renderer = std::make_unique<host::MeshRenderer>(ctx, frame->image.cols, frame->image.rows);
-      picture = host::render_overlay(frame->image, results, pipeline.model().faces, renderer.get());
+      picture = host::render_overlay(frame->image, results, pipeline.model().faces, *renderer);
     }
     {
       host::ScopedStage s(timer, "write");

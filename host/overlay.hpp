@@ -1,7 +1,6 @@
 #pragma once
 // The picture of a result: the input frame and, beside it, the posed meshes
-// drawn over it — with the Vulkan graphics pipeline (MeshRenderer), or with a
-// small software rasteriser (depth-sorted triangles) where no renderer is given.
+// rendered with the Vulkan graphics pipeline (MeshRenderer) and blended over it.
 #include <opencv2/core.hpp>
 
 #include <vector>
@@ -12,6 +11,6 @@
 namespace vkm::host {
 
 cv::Mat render_overlay(const cv::Mat& image, const std::vector<PersonResult>& people, const MeshFaces& faces,
-                       MeshRenderer* renderer = nullptr);
+                       MeshRenderer& renderer);
 
 }  // namespace vkm::host

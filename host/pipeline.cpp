@@ -142,7 +142,6 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
       if (!box || !hand_crop_geometry(image.size(), *box, left, hc)) continue;
       hand_windows.push_back(hand_window(hc));
       hands.push_back({p, left});
-      (left ? results[p].left_crop : results[p].right_crop) = std::move(hc);
     }
   models::HandOutput hand;
   if (!hands.empty()) {

@@ -32,8 +32,7 @@ struct PipelineOptions {
 
 struct PersonResult {
   PersonDetection detection;
-  BodyCrop body_crop;                            // geometry (the pixels are made on the device)
-  std::optional<HandCrop> left_crop, right_crop;
+  BodyCrop body_crop;  // geometry (the pixels are made on the device)
   Eigen::Vector3f body_camera;  // (s, tx, ty) in crop terms
   CopyPasteResult params;
   smplx::RowMatrix<float> vertices;   // V x 3, image coordinates (x, y pixels; z relative depth)
