@@ -25,6 +25,8 @@ if(NOT CLI11_FOUND)
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# libflatbuffers' reading side is header-only (TFLite models).
+find_path(FLATBUFFERS_INCLUDE_DIR flatbuffers/flatbuffers.h REQUIRED)
 
 include(cmake/Shaders.cmake)
 

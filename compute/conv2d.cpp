@@ -61,7 +61,7 @@ Conv2d::Conv2d(Context& ctx, const Gemm& gemm, Conv2dShape s, std::span<const fl
 
 bool Conv2d::pointwise() const {
   const Conv2dShape& s = shape_;
-  return s.kh == 1 && s.kw == 1 && s.sh == 1 && s.sw == 1 && s.ph == 0 && s.pw == 0;
+  return s.kh == 1 && s.kw == 1 && s.sh == 1 && s.sw == 1 && s.pad_h() == 0 && s.pad_w() == 0;
 }
 
 std::size_t Conv2d::scratch_floats(uint32_t n, uint32_t h, uint32_t w) const {
@@ -72,7 +72,7 @@ std::size_t Conv2d::scratch_floats(uint32_t n, uint32_t h, uint32_t w) const {
 void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
                     const Tensor* scratch, const Tensor* residual) const {
   const Conv2dShape& s = shape_;
-  if (h + 2 * s.ph < s.dh * (s.kh - 1) + 1 || w + 2 * s.pw < s.dw * (s.kw - 1) + 1)
+  if (h + s.pad_h() < s.dh * (s.kh - 1) + 1 || w + s.pad_w() < s.dw * (s.kw - 1) + 1)
     throw Error("Conv2d: input smaller than the kernel");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   if (input.bytes() < std::size_t(s.cin) * n * h * w * 4 || output.bytes() < std::size_t(s.cout) * n * ho * wo * 4)
@@ -97,7 +97,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
 
 void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
                    uint32_t h, uint32_t w, const Pool2dShape& s) {
-  if (h + 2 * s.ph < s.kh || w + 2 * s.pw < s.kw) throw Error("pooling: input smaller than the window");
+  if (h + s.pad_h() < s.kh || w + s.pad_w() < s.kw) throw Error("pooling: input smaller than the window");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   if (input.bytes() < std::size_t(c) * n * h * w * 4 || output.bytes() < std::size_t(c) * n * ho * wo * 4)
     throw Error("pooling: tensor smaller than the activation");

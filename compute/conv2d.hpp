@@ -21,8 +21,13 @@ class Sequence;
 struct Conv2dShape {
   uint32_t cin = 0, cout = 0, kh = 1, kw = 1;
   uint32_t sh = 1, sw = 1, ph = 0, pw = 0, dh = 1, dw = 1, groups = 1;
-  uint32_t out_h(uint32_t h) const { return (h + 2 * ph - dh * (kh - 1) - 1) / sh + 1; }
-  uint32_t out_w(uint32_t w) const { return (w + 2 * pw - dw * (kw - 1) - 1) / sw + 1; }
+  // Bottom and right padding when it differs from the top and left (TFLite's
+  // SAME padding puts the odd pixel there); -1 = symmetric.
+  int32_t pb = -1, pr = -1;
+  uint32_t pad_h() const { return ph + (pb < 0 ? ph : uint32_t(pb)); }
+  uint32_t pad_w() const { return pw + (pr < 0 ? pw : uint32_t(pr)); }
+  uint32_t out_h(uint32_t h) const { return (h + pad_h() - dh * (kh - 1) - 1) / sh + 1; }
+  uint32_t out_w(uint32_t w) const { return (w + pad_w() - dw * (kw - 1) - 1) / sw + 1; }
 };
 
 // w' = w * gamma / sqrt(var + eps), b' = beta + (b - mean) * gamma / sqrt(var + eps).
@@ -59,8 +64,11 @@ enum class PoolMode : uint32_t { max = 0, average = 1, average_valid = 2 };
 struct Pool2dShape {
   uint32_t kh = 1, kw = 1, sh = 1, sw = 1, ph = 0, pw = 0;
   PoolMode mode = PoolMode::max;
-  uint32_t out_h(uint32_t h) const { return (h + 2 * ph - kh) / sh + 1; }
-  uint32_t out_w(uint32_t w) const { return (w + 2 * pw - kw) / sw + 1; }
+  int32_t pb = -1, pr = -1;  // bottom / right padding if not ph / pw
+  uint32_t pad_h() const { return ph + (pb < 0 ? ph : uint32_t(pb)); }
+  uint32_t pad_w() const { return pw + (pr < 0 ? pw : uint32_t(pr)); }
+  uint32_t out_h(uint32_t h) const { return (h + pad_h() - kh) / sh + 1; }
+  uint32_t out_w(uint32_t w) const { return (w + pad_w() - kw) / sw + 1; }
 };
 
 void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,

@@ -78,10 +78,11 @@ Command add_regress_command(CLI::App& app, const GlobalOptions& global) {
 }
 
 Command add_inspect_command(CLI::App& app, const GlobalOptions&) {
-  CLI::App* sub = app.add_subcommand("inspect", "list the tensors of a checkpoint: name, shape, dtype");
+  CLI::App* sub = app.add_subcommand("inspect", "list the tensors of a checkpoint (name, shape, dtype) or the graph of a .tflite model");
   auto path = std::make_shared<std::string>();
-  sub->add_option("checkpoint", *path, "checkpoint (.pth/.pt/.npz)")->required()->check(CLI::ExistingFile);
+  sub->add_option("checkpoint", *path, "checkpoint (.pth/.pt/.npz) or .tflite model")->required()->check(CLI::ExistingFile);
   return {sub, [path]() {
+    if (path->size() > 7 && path->substr(path->size() - 7) == ".tflite") return inspect_tflite(*path);
     io::StateDict sd = io::load_checkpoint(*path);
     std::size_t total = 0;
     for (const auto& [name, t] : sd) {

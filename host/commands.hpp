@@ -31,5 +31,9 @@ Command add_smplx_command(CLI::App& app, const GlobalOptions& global);
 Command add_regress_command(CLI::App& app, const GlobalOptions& global);
 Command add_inspect_command(CLI::App& app, const GlobalOptions& global);
 Command add_run_command(CLI::App& app, const GlobalOptions& global);
+Command add_infer_command(CLI::App& app, const GlobalOptions& global);
+
+// `vkmocap inspect` on a .tflite file: inputs, outputs, operator counts.
+int inspect_tflite(const std::string& path);
 
 }  // namespace vkm::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       add_regress_command(app, global),
       add_inspect_command(app, global),
       add_run_command(app, global),
+      add_infer_command(app, global),
   };
 
   try {

@@ -8,7 +8,7 @@ PACKAGES=(
   cmake g++ make pkg-config
   libvulkan-dev mesa-vulkan-drivers glslang-tools spirv-tools vulkan-validationlayers vulkan-tools
   libeigen3-dev libceres-dev libopencv-dev libgtest-dev libbenchmark-dev
-  nlohmann-json3-dev libzip-dev libcli11-dev
+  nlohmann-json3-dev libzip-dev libcli11-dev libflatbuffers-dev
   # Test references made at test time (PyTorch on the CPU); never needed to run vkmocap.
   python3 python3-numpy python3-torch python3-torchvision
   # Real photographs and video for tests and the demo (messi5.jpg, vtest.avi, ...).
@@ -19,6 +19,9 @@ missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm fetches MediaPipe's models (scripts/fetch_mediapipe.sh); a Node.js that
+# bundles its own npm counts, Debian's package otherwise.
+command -v npm >/dev/null || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
   SUDO=""
@@ -30,6 +33,9 @@ fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > build-configure.log 2>&1 || { cat build-configure.log; exit 1; }
 rm -f build-configure.log
 cmake --build build -j"$(nproc)"
+
+# MediaPipe's detection and landmark models (pinned by SHA-256).
+bash scripts/fetch_mediapipe.sh
 
 # The generated default body model (deterministic; regenerated when the binary changes).
 mkdir -p data

@@ -1,7 +1,8 @@
 // Activations shared by the kernels' epilogues (values of the push constant
-// `activation`): 0 none, 1 ReLU, 2 ReLU6.
+// `activation`): 0 none, 1 ReLU, 2 ReLU6, 3 sigmoid (logistic).
 float activate(float x, uint activation) {
   if (activation == 1u) return max(x, 0.0);
   if (activation == 2u) return clamp(x, 0.0, 6.0);
+  if (activation == 3u) return 1.0 / (1.0 + exp(-x));
   return x;
 }

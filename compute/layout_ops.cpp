@@ -1,0 +1,111 @@
+#include "compute/layout_ops.hpp"
+
+#include <algorithm>
+
+#include "compute/context.hpp"
+#include "compute/error.hpp"
+#include "compute/sequence.hpp"
+#include "compute/tensor.hpp"
+
+namespace vkm {
+namespace {
+
+// Matches shaders/layout_params.glsl.
+struct LayoutPush {
+  uint32_t C, H, W, Co, Ho, Wo;
+  int32_t c0, y0, x0;
+  uint32_t block;
+  float scale_y, scale_x;
+  uint32_t half_pixel;
+  uint32_t outer, axis_in, axis_out, axis_offset, inner;
+  uint32_t to_hwc;
+};
+
+Groups grid(Context& ctx, std::size_t invocations) {
+  const std::size_t groups = (invocations + 63) / 64;
+  const uint32_t gx = uint32_t(std::min<std::size_t>(std::max<std::size_t>(groups, 1), ctx.device().info().max_workgroup_count[0]));
+  return {gx, uint32_t((groups + gx - 1) / gx), 1};
+}
+
+void need(const Tensor& t, std::size_t floats, const char* what) {
+  if (t.bytes() < floats * 4) throw Error(std::string(what) + ": tensor smaller than the activation");
+}
+
+LayoutPush push_for(Chw in, Chw out) {
+  LayoutPush p{};
+  p.C = in.c, p.H = in.h, p.W = in.w, p.Co = out.c, p.Ho = out.h, p.Wo = out.w;
+  return p;
+}
+
+}  // namespace
+
+void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, Chw os, uint32_t c0,
+                uint32_t y0, uint32_t x0) {
+  if (c0 + is.c > os.c || y0 + is.h > os.h || x0 + is.w > os.w) throw Error("pad: input does not fit the output");
+  need(in, is.size(), "pad"), need(out, os.size(), "pad");
+  LayoutPush p = push_for(is, os);
+  p.c0 = int32_t(c0), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
+  seq.dispatch(ctx.kernel("pad"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+}
+
+void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
+  if (b == 0 || is.c % (b * b)) throw Error("depth_to_space: channels not divisible by block^2");
+  const Chw os{is.c / (b * b), is.h * b, is.w * b};
+  need(in, is.size(), "depth_to_space"), need(out, os.size(), "depth_to_space");
+  LayoutPush p = push_for(is, os);
+  p.block = b;
+  seq.dispatch(ctx.kernel("depth_to_space"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+}
+
+void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
+                            uint32_t ow, bool align_corners, bool half_pixel) {
+  if (oh == 0 || ow == 0) throw Error("resize_bilinear: empty output");
+  const Chw os{is.c, oh, ow};
+  need(in, is.size(), "resize_bilinear"), need(out, os.size(), "resize_bilinear");
+  LayoutPush p = push_for(is, os);
+  auto scale = [&](uint32_t in_size, uint32_t out_size) {
+    if (align_corners && out_size > 1) return float(in_size - 1) / float(out_size - 1);
+    return float(in_size) / float(out_size);
+  };
+  p.scale_y = scale(is.h, oh), p.scale_x = scale(is.w, ow);
+  p.half_pixel = half_pixel ? 1 : 0;
+  seq.dispatch(ctx.kernel("resize_bilinear"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+}
+
+void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
+  need(in, s.size(), "chw_to_hwc"), need(out, s.size(), "chw_to_hwc");
+  LayoutPush p = push_for(s, s);
+  p.to_hwc = 1;
+  seq.dispatch(ctx.kernel("chw_hwc"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
+}
+
+void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
+  need(in, s.size(), "hwc_to_chw"), need(out, s.size(), "hwc_to_chw");
+  LayoutPush p = push_for(s, s);
+  p.to_hwc = 0;
+  seq.dispatch(ctx.kernel("chw_hwc"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
+}
+
+void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t outer,
+                       uint32_t axis_in, uint32_t axis_out, uint32_t axis_offset, uint32_t inner) {
+  if (axis_offset + axis_in > axis_out) throw Error("copy_block: block does not fit the output axis");
+  const std::size_t n = std::size_t(outer) * axis_in * inner;
+  need(in, n, "copy_block"), need(out, std::size_t(outer) * axis_out * inner, "copy_block");
+  LayoutPush p{};
+  p.outer = outer, p.axis_in = axis_in, p.axis_out = axis_out, p.axis_offset = axis_offset, p.inner = inner;
+  // The output is written in parts by several dispatches: read-write keeps them ordered.
+  seq.dispatch(ctx.kernel("copy_block"), {vkm::in(in), vkm::inout(out)}, p, grid(ctx, n));
+}
+
+void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& alpha, const Tensor& out) {
+  need(in, s.size(), "prelu"), need(out, s.size(), "prelu");
+  const bool per_channel = alpha.bytes() < s.size() * 4;
+  need(alpha, per_channel ? s.c : s.size(), "prelu alpha");
+  struct {
+    uint32_t n, plane;
+  } p{uint32_t(s.size()), s.h * s.w};
+  seq.dispatch(ctx.kernel("prelu"), {vkm::in(in), vkm::in(alpha), vkm::out(out)}, p, grid(ctx, s.size()),
+               {per_channel ? 1u : 0u});
+}
+
+}  // namespace vkm

@@ -1,0 +1,34 @@
+#pragma once
+// Kernels that move values between layouts or sizes, for one image laid out
+// [C][H][W]: zero padding, depth-to-space, bilinear resize, conversion to and
+// from row-major [H][W][C], concatenation along an axis, and PReLU.
+#include <cstdint>
+
+namespace vkm {
+
+class Context;
+class Sequence;
+class Tensor;
+
+struct Chw {
+  uint32_t c = 1, h = 1, w = 1;
+  std::size_t size() const { return std::size_t(c) * h * w; }
+};
+
+// out (c,h,w) = in placed at (c0, y0, x0), zeros elsewhere.
+void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out, Chw out_shape,
+                uint32_t c0, uint32_t y0, uint32_t x0);
+void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
+                           uint32_t block);
+// TFLite's RESIZE_BILINEAR (align_corners or half-pixel centres or neither).
+void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
+                            uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers);
+void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
+void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
+// in viewed as [outer][axis_in][inner] -> out [outer][axis_out][inner] at axis_offset.
+void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t outer,
+                       uint32_t axis_in, uint32_t axis_out, uint32_t axis_offset, uint32_t inner);
+// alpha has shape.c values (per channel) or shape.size() values laid out like the input.
+void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& alpha, const Tensor& out);
+
+}  // namespace vkm
