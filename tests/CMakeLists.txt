@@ -2,7 +2,7 @@
 # required (any message fails), and the kernel tests again with llvmpipe's
 # subgroup size forced to 4 and 16 so that no kernel assumes a subgroup size.
 add_executable(vkmocap_tests
-  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp test_conv.cpp)
+  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp test_conv.cpp test_layout_ops.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
@@ -16,7 +16,7 @@ set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 512)
-  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*:*Conv*:*Pool*)
+  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
@@ -75,3 +75,13 @@ add_test(NAME cli_selfcheck COMMAND vkmocap --validation selfcheck)
 set_tests_properties(cli_selfcheck PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation")
 add_test(NAME cli_bad_usage COMMAND vkmocap no-such-command)
 set_tests_properties(cli_bad_usage PROPERTIES WILL_FAIL TRUE)
+
+# MediaPipe's TFLite models against a real TFLite runtime (models fetched by setup).
+add_executable(vkmocap_tflite_tests test_tflite.cpp vulkan_test.cpp)
+target_include_directories(vkmocap_tflite_tests PRIVATE ${PROJECT_SOURCE_DIR} ${FLATBUFFERS_INCLUDE_DIR})
+target_compile_definitions(vkmocap_tflite_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vkmocap_tflite_tests PRIVATE vkmocap_models GTest::gtest_main nlohmann_json::nlohmann_json)
+add_test(NAME tflite COMMAND vkmocap_tflite_tests)
+set_tests_properties(tflite PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+add_test(NAME tflite_vector_width_128 COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
+set_tests_properties(tflite_vector_width_128 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=128")

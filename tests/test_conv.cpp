@@ -71,6 +71,12 @@ Conv2dShape conv(uint32_t cin, uint32_t cout, uint32_t k, uint32_t stride, uint3
   return {cin, cout, k, k, stride, stride, pad, pad, dil, dil, groups};
 }
 
+// TFLite's SAME padding: the odd pixel goes to the bottom and right.
+Conv2dShape same_padded(Conv2dShape s, int32_t bottom, int32_t right) {
+  s.pb = bottom, s.pr = right;
+  return s;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     AwkwardShapes, ConvTest,
     ::testing::Values(ConvCase{conv(3, 5, 3, 2, 1), 2, 13, 11, Activation::relu},
@@ -80,7 +86,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{conv(4, 6, 3, 1, 2, 2), 2, 10, 12, Activation::relu6}, // dilated
                       ConvCase{conv(6, 4, 3, 1, 1, 1, 2), 2, 7, 8, Activation::none}, // two groups
                       ConvCase{conv(6, 6, 3, 2, 1, 1, 6), 2, 11, 9, Activation::relu6},  // depthwise
-                      ConvCase{conv(5, 3, 2, 3, 0), 1, 8, 7, Activation::none}));   // even kernel, stride 3
+                      ConvCase{conv(5, 3, 2, 3, 0), 1, 8, 7, Activation::none},     // even kernel, stride 3
+                      ConvCase{same_padded(conv(5, 7, 3, 2, 0), 1, 1), 1, 12, 10, Activation::relu},       // SAME, even input
+                      ConvCase{same_padded(conv(6, 6, 5, 2, 1, 1, 6), 2, 2), 1, 14, 9, Activation::none}));  // depthwise 5x5 SAME
 
 class PoolTest : public test::VulkanTest {};
 

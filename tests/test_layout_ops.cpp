@@ -1,0 +1,147 @@
+// The layout kernels (pad, depth-to-space, bilinear resize, CHW<->HWC,
+// concatenation blocks, PReLU) and the sigmoid activation against CPU
+// references on random inputs of awkward sizes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "compute/elementwise.hpp"
+#include "compute/layout_ops.hpp"
+#include "compute/sequence.hpp"
+#include "compute/tensor.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm {
+namespace {
+
+class LayoutOpsTest : public test::VulkanTest {
+ protected:
+  std::vector<float> run(const std::function<void(Sequence&, const Tensor&)>& record, std::size_t out_floats) {
+    Tensor out = Tensor::of<float>(ctx(), out_floats);
+    Sequence seq(ctx());
+    seq.fill(out, 0x7fc00000u);  // NaN: every output value must be written
+    record(seq, out);
+    seq.submit();
+    return out.download<float>();
+  }
+};
+
+TEST_F(LayoutOpsTest, PadPlacesTheInputAndZeroesTheRest) {
+  const Chw is{3, 5, 7}, os{6, 8, 9};
+  std::vector<float> x = test::random_floats(is.size(), 1);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  auto y = run([&](Sequence& s, const Tensor& o) { record_pad(ctx(), s, tx, is, o, os, 2, 1, 2); }, os.size());
+  for (uint32_t c = 0; c < os.c; ++c)
+    for (uint32_t j = 0; j < os.h; ++j)
+      for (uint32_t i = 0; i < os.w; ++i) {
+        const int ci = int(c) - 2, ji = int(j) - 1, ii = int(i) - 2;
+        const bool inside = ci >= 0 && ci < int(is.c) && ji >= 0 && ji < int(is.h) && ii >= 0 && ii < int(is.w);
+        const float want = inside ? x[(std::size_t(ci) * is.h + ji) * is.w + ii] : 0.f;
+        ASSERT_EQ(y[(std::size_t(c) * os.h + j) * os.w + i], want);
+      }
+}
+
+TEST_F(LayoutOpsTest, DepthToSpaceFollowsTfliteNhwcOrder) {
+  const uint32_t b = 2;
+  const Chw is{12, 3, 5};
+  std::vector<float> x = test::random_floats(is.size(), 2);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  const Chw os{is.c / 4, is.h * b, is.w * b};
+  auto y = run([&](Sequence& s, const Tensor& o) { record_depth_to_space(ctx(), s, tx, is, o, b); }, os.size());
+  // NHWC: out[y][x][c] = in[y/b][x/b][((y%b)*b + x%b)*Co + c].
+  for (uint32_t c = 0; c < os.c; ++c)
+    for (uint32_t j = 0; j < os.h; ++j)
+      for (uint32_t i = 0; i < os.w; ++i) {
+        const uint32_t cin = ((j % b) * b + i % b) * os.c + c;
+        ASSERT_EQ(y[(std::size_t(c) * os.h + j) * os.w + i], x[(std::size_t(cin) * is.h + j / b) * is.w + i / b]);
+      }
+}
+
+// TFLite's reference ResizeBilinear.
+float resize_reference(const std::vector<float>& x, Chw is, uint32_t c, uint32_t j, uint32_t i, float sy, float sx,
+                       bool half) {
+  auto src = [&](uint32_t o, float scale, uint32_t size, int& lo, int& hi) {
+    const float s = half ? (o + 0.5f) * scale - 0.5f : o * scale;
+    lo = std::max(int(std::floor(s)), 0);
+    hi = std::min(int(std::ceil(s)), int(size) - 1);
+    return s - float(lo);
+  };
+  int y0, y1, x0, x1;
+  const float ty = src(j, sy, is.h, y0, y1), tx = src(i, sx, is.w, x0, x1);
+  auto at = [&](int yy, int xx) { return x[(std::size_t(c) * is.h + yy) * is.w + xx]; };
+  return (at(y0, x0) * (1 - tx) + at(y0, x1) * tx) * (1 - ty) + (at(y1, x0) * (1 - tx) + at(y1, x1) * tx) * ty;
+}
+
+TEST_F(LayoutOpsTest, ResizeBilinearMatchesTflite) {
+  const Chw is{5, 7, 6};
+  std::vector<float> x = test::random_floats(is.size(), 3);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  struct Case { uint32_t oh, ow; bool align, half; };
+  for (Case k : {Case{14, 12, false, true}, Case{13, 17, false, true}, Case{14, 12, false, false}, Case{11, 9, true, false},
+                 Case{4, 3, false, true}}) {
+    auto y = run([&](Sequence& s, const Tensor& o) {
+      record_resize_bilinear(ctx(), s, tx, is, o, k.oh, k.ow, k.align, k.half);
+    }, std::size_t(is.c) * k.oh * k.ow);
+    const float sy = k.align ? float(is.h - 1) / float(k.oh - 1) : float(is.h) / float(k.oh);
+    const float sx = k.align ? float(is.w - 1) / float(k.ow - 1) : float(is.w) / float(k.ow);
+    for (uint32_t c = 0; c < is.c; ++c)
+      for (uint32_t j = 0; j < k.oh; ++j)
+        for (uint32_t i = 0; i < k.ow; ++i)
+          ASSERT_NEAR(y[(std::size_t(c) * k.oh + j) * k.ow + i], resize_reference(x, is, c, j, i, sy, sx, k.half), 1e-5f)
+              << k.oh << "x" << k.ow;
+  }
+}
+
+TEST_F(LayoutOpsTest, ChwHwcRoundTrip) {
+  const Chw s{7, 5, 3};
+  std::vector<float> x = test::random_floats(s.size(), 4);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  auto hwc = run([&](Sequence& q, const Tensor& o) { record_chw_to_hwc(ctx(), q, tx, s, o); }, s.size());
+  for (uint32_t c = 0; c < s.c; ++c)
+    for (uint32_t p = 0; p < s.h * s.w; ++p) ASSERT_EQ(hwc[std::size_t(p) * s.c + c], x[std::size_t(c) * s.h * s.w + p]);
+  Tensor th = Tensor::from<float>(ctx(), hwc);
+  auto back = run([&](Sequence& q, const Tensor& o) { record_hwc_to_chw(ctx(), q, th, s, o); }, s.size());
+  EXPECT_EQ(back, x);
+}
+
+TEST_F(LayoutOpsTest, CopyBlocksConcatenateAlongAnAxis) {
+  const uint32_t outer = 3, inner = 5, a = 2, b = 4;
+  std::vector<float> xa = test::random_floats(outer * a * inner, 5), xb = test::random_floats(outer * b * inner, 6);
+  Tensor ta = Tensor::from<float>(ctx(), xa), tb = Tensor::from<float>(ctx(), xb);
+  auto y = run([&](Sequence& s, const Tensor& o) {
+    record_copy_block(ctx(), s, ta, o, outer, a, a + b, 0, inner);
+    record_copy_block(ctx(), s, tb, o, outer, b, a + b, a, inner);
+  }, outer * (a + b) * inner);
+  for (uint32_t o = 0; o < outer; ++o)
+    for (uint32_t k = 0; k < a + b; ++k)
+      for (uint32_t i = 0; i < inner; ++i) {
+        const float want = k < a ? xa[(o * a + k) * inner + i] : xb[(o * b + k - a) * inner + i];
+        ASSERT_EQ(y[(o * (a + b) + k) * inner + i], want);
+      }
+}
+
+TEST_F(LayoutOpsTest, PreluPerChannelAndPerElement) {
+  const Chw s{6, 5, 3};
+  std::vector<float> x = test::random_floats(s.size(), 7), alpha_c = test::random_floats(s.c, 8),
+                     alpha_e = test::random_floats(s.size(), 9);
+  Tensor tx = Tensor::from<float>(ctx(), x), tc = Tensor::from<float>(ctx(), alpha_c),
+         te = Tensor::from<float>(ctx(), alpha_e);
+  auto yc = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, tc, o); }, s.size());
+  auto ye = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, te, o); }, s.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ASSERT_EQ(yc[i], x[i] >= 0 ? x[i] : alpha_c[i / (s.h * s.w)] * x[i]);
+    ASSERT_EQ(ye[i], x[i] >= 0 ? x[i] : alpha_e[i] * x[i]);
+  }
+}
+
+TEST_F(LayoutOpsTest, SigmoidActivation) {
+  std::vector<float> x = test::random_floats(1001, 10, -20.f, 20.f);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  auto y = run([&](Sequence& q, const Tensor& o) {
+    record_activation(ctx(), q, tx, o, uint32_t(x.size()), Activation::sigmoid);
+  }, x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) ASSERT_NEAR(y[i], 1.0 / (1.0 + std::exp(-double(x[i]))), 1e-6);
+}
+
+}  // namespace
+}  // namespace vkm

@@ -1,0 +1,212 @@
+// MediaPipe's TFLite models on the Vulkan engine against a real TFLite
+// runtime (../shared/golden/mediapipe, every case found there), and the
+// reader's behaviour on corrupted, truncated and unsupported files.
+#include <gtest/gtest.h>
+#include <flatbuffers/flatbuffers.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "compute/gemm.hpp"
+#include "models/npz.hpp"
+#include "models/tflite_network.hpp"
+#include "tests/golden.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::models {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path model_dir() { return fs::path(VKMOCAP_SOURCE_DIR) / "data" / "mediapipe"; }
+fs::path golden() { return test::golden_dir() / "mediapipe"; }
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The SHA-256 that scripts/fetch_mediapipe.sh recorded for each fetched model.
+std::map<std::string, std::string> fetched_hashes() {
+  std::map<std::string, std::string> hashes;
+  std::ifstream in(model_dir() / "SHA256SUMS");
+  std::string hash, name;
+  while (in >> hash >> name) hashes[name] = hash;
+  return hashes;
+}
+
+class MediapipeGolden : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
+
+// Segmentation logits reach +-2000 and are saturated; the reference itself
+// differs by 7e-4 of their range between two builds, so they are compared as
+// probabilities (see the golden README).
+bool is_segmentation(const std::string& model, const std::string& output) {
+  return model.rfind("pose_landmark", 0) == 0 && output == "Identity_2";
+}
+
+TEST_P(MediapipeGolden, OutputsMatchTheTfliteRuntime) {
+  const std::string name = GetParam();
+  const nlohmann::json manifest = nlohmann::json::parse(read_bytes(golden() / "manifest.json"));
+  const nlohmann::json& entry = manifest.at("models").at(name);
+  const fs::path model_path = model_dir() / entry.at("file").get<std::string>();
+  ASSERT_TRUE(fs::exists(model_path)) << model_path << " is missing: run scripts/setup.sh (fetches the models)";
+  ASSERT_EQ(fetched_hashes()[entry.at("file").get<std::string>()], entry.at("sha256").get<std::string>())
+      << "the fetched model is not the one the golden outputs belong to";
+
+  Gemm gemm(ctx());
+  TfliteNetwork net(ctx(), gemm, tflite::read_tflite(model_path.string()));
+  int cases = 0;
+  for (const auto& file : fs::directory_iterator(golden())) {
+    const std::string stem = file.path().stem().string();
+    if (file.path().extension() != ".npz" || stem.rfind(name + "__", 0) != 0) continue;
+    SCOPED_TRACE(stem);
+    io::NpzFile arrays = io::read_npz(file.path().string());
+    std::vector<std::vector<float>> inputs;
+    for (int32_t t : net.model().inputs) {
+      const io::NpyArray& a = arrays.at(net.model().tensor(t).name);
+      inputs.emplace_back(a.values.begin(), a.values.end());
+    }
+    const std::vector<std::vector<float>> outputs = net.run(inputs);
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const std::string out_name = net.model().tensor(net.model().outputs[i]).name;
+      const io::NpyArray& ref = arrays.at(out_name);
+      ASSERT_EQ(ref.size(), outputs[i].size()) << out_name;
+      const bool probabilities = is_segmentation(name, out_name);
+      auto value = [&](double x) { return probabilities ? 1.0 / (1.0 + std::exp(-x)) : x; };
+      double max_ref = 0, max_diff = 0;
+      for (std::size_t j = 0; j < ref.size(); ++j) {
+        max_ref = std::max(max_ref, std::abs(value(ref.values[j])));
+        max_diff = std::max(max_diff, std::abs(value(outputs[i][j]) - value(ref.values[j])));
+      }
+      // Landmark outputs within 1e-3 relative (the acceptance bound); probabilities within 1e-2.
+      const double bound = probabilities ? 1e-2 : 2e-5 + 1e-3 * max_ref;
+      EXPECT_LE(max_diff, bound) << out_name << ": max |diff| " << max_diff << ", max |ref| " << max_ref;
+    }
+    ++cases;
+  }
+  EXPECT_GE(cases, 5) << "golden cases of " << name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, MediapipeGolden,
+                         ::testing::Values("pose_detection", "pose_landmark_lite", "pose_landmark_full",
+                                           "pose_landmark_heavy", "palm_detection_full", "hand_landmark_full",
+                                           "face_detection_short_range", "face_landmark"));
+
+// --- The reader on bad files --------------------------------------------------------------------
+
+TEST(TfliteReader, TruncatedFilesGiveClearErrors) {
+  const std::string bytes = read_bytes(model_dir() / "face_detection_short_range.tflite");
+  ASSERT_GT(bytes.size(), 1000u);
+  for (std::size_t size : {std::size_t(0), std::size_t(3), std::size_t(8), std::size_t(64), std::size_t(1000),
+                           bytes.size() / 3, bytes.size() / 2, bytes.size() - 100, bytes.size() - 1}) {
+    try {
+      tflite::parse_tflite(bytes.substr(0, size), "cut.tflite");
+      ADD_FAILURE() << "a file cut to " << size << " bytes was accepted";
+    } catch (const io::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.tflite"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(TfliteReader, CorruptedBytesNeverCrash) {
+  const std::string bytes = read_bytes(model_dir() / "face_detection_short_range.tflite");
+  std::mt19937 rng(7);
+  int rejected = 0;
+  // The flatbuffer's tables and vectors sit mostly near the start and the end; weights in between.
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string damaged = bytes;
+    const int flips = 1 + trial % 8;
+    for (int f = 0; f < flips; ++f) {
+      std::size_t at = trial % 2 ? rng() % 4096 : bytes.size() - 1 - rng() % 8192;
+      damaged[at] = char(rng());
+    }
+    try {
+      tflite::Model m = tflite::parse_tflite(damaged, "damaged.tflite");
+      for (const tflite::Operator& op : m.operators)
+        for (int32_t t : op.inputs) ASSERT_LT(t, int32_t(m.tensors.size()));
+    } catch (const io::FormatError& e) {
+      ++rejected;
+      EXPECT_NE(std::string(e.what()).find("damaged.tflite"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(rejected, 30);
+}
+
+// A minimal model built with libflatbuffers: one operator `code` from a
+// [1,4] float input to a [1,4] output.
+std::string one_operator_model(int32_t code) {
+  flatbuffers::FlatBufferBuilder b;
+  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
+  auto tensor = [&](const char* name, uint32_t buffer) {
+    auto shape = b.CreateVector(std::vector<int32_t>{1, 4});
+    auto n = b.CreateString(name);
+    auto start = b.StartTable();
+    b.AddOffset(slot(0), shape);
+    b.AddElement<uint32_t>(slot(2), buffer, 0);
+    b.AddOffset(slot(3), n);
+    return flatbuffers::Offset<void>(b.EndTable(start));
+  };
+  std::vector<flatbuffers::Offset<void>> tensors = {tensor("x", 0), tensor("y", 0)};
+  auto tensor_vec = b.CreateVector(tensors);
+  auto op_in = b.CreateVector(std::vector<int32_t>{0}), op_out = b.CreateVector(std::vector<int32_t>{1});
+  auto op_start = b.StartTable();
+  b.AddOffset(slot(1), op_in);
+  b.AddOffset(slot(2), op_out);
+  auto op = flatbuffers::Offset<void>(b.EndTable(op_start));
+  auto ops = b.CreateVector(std::vector<flatbuffers::Offset<void>>{op});
+  auto g_in = b.CreateVector(std::vector<int32_t>{0}), g_out = b.CreateVector(std::vector<int32_t>{1});
+  auto g_start = b.StartTable();
+  b.AddOffset(slot(0), tensor_vec);
+  b.AddOffset(slot(1), g_in);
+  b.AddOffset(slot(2), g_out);
+  b.AddOffset(slot(3), ops);
+  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
+  auto code_start = b.StartTable();
+  b.AddElement<int8_t>(slot(0), int8_t(std::min(code, 127)), 0);
+  b.AddElement<int32_t>(slot(3), code, 0);
+  auto opcode = flatbuffers::Offset<void>(b.EndTable(code_start));
+  auto buf_start = b.StartTable();
+  auto empty_buffer = flatbuffers::Offset<void>(b.EndTable(buf_start));
+  auto codes = b.CreateVector(std::vector<flatbuffers::Offset<void>>{opcode});
+  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
+  auto buffers = b.CreateVector(std::vector<flatbuffers::Offset<void>>{empty_buffer});
+  auto m_start = b.StartTable();
+  b.AddElement<uint32_t>(slot(0), 3, 0);
+  b.AddOffset(slot(1), codes);
+  b.AddOffset(slot(2), graphs);
+  b.AddOffset(slot(4), buffers);
+  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
+  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+}
+
+TEST(TfliteReader, UnsupportedOperatorIsNamed) {
+  try {
+    tflite::parse_tflite(one_operator_model(25), "softmax.tflite");
+    ADD_FAILURE() << "SOFTMAX was accepted";
+  } catch (const io::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("SOFTMAX"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("softmax.tflite"), std::string::npos) << e.what();
+  }
+}
+
+class TfliteEngine : public test::VulkanTest {};
+
+TEST_F(TfliteEngine, BuiltModelRunsLogistic) {
+  // The same minimal model with LOGISTIC runs end to end; the code sits in
+  // builtin_code only for codes above 127, in both fields here.
+  tflite::Model m = tflite::parse_tflite(one_operator_model(14), "logistic.tflite");
+  Gemm gemm(ctx());
+  TfliteNetwork net(ctx(), gemm, std::move(m));
+  std::vector<float> x = {-2.f, 0.f, 0.5f, 3.f};
+  std::vector<float> y = net.run({x})[0];
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(y[i], 1.f / (1.f + std::exp(-x[i])), 1e-6f);
+}
+
+}  // namespace
+}  // namespace vkm::models
