@@ -1,6 +1,7 @@
 // `vkmocap infer`: one TFLite model on tensors from an .npz, fed by their
 // TFLite input names, every output written by its TFLite output name (the
 // format of the golden MediaPipe files). Also the .tflite side of `inspect`.
+#include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -23,6 +24,7 @@ std::string shape_text(const std::vector<int32_t>& shape) {
 
 struct InferArgs {
   std::string model, input, out;
+  int repeat = 0;
 };
 
 int run_infer(const GlobalOptions& global, const InferArgs& a) {
@@ -42,6 +44,13 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
   Gemm gemm(ctx);
   models::TfliteNetwork network(ctx, gemm, std::move(model));
   std::vector<std::vector<float>> outputs = network.run(inputs);
+  if (a.repeat > 0) {  // timing: the first call above warmed the pipelines up
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < a.repeat; ++i) network.run(inputs);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / a.repeat;
+    std::cout << std::fixed << std::setprecision(1) << network.model().path << ": " << ms << " ms per call, "
+              << network.macs() / 1e6 << " M multiply-accumulates, " << network.macs() * 2 / (ms * 1e6) << " GFLOP/s\n";
+  }
   std::map<std::string, io::NpzEntry> out;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const tflite::TensorInfo& info = network.model().tensor(network.model().outputs[i]);
@@ -66,6 +75,7 @@ Command add_infer_command(CLI::App& app, const GlobalOptions& global) {
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "output .npz: every model output under its TFLite name")->required();
+  sub->add_option("--repeat", a->repeat, "run N more times and print the mean latency");
   return {sub, [&global, a]() { return run_infer(global, *a); }};
 }
 

@@ -48,10 +48,10 @@ foreach(width 128 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_pipeline_tests test_crops.cpp test_integration.cpp test_renderer.cpp vulkan_test.cpp)
+add_executable(vkmocap_pipeline_tests test_crops.cpp test_integration.cpp test_renderer.cpp test_detection.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vkmocap_pipeline_tests PRIVATE vkmocap_host GTest::gtest_main)
+target_link_libraries(vkmocap_pipeline_tests PRIVATE vkmocap_host GTest::gtest_main nlohmann_json::nlohmann_json)
 add_test(NAME pipeline COMMAND vkmocap_pipeline_tests)
 set_tests_properties(pipeline PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
