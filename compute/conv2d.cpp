@@ -79,6 +79,18 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
     throw Error("Conv2d: tensor smaller than the activation");
   ConvPush push{s.cin / s.groups, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
                 0, s.cin, s.cout, 0, uint32_t(activation_), s.groups};
+  if (direct() && s.groups == s.cin) {
+    if (residual) throw Error("Conv2d: a fused residual needs the GEMM path (groups = 1)");
+    // Depthwise: runs of outputs along the rows (8 at stride 1, 4 at larger strides).
+    const uint32_t run = s.sw == 1 ? 8 : 4;
+    const uint32_t max_z = ctx_.device().info().max_workgroup_count[2];
+    const uint64_t runs = uint64_t((wo + run - 1) / run) * ho;
+    if (uint64_t(s.cout) * n <= max_z && s.sw <= 4 && s.dw <= 4 && s.kw <= 7) {
+      seq.dispatch(ctx_.kernel("conv_depthwise"), {in(input), in(weights_), in(bias_), out(output)}, push,
+                   {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, run, s.sw, s.dw});
+      return;
+    }
+  }
   if (direct()) {
     if (residual) throw Error("Conv2d: a fused residual needs the GEMM path (groups = 1)");
     seq.dispatch(ctx_.kernel("conv_direct"), {in(input), in(weights_), in(bias_), out(output)}, push,

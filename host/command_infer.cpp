@@ -8,6 +8,7 @@
 
 #include "compute/context.hpp"
 #include "compute/gemm.hpp"
+#include "compute/sequence.hpp"
 #include "host/commands.hpp"
 #include "host/context_options.hpp"
 #include "models/npz.hpp"
@@ -50,6 +51,10 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / a.repeat;
     std::cout << std::fixed << std::setprecision(1) << network.model().path << ": " << ms << " ms per call, "
               << network.macs() / 1e6 << " M multiply-accumulates, " << network.macs() * 2 / (ms * 1e6) << " GFLOP/s\n";
+    if (network.sequence().profiling())  // VKMOCAP_PROFILE=1: where the time of the last call went
+      for (const KernelTime& k : network.sequence().kernel_times())
+        std::cout << "  " << std::left << std::setw(18) << k.kernel << std::right << std::setw(5) << k.dispatches
+                  << " dispatches " << std::setw(8) << k.total_ms << " ms\n";
   }
   std::map<std::string, io::NpzEntry> out;
   for (std::size_t i = 0; i < outputs.size(); ++i) {

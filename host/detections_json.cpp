@@ -74,6 +74,47 @@ std::optional<Box> box_of(const std::vector<Keypoint>& pts, std::size_t first, s
   return Box{x0, y0, x1 - x0, y1 - y0};
 }
 
+std::optional<PersonDetection> detection_from_keypoints(std::vector<Keypoint> keypoints) {
+  keypoints.resize(kOpenPoseKeypoints);
+  PersonDetection p;
+  p.keypoints = std::move(keypoints);
+  std::optional<Box> body = box_of(p.keypoints, 0, 25, 0.05f);
+  if (!body) return std::nullopt;
+  const double grow = 0.1 * std::max(body->w, body->h);
+  p.body = {body->x - grow, body->y - grow, body->w + 2 * grow, body->h + 2 * grow};
+  p.left_hand = box_of(p.keypoints, 25, 21, 0.05f);
+  p.right_hand = box_of(p.keypoints, 46, 21, 0.05f);
+  return p;
+}
+
+void write_openpose_json(const std::string& path, const std::vector<PersonDetection>& people) {
+  nlohmann::json j;
+  j["version"] = 1.3;
+  j["people"] = nlohmann::json::array();
+  auto flat = [](const std::vector<Keypoint>& k, std::size_t first, std::size_t count) {
+    std::vector<float> v;
+    for (std::size_t i = first; i < first + count; ++i) {
+      const Keypoint p = i < k.size() ? k[i] : Keypoint{};
+      v.insert(v.end(), {p.x, p.y, p.confidence});
+    }
+    return v;
+  };
+  for (const PersonDetection& p : people) {
+    j["people"].push_back({{"person_id", {-1}},
+                           {"pose_keypoints_2d", flat(p.keypoints, 0, 25)},
+                           {"hand_left_keypoints_2d", flat(p.keypoints, 25, 21)},
+                           {"hand_right_keypoints_2d", flat(p.keypoints, 46, 21)},
+                           {"face_keypoints_2d", flat(p.keypoints, 67, 70)},
+                           {"pose_keypoints_3d", nlohmann::json::array()},
+                           {"face_keypoints_3d", nlohmann::json::array()},
+                           {"hand_left_keypoints_3d", nlohmann::json::array()},
+                           {"hand_right_keypoints_3d", nlohmann::json::array()}});
+  }
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << j.dump() << "\n";
+}
+
 std::vector<PersonDetection> read_openpose_json(const std::string& path) {
   nlohmann::json j = read_json(path);
   if (!j.contains("people") || !j["people"].is_array()) throw std::runtime_error(path + ": no 'people' list");
@@ -86,12 +127,9 @@ std::vector<PersonDetection> read_openpose_json(const std::string& path) {
     append_points(person, "face_keypoints_2d", 70, p.keypoints, path);
     // The body box spans the body keypoints, grown for the head and feet the skeleton
     // misses; hand boxes span each hand's keypoints.
-    std::optional<Box> body = box_of(p.keypoints, 0, 25, 0.05f);
-    if (!body) continue;
-    const double grow = 0.1 * std::max(body->w, body->h);
-    p.body = {body->x - grow, body->y - grow, body->w + 2 * grow, body->h + 2 * grow};
-    p.left_hand = box_of(p.keypoints, 25, 21, 0.05f);
-    p.right_hand = box_of(p.keypoints, 46, 21, 0.05f);
+    std::optional<PersonDetection> detected = detection_from_keypoints(std::move(p.keypoints));
+    if (!detected) continue;
+    p = std::move(*detected);
     people.push_back(p);
   }
   return people;

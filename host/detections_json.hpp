@@ -27,8 +27,16 @@ struct PersonDetection {
   std::vector<Keypoint> keypoints;
 };
 
+constexpr std::size_t kOpenPoseKeypoints = 25 + 21 + 21 + 70;
+
 std::vector<PersonDetection> read_bbox_json(const std::string& path);
 std::vector<PersonDetection> read_openpose_json(const std::string& path);
+
+// A person from OpenPose-ordered keypoints: the body box from the body
+// keypoints (grown 10%), hand boxes from the hand keypoints; none without a body.
+std::optional<PersonDetection> detection_from_keypoints(std::vector<Keypoint> keypoints);
+// OpenPose's JSON format (version 1.3): 2D keypoints as x, y, confidence.
+void write_openpose_json(const std::string& path, const std::vector<PersonDetection>& people);
 
 // Box of the keypoints with confidence above `threshold`, or nothing.
 std::optional<Box> box_of(const std::vector<Keypoint>& points, std::size_t first, std::size_t count, float threshold);

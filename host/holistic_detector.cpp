@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "compute/error.hpp"
@@ -73,9 +75,9 @@ std::vector<Detection> HolisticDetector::detect_people(const cv::Mat& rgb) {
   const double W = rgb.cols, H = rgb.rows;
   std::vector<Detection> all = run_detector(*pose_detector_, rgb, {W / 2, H / 2, W, H, 0}, pose_anchors_, 4, -1.f);
   if (options_.tiles) {
-    // Overlapping square tiles of 40% of the short side: a person of a quarter
-    // of the frame's height fills a good part of the detector's input there.
-    const double tile = 0.4 * std::min(W, H), step = tile * 0.6;
+    // Overlapping square tiles (a quarter of their side overlaps), so that a
+    // person a fraction of the frame tall fills the detector's input there.
+    const double tile = options_.tile_fraction * std::min(W, H), step = tile * 0.75;
     const int nx = std::max(1, int(std::ceil((W - tile) / step)) + 1), ny = std::max(1, int(std::ceil((H - tile) / step)) + 1);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       add_inspect_command(app, global),
       add_run_command(app, global),
       add_infer_command(app, global),
+      add_detect_command(app, global),
   };
 
   try {

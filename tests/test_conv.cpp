@@ -88,7 +88,10 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{conv(6, 6, 3, 2, 1, 1, 6), 2, 11, 9, Activation::relu6},  // depthwise
                       ConvCase{conv(5, 3, 2, 3, 0), 1, 8, 7, Activation::none},     // even kernel, stride 3
                       ConvCase{same_padded(conv(5, 7, 3, 2, 0), 1, 1), 1, 12, 10, Activation::relu},       // SAME, even input
-                      ConvCase{same_padded(conv(6, 6, 5, 2, 1, 1, 6), 2, 2), 1, 14, 9, Activation::none}));  // depthwise 5x5 SAME
+                      ConvCase{same_padded(conv(6, 6, 5, 2, 1, 1, 6), 2, 2), 1, 14, 9, Activation::none},  // depthwise 5x5 SAME
+                      ConvCase{conv(5, 5, 3, 1, 1, 1, 5), 2, 9, 19, Activation::relu},     // depthwise stride 1, runs of 8
+                      ConvCase{conv(4, 8, 3, 1, 2, 2, 4), 1, 11, 13, Activation::none},    // depthwise x2, dilated
+                      ConvCase{conv(3, 3, 7, 3, 3, 1, 3), 1, 17, 23, Activation::relu6}));  // depthwise 7x7 stride 3
 
 class PoolTest : public test::VulkanTest {};
 

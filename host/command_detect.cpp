@@ -1,0 +1,96 @@
+// `vkmocap detect`: built-in detection (MediaPipe's models on the Vulkan
+// engine) over an image, a folder, a video or a webcam, writing OpenPose JSON
+// per frame (<frame>_keypoints.json, what `vkmocap run --keypoints` reads)
+// and a drawn skeleton overlay (PNG per frame, MP4 for videos).
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "compute/context.hpp"
+#include "host/commands.hpp"
+#include "host/context_options.hpp"
+#include "host/frame_source.hpp"
+#include "host/holistic_detector.hpp"
+#include "host/openpose_keypoints.hpp"
+#include "host/pipeline.hpp"
+#include "host/skeleton_overlay.hpp"
+
+namespace vkm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DetectArgs {
+  std::string input, out = "out/detect";
+  int start_frame = 0, end_frame = -1;
+  host::DetectorOptions detector;
+  bool no_tiles = false, no_overlay = false, profile = false;
+};
+
+int run_detect(const GlobalOptions& global, const DetectArgs& a) {
+  host::FrameSource source(a.input, a.start_frame, a.end_frame);
+  Context ctx(context_options(global));
+  Gemm gemm(ctx);
+  host::DetectorOptions options = a.detector;
+  options.tiles = !a.no_tiles;
+  host::HolisticDetector detector(ctx, gemm, options);
+  fs::create_directories(fs::path(a.out) / "overlay");
+  cv::VideoWriter video;
+  host::StageTimer timer;
+  int frames = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::optional<host::Frame> frame = source.next()) {
+    std::vector<host::PersonDetection> people;
+    {
+      host::ScopedStage s(timer, "detect");
+      for (const host::PersonLandmarks& p : detector.detect(frame->image, source.is_video()))
+        if (auto d = host::detection_from_keypoints(host::openpose_keypoints(p))) people.push_back(std::move(*d));
+    }
+    host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
+    if (!a.no_overlay) {
+      cv::Mat picture = host::draw_skeletons(frame->image, people);
+      cv::imwrite((fs::path(a.out) / "overlay" / (frame->name + ".png")).string(), picture);
+      if (source.is_video()) {
+        if (!video.isOpened())
+          video.open((fs::path(a.out) / (source.stem() + ".mp4")).string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                     source.fps(), picture.size());
+        if (video.isOpened()) video.write(picture);
+      }
+    }
+    ++frames;
+    if (a.profile)
+      std::cerr << std::fixed << std::setprecision(1) << "frame " << frame->name << ": " << people.size() << " people, "
+                << timer.last("detect") << " ms\n";
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "detected " << frames << " frame(s) into " << a.out << std::fixed << std::setprecision(2) << " ("
+            << (frames ? timer.total("detect") / frames : 0) << " ms per frame of detection, " << seconds << " s in all)\n";
+  return kOk;
+}
+
+}  // namespace
+
+Command add_detect_command(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* sub = app.add_subcommand("detect", "built-in body, hand and face keypoint detection (MediaPipe models), "
+                                               "written as OpenPose JSON with skeleton overlays");
+  auto a = std::make_shared<DetectArgs>();
+  sub->add_option("--input", a->input, "image, folder of images, video file, or webcam[:N]")->required();
+  sub->add_option("--out", a->out, "output folder (default: out/detect)");
+  sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files")->default_val("data/mediapipe");
+  sub->add_option("--pose-model", a->detector.pose_model, "pose_landmark_lite, pose_landmark_full or pose_landmark_heavy")
+      ->check(CLI::IsMember({"pose_landmark_lite", "pose_landmark_full", "pose_landmark_heavy"}));
+  sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
+  sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
+  sub->add_option("--tile-size", a->detector.tile_fraction, "tile side for small people, fraction of the short side")
+      ->check(CLI::Range(0.1, 1.0));
+  sub->add_flag("--no-tiles", a->no_tiles, "only the whole-frame detector (misses small people, faster)");
+  sub->add_flag("--no-overlay", a->no_overlay, "skip the skeleton overlays");
+  sub->add_flag("--profile", a->profile, "print the detection time per frame");
+  return {sub, [&global, a]() { return run_detect(global, *a); }};
+}
+
+}  // namespace vkm::cli

@@ -1,0 +1,19 @@
+#pragma once
+// MediaPipe's landmarks as the OpenPose keypoints the rest of the pipeline
+// reads (one interface for built-in detection and OpenPose JSON): BODY_25
+// from BlazePose's 33 points, 21 per hand (the same order in both), and the
+// 70 face points (68 iBUG points + 2 pupils) picked from the 468-point mesh.
+#include <vector>
+
+#include "host/detections_json.hpp"
+#include "host/holistic_detector.hpp"
+
+namespace vkm::host {
+
+// kOpenPoseKeypoints values: BODY_25, left hand, right hand, face.
+std::vector<Keypoint> openpose_keypoints(const PersonLandmarks& person);
+
+// Face-mesh vertex behind each of the 68 iBUG face points.
+extern const int kFaceMeshToIbug68[68];
+
+}  // namespace vkm::host
