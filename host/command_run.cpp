@@ -15,6 +15,8 @@
 #include "host/context_options.hpp"
 #include "host/detections_json.hpp"
 #include "host/frame_source.hpp"
+#include "host/holistic_detector.hpp"
+#include "host/openpose_keypoints.hpp"
 #include "host/output_writer.hpp"
 #include "host/overlay.hpp"
 #include "host/pipeline.hpp"
@@ -25,7 +27,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
-  std::string input, out = "out", boxes, keypoints;
+  std::string input, out = "out", boxes, keypoints, integration = "copy-paste";
+  host::DetectorOptions detector;
   host::PipelineFiles files;
   int start_frame = 0, end_frame = -1;
   bool save_mesh = false, profile = false, no_overlay = false;
@@ -53,12 +56,18 @@ void progress(int done, int total, double seconds) {
 }
 
 int run(const GlobalOptions& global, const RunArgs& a) {
-  if (a.boxes.empty() && a.keypoints.empty())
-    throw Error("no boxes: pass --boxes (FrankMocap bbox JSON) or --keypoints (OpenPose JSON); "
-                "built-in detection is not part of this version");
   host::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
   Context ctx(context_options(global));
-  host::Pipeline pipeline(ctx, a.files, a.options);
+  host::PipelineOptions options = a.options;
+  if (a.integration == "optimize") options.integration = host::PipelineOptions::Integration::optimize;
+  host::Pipeline pipeline(ctx, a.files, options);
+  // Without boxes or keypoints from JSON: built-in detection (MediaPipe's models).
+  std::unique_ptr<Gemm> gemm;
+  std::unique_ptr<host::HolisticDetector> detector;
+  if (a.boxes.empty() && a.keypoints.empty()) {
+    gemm = std::make_unique<Gemm>(ctx);
+    detector = std::make_unique<host::HolisticDetector>(ctx, *gemm, a.detector);
+  }
   fs::create_directories(fs::path(a.out) / "overlay");
   if (a.save_mesh) fs::create_directories(fs::path(a.out) / "mesh");
   cv::VideoWriter video;
@@ -75,8 +84,16 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     }
     if (!frame) break;
     std::vector<host::PersonDetection> people;
-    if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) people = host::read_openpose_json(*j);
-    else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) people = host::read_bbox_json(*b);
+    if (detector) {
+      host::ScopedStage s(timer, "detect");
+      for (const host::PersonLandmarks& p : detector->detect(frame->image, source.is_video()))
+        if (auto d = host::detection_from_keypoints(host::openpose_keypoints(p))) people.push_back(std::move(*d));
+      host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
+    } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
+      people = host::read_openpose_json(*j);
+    } else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) {
+      people = host::read_bbox_json(*b);
+    }
     std::vector<host::PersonResult> results = pipeline.process(frame->image, people, timer);
     cv::Mat picture;
     if (!a.no_overlay) {
@@ -108,6 +125,8 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       std::cerr << (show_progress ? "\n" : "") << std::fixed << std::setprecision(1) << "frame " << frame->name << " ("
                 << results.size() << " people):";
       for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
+      for (const host::PersonResult& r : results)
+        if (r.fit_error_px >= 0) std::cerr << "; fit: mean keypoint error " << r.fit_error_px << " px";
       std::cerr << "\n";
     }
   }
@@ -129,7 +148,8 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   auto a = std::make_shared<RunArgs>();
   sub->add_option("--input", a->input, "image, folder of images, video file, or webcam[:N]")->required();
   sub->add_option("--out", a->out, "output folder (default: out)");
-  sub->add_option("--boxes", a->boxes, "FrankMocap bbox JSON: a file, or a folder with <frame>.json");
+  sub->add_option("--boxes", a->boxes, "FrankMocap bbox JSON: a file, or a folder with <frame>.json "
+                                      "(without --boxes and --keypoints: built-in detection)");
   sub->add_option("--keypoints", a->keypoints, "OpenPose JSON: a file, or a folder with <frame>_keypoints.json");
   sub->add_option("--smplx", a->files.smplx_model, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
   sub->add_option("--body-checkpoint", a->files.body_checkpoint, "FrankMocap body module checkpoint");
@@ -137,6 +157,11 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--hand-mean", a->files.hand_mean, "FrankMocap's mean_mano_params.pkl");
   sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
   sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
+  sub->add_option("--integration", a->integration, "copy-paste (FM-CP) or optimize (FM-OPT; needs keypoints, "
+                                                  "works without checkpoints from the mean pose)")
+      ->check(CLI::IsMember({"copy-paste", "optimize"}));
+  sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
+      ->default_val("data/mediapipe");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

@@ -32,6 +32,14 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
     : ctx_(ctx), cropper_(ctx), options_(options) {
   require(f.smplx_model, "SMPL-X body model",
           "--smplx: the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup");
+  const bool optimize = options_.integration == PipelineOptions::Integration::optimize;
+  if (optimize && f.body_checkpoint.empty() && f.hand_checkpoint.empty()) {
+    // No regression: the optimiser poses the body from the keypoints alone.
+    model_ = smplx::load_model(f.smplx_model);
+    model_f_ = model_.cast<float>();
+    fitter_ = std::make_unique<BodyFitter>(model_);
+    return;
+  }
   require(f.body_checkpoint, "body module checkpoint",
           "--body-checkpoint: FrankMocap's extra_data/body_module/pretrained_weights/*.pt");
   require(f.hand_checkpoint, "hand module checkpoint",
@@ -42,6 +50,31 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
   body_ = std::make_unique<models::BodyRegressor>(ctx, io::load_checkpoint(f.body_checkpoint));
   hand_ = std::make_unique<models::HandRegressor>(ctx, io::load_checkpoint(f.hand_checkpoint),
                                                   models::read_hand_mean_pose(f.hand_mean));
+  if (optimize) fitter_ = std::make_unique<BodyFitter>(model_);
+}
+
+void Pipeline::optimise(std::vector<PersonResult>& results, bool regressed, StageTimer& timer) const {
+  ScopedStage s(timer, "optimisation");
+  for (PersonResult& r : results) {
+    FitInput in;
+    in.keypoints = r.detection.keypoints;
+    if (in.keypoints.empty()) continue;  // boxes only: nothing to fit to
+    const double ratio = r.body_crop.scale_ratio;
+    const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
+    if (regressed) {
+      in.regressed = r.params;
+      // The body camera in image terms: image = (112 s / ratio) x + tl + 112 / ratio (1 + t).
+      const Eigen::Vector3f& c = r.body_camera;
+      in.camera = Eigen::Vector3d(112.0 * c[0] / ratio, tl.x() + 112.0 / ratio * (1 + c[1]), tl.y() + 112.0 / ratio * (1 + c[2]));
+      in.left_hand_regressed = r.detection.left_hand.has_value();
+      in.right_hand_regressed = r.detection.right_hand.has_value();
+    }
+    const FitResult fit = fitter_->fit(in, options_.fit);
+    r.params = fit.params;
+    r.fit_error_px = fit.stage2_error_px;
+    r.body_camera = Eigen::Vector3f(float(fit.camera[0] * ratio / 112.0), float((fit.camera[1] - tl.x()) * ratio / 112.0 - 1),
+                                    float((fit.camera[2] - tl.y()) * ratio / 112.0 - 1));
+  }
 }
 
 smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, bool with_hands) const {
@@ -83,15 +116,26 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   std::stable_sort(people.begin(), people.end(),
                    [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
   std::vector<PersonResult> results;
-  std::vector<CropWindow> body_windows;
   for (const PersonDetection& d : people) {
     PersonResult r;
     r.detection = d;
     if (!body_crop_geometry(d.body, r.body_crop)) continue;
-    body_windows.push_back(body_window(r.body_crop, image.size()));
     results.push_back(std::move(r));
   }
   if (results.empty()) return results;
+  if (has_regressors()) regress(image, results, timer);
+  if (fitter_) optimise(results, has_regressors(), timer);
+  {
+    ScopedStage s(timer, "skinning");
+    smplx::Output<float> out = skin(results, true);
+    for (std::size_t p = 0; p < results.size(); ++p) project(results[p], out, int(p));
+  }
+  return results;
+}
+
+void Pipeline::regress(const cv::Mat& image, std::vector<PersonResult>& results, StageTimer& timer) {
+  std::vector<CropWindow> body_windows;
+  for (const PersonResult& r : results) body_windows.push_back(body_window(r.body_crop, image.size()));
   {
     ScopedStage s(timer, "crop bodies");
     cropper_.upload_frame(image.isContinuous() ? image : image.clone());
@@ -161,12 +205,6 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
       results[p].params = copy_paste(in);
     }
   }
-  {
-    ScopedStage s(timer, "skinning");
-    smplx::Output<float> out = skin(results, true);
-    for (std::size_t p = 0; p < results.size(); ++p) project(results[p], out, int(p));
-  }
-  return results;
 }
 
 }  // namespace vkm::host

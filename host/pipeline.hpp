@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "compute/context.hpp"
+#include "host/body_fitter.hpp"
 #include "host/copy_paste.hpp"
 #include "host/crops.hpp"
 #include "host/device_crops.hpp"
@@ -28,6 +29,11 @@ struct PipelineOptions {
   // The paper's fast mode: hand boxes from the body estimate's projected hand
   // joints, for people whose hand boxes were not given.
   bool fast = false;
+  // Integration: FrankMocap's copy-paste, or optimisation (FM-OPT) fitting the
+  // whole body to the 2D keypoints; without checkpoints `optimize` starts
+  // from the mean pose.
+  enum class Integration { copy_paste, optimize } integration = Integration::copy_paste;
+  FitOptions fit;
 };
 
 struct PersonResult {
@@ -38,6 +44,7 @@ struct PersonResult {
   smplx::RowMatrix<float> vertices;   // V x 3, image coordinates (x, y pixels; z relative depth)
   smplx::RowMatrix<float> joints_3d;  // OpenPose order (118), model space (metres, camera-aligned)
   smplx::RowMatrix<float> joints_2d;  // OpenPose order, image pixels
+  double fit_error_px = -1;           // optimisation: mean 2D keypoint error after the fit (-1: not fitted)
   double image_scale = 0;             // pixels per model unit in the original image
   Eigen::Vector2d image_translation;  // image position of the model origin
 };
@@ -88,6 +95,11 @@ class Pipeline {
   std::unique_ptr<models::HandRegressor> hand_;
   DeviceCropper cropper_;  // every crop of a frame on the device, in one dispatch per network
   PipelineOptions options_;
+  std::unique_ptr<BodyFitter> fitter_;
+
+  bool has_regressors() const { return body_ != nullptr; }
+  void regress(const cv::Mat& image, std::vector<PersonResult>& results, StageTimer& timer);
+  void optimise(std::vector<PersonResult>& results, bool regressed, StageTimer& timer) const;
 
   smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;
   void project(PersonResult& person, const smplx::Output<float>& out, int b) const;

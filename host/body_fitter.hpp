@@ -1,0 +1,83 @@
+#pragma once
+// Integration by optimisation (the paper's FM-OPT, Eq. 9), with Ceres on the
+// CPU: the whole-body SMPL-X pose, shape and a weak-perspective camera are
+// fitted to 2D keypoints (OpenPose order) and, when the hand module ran, to
+// its hand meshes placed at the body's wrists:
+//   stage 1:  F_2d + F_pri
+//   stage 2:  F_2d + F_mesh + F_pri + F_3d (3D joints kept near stage 1)
+// F_2d is robust (Geman-McClure, scale in pixels) and confidence-weighted;
+// F_pri = shape ||beta||^2 + deviation from the regressed (or mean) pose +
+// elbow and knee bending limits. SMPL-X is evaluated only where the costs
+// look: its joints (linear in beta) and the few vertices behind the extra
+// keypoints, the face landmarks and a sample of the hand meshes (linear blend
+// skinning; pose correctives, which move these vertices by millimetres, are
+// left out of the fit and applied by the final skinning).
+#include <Eigen/Dense>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "host/copy_paste.hpp"
+#include "host/detections_json.hpp"
+#include "smplx/model.hpp"
+
+namespace vkm::host {
+
+struct FitWeights {
+  double keypoints = 1.0;      // F_2d, per pixel of robust error
+  double sigma_px = 40;        // Geman-McClure scale
+  double face = 0.3;           // face points count less than body and hands
+  double mesh = 2000;          // F_mesh, per metre
+  double shape = 5;            // ||beta||
+  double pose = 10;            // deviation from the initial (regressed or mean) body pose, per radian
+  double hand_pose = 1;        // deviation of the fingers from the initial hand pose
+  double bend_limit = 30;      // elbows and knees bending backwards
+  double joints_3d = 300;      // F_3d in stage 2, per metre
+};
+
+struct FitOptions {
+  int stage1_iterations = 40, stage2_iterations = 20;
+  double time_budget_s = 2.0;  // for both stages together
+  FitWeights weights;
+};
+
+// Everything the optimiser starts from and fits to, in image pixels.
+struct FitInput {
+  std::vector<Keypoint> keypoints;  // OpenPose order: BODY_25, left hand, right hand, face 70
+  // The regression's result (FM-OPT); without it the fit starts from the mean
+  // pose and a camera from the torso keypoints.
+  std::optional<CopyPasteResult> regressed;
+  std::optional<Eigen::Vector3d> camera;  // (s, tx, ty): image = s * (x, y) + t
+  bool left_hand_regressed = false, right_hand_regressed = false;
+};
+
+struct FitResult {
+  CopyPasteResult params;
+  Eigen::Vector3d camera;           // (s, tx, ty) in image pixels
+  double stage1_error_px = 0;       // mean 2D error over keypoints with confidence > 0.3
+  double stage2_error_px = 0;
+  double initial_error_px = 0;
+  int iterations = 0;
+  double ms = 0;
+};
+
+class BodyFitter {
+ public:
+  explicit BodyFitter(const smplx::Model& model);
+  ~BodyFitter();
+
+  FitResult fit(const FitInput& input, const FitOptions& options = {}) const;
+
+  // The fitted model's keypoints (OpenPose order, 118: no face contour) in image pixels.
+  Eigen::Matrix<double, Eigen::Dynamic, 2> project(const CopyPasteResult& params, const Eigen::Vector3d& camera) const;
+  // OpenPose index (0..136) of each of the 118 model keypoints.
+  static int keypoint_index(int model_point);
+
+  struct Rig;  // the model reduced to what the costs need
+
+ private:
+  std::unique_ptr<Rig> rig_;
+};
+
+}  // namespace vkm::host
