@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# The demo on the built-in defaults: installs, builds, makes the default body
-# model, lists the Vulkan devices, checks the GEMM kernel on the chosen one,
-# and poses and draws the default body model on the Vulkan device.
+# The demo on the built-in defaults, with no checkpoint and no official SMPL-X
+# file: installs, builds, fetches MediaPipe's models, makes the default body
+# model, then runs built-in detection and the optimisation (FM-OPT from the
+# mean pose) on messi5.jpg and a short vtest.avi clip (opencv-doc), writing
+# overlays, OpenPose keypoints, parameters and meshes under out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 ./build/vkmocap devices
-./build/vkmocap selfcheck
-mkdir -p out
-./build/vkmocap smplx render --model data/smplx_default.npz --demo-pose --backend vulkan --out out/default_model_posed.png
-./build/vkmocap smplx obj --model data/smplx_default.npz --backend vulkan --out out/default_model_rest.obj
-echo "demo: wrote out/default_model_posed.png and out/default_model_rest.obj"
+DATA=/usr/share/doc/opencv-doc/examples/data
+./build/vkmocap run --input "$DATA/messi5.jpg" --integration optimize --save-mesh --profile --out out/messi5
+./build/vkmocap run --input "$DATA/vtest.avi" --end-frame 19 --integration optimize --out out/vtest
+./build/vkmocap detect --input "$DATA/basketball1.png" --out out/detect
+echo "demo: wrote out/messi5 (overlay, keypoints, parameters, meshes), out/vtest (20 frames + MP4) and out/detect"
