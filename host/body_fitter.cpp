@@ -6,6 +6,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "smplx/forward.hpp"
 #include "smplx/parts.hpp"
@@ -31,34 +33,71 @@ struct BodyFitter::Rig {
   Eigen::Matrix<double, kJoints * 3, 1> joints0;
   Eigen::Matrix<double, kJoints * 3, kBetas> joint_dirs;
   Eigen::Matrix<double, 45, 1> hand_mean_left, hand_mean_right;
-  struct Vertex {
+  // A skinned point: per influencing joint j, its weight w and the weighted
+  // rest position w v(beta) = rest + dirs beta, so that the posed point is
+  //   sum_j R_j (w v - w J_j) + w t_j.
+  // Face landmarks (barycentric points of a triangle) fold their three
+  // corners into one such point exactly.
+  struct Entry {
+    int joint;
+    double w;
     Vec3 rest;
     Eigen::Matrix<double, 3, kBetas> dirs;
-    std::vector<std::pair<int, double>> weights;
+  };
+  struct Vertex {
+    std::vector<Entry> entries;
   };
   std::vector<Vertex> vertices;
   struct Point {
-    int joint = -1;                      // a joint, or
-    std::array<int, 3> vertex{-1, -1, -1};  // rig vertices with barycentric weights
-    std::array<double, 3> bary{1, 0, 0};
+    int joint = -1;   // a joint, or
+    int vertex = -1;  // a rig vertex
   };
   std::array<Point, kPoints> points;
   std::array<std::array<int, kHandSamples>, 2> hand_samples{};  // rig vertices; [0] left, [1] right
 
-  int add_vertex(const smplx::Model& m, int v) {
+  // Adds sum_i bary_i * vertex_i (skinning weights: each corner's four largest, renormalised).
+  int add_point(const smplx::Model& m, const std::vector<int>& corners, const std::vector<double>& bary) {
     Vertex x;
-    x.rest = m.v_template.row(v).transpose();
     const int nb = std::min(kBetas, m.num_betas());
-    x.dirs.setZero();
-    for (int c = 0; c < 3; ++c) x.dirs.row(c).head(nb) = m.shapedirs.row(v * 3 + c).head(nb);
-    for (smplx::Model::Sparse::InnerIterator it(m.weights, v); it; ++it) x.weights.emplace_back(int(it.col()), it.value());
-    std::sort(x.weights.begin(), x.weights.end(), [](auto& a, auto& b) { return a.second > b.second; });
-    if (x.weights.size() > 4) x.weights.resize(4);
-    double total = 0;
-    for (auto& w : x.weights) total += w.second;
-    for (auto& w : x.weights) w.second /= total;
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      const int v = corners[i];
+      std::vector<std::pair<int, double>> weights;
+      for (smplx::Model::Sparse::InnerIterator it(m.weights, v); it; ++it) weights.emplace_back(int(it.col()), it.value());
+      std::sort(weights.begin(), weights.end(), [](auto& a, auto& b) { return a.second > b.second; });
+      if (weights.size() > 4) weights.resize(4);
+      double total = 0;
+      for (auto& w : weights) total += w.second;
+      Eigen::Matrix<double, 3, kBetas> dirs = Eigen::Matrix<double, 3, kBetas>::Zero();
+      for (int c = 0; c < 3; ++c) dirs.row(c).head(nb) = m.shapedirs.row(v * 3 + c).head(nb);
+      const Vec3 rest = m.v_template.row(v).transpose();
+      for (auto [j, w] : weights) {
+        const double weight = bary[i] * w / total;
+        auto e = std::find_if(x.entries.begin(), x.entries.end(), [&](const Entry& e) { return e.joint == j; });
+        if (e == x.entries.end()) {
+          x.entries.push_back({j, 0, Vec3::Zero(), Eigen::Matrix<double, 3, kBetas>::Zero()});
+          e = x.entries.end() - 1;
+        }
+        e->w += weight, e->rest += weight * rest, e->dirs += weight * dirs;
+      }
+    }
     vertices.push_back(std::move(x));
     return int(vertices.size()) - 1;
+  }
+  int add_vertex(const smplx::Model& m, int v) { return add_point(m, {v}, {1.0}); }
+
+  // The joints a set of points reads, with their ancestors (what pose_rig must compute).
+  std::array<bool, kJoints> joints_for(const std::vector<int>& point_ids, const std::vector<int>& vertex_ids) const {
+    std::array<bool, kJoints> need{};
+    auto mark = [&](int j) {
+      for (; j >= 0 && !need[j]; j = parents[j]) need[j] = true;
+    };
+    for (int k : point_ids) {
+      if (points[k].joint >= 0) mark(points[k].joint);
+      else for (const Entry& e : vertices[points[k].vertex].entries) mark(e.joint);
+    }
+    for (int v : vertex_ids)
+      for (const Entry& e : vertices[v].entries) mark(e.joint);
+    return need;
   }
 };
 
@@ -87,11 +126,18 @@ struct Posed {
 
 // Local rotations: 0 global, 1..21 body, 22 jaw, 23-24 eyes (fixed), 25..39
 // left hand, 40..54 right hand (FrankMocap: relative to the mean hand pose).
+constexpr std::array<bool, kJoints> all_joints() {
+  std::array<bool, kJoints> a{};
+  for (bool& b : a) b = true;
+  return a;
+}
+
 template <class T>
 Posed<T> pose_rig(const BodyFitter::Rig& rig, const T* global, const T* body, const T* left, const T* right,
-                  const T* jaw, const T* betas) {
+                  const T* jaw, const T* betas, const std::array<bool, kJoints>& need = all_joints()) {
   Posed<T> p;
   for (int j = 0; j < kJoints; ++j) {
+    if (!need[j]) continue;
     V3<T> r;
     for (int c = 0; c < 3; ++c) {
       T v = T(rig.joints0[j * 3 + c]);
@@ -101,6 +147,7 @@ Posed<T> pose_rig(const BodyFitter::Rig& rig, const T* global, const T* body, co
     p.rest[j] = r;
   }
   for (int j = 0; j < kJoints; ++j) {
+    if (!need[j]) continue;
     T aa[3] = {T(0), T(0), T(0)};
     for (int c = 0; c < 3; ++c) {
       if (j == 0) aa[c] = global[c];
@@ -123,49 +170,52 @@ Posed<T> pose_rig(const BodyFitter::Rig& rig, const T* global, const T* body, co
 
 template <class T>
 V3<T> skin_vertex(const BodyFitter::Rig& rig, const Posed<T>& p, int v, const T* betas) {
-  const BodyFitter::Rig::Vertex& x = rig.vertices[v];
-  V3<T> shaped;
-  for (int c = 0; c < 3; ++c) {
-    T s = T(x.rest[c]);
-    for (int b = 0; b < kBetas; ++b) s += T(x.dirs(c, b)) * betas[b];
-    shaped[c] = s;
-  }
   V3<T> out = V3<T>::Zero();
-  for (auto [j, w] : x.weights) out += T(w) * (p.R[j] * (shaped - p.rest[j]) + p.t[j]);
+  for (const BodyFitter::Rig::Entry& e : rig.vertices[v].entries) {
+    V3<T> weighted;
+    for (int c = 0; c < 3; ++c) {
+      T s = T(e.rest[c]);
+      for (int b = 0; b < kBetas; ++b) s += T(e.dirs(c, b)) * betas[b];
+      weighted[c] = s - T(e.w) * p.rest[e.joint][c];
+    }
+    out += p.R[e.joint] * weighted + T(e.w) * p.t[e.joint];
+  }
   return out;
 }
 
 template <class T>
 V3<T> point(const BodyFitter::Rig& rig, const Posed<T>& p, int k, const T* betas) {
   const BodyFitter::Rig::Point& pt = rig.points[k];
-  if (pt.joint >= 0) return p.t[pt.joint];
-  V3<T> out = V3<T>::Zero();
-  for (int i = 0; i < 3; ++i)
-    if (pt.vertex[i] >= 0) out += T(pt.bary[i]) * skin_vertex(rig, p, pt.vertex[i], betas);
-  return out;
+  return pt.joint >= 0 ? p.t[pt.joint] : skin_vertex(rig, p, pt.vertex, betas);
 }
 
 // F_2d: sum_k c_k rho(|s * X_k,xy + t - x_k|) with Geman-McClure rho(e) =
-// sigma^2 e^2 / (e^2 + sigma^2); each keypoint's two residuals square-sum to it.
+// sigma^2 e^2 / (e^2 + sigma^2); each keypoint's two residuals square-sum to
+// it. One cost per group of keypoints (body, each hand, face), so that each
+// differentiates only by the parameters its points depend on: the third block
+// is the jaw for body and face, the hand's pose for a hand.
+template <int kMaxPoints>
 struct KeypointCost {
   const BodyFitter::Rig& rig;
-  std::array<Eigen::Vector2d, kPoints> target;
-  std::array<double, kPoints> weight;  // confidence x group weight (0: missing)
-  double sigma;
+  int first = 0, count = 0;
+  int side = -1;  // -1: body or face (third block = jaw); 0 / 1: left / right hand
+  std::array<Eigen::Vector2d, kMaxPoints> target{};
+  std::array<double, kMaxPoints> weight{};  // confidence x group weight (0: missing)
+  double sigma = 40;
+  std::array<bool, kJoints> need{};
 
   template <class T>
-  bool operator()(const T* global, const T* body, const T* left, const T* right, const T* jaw, const T* betas,
-                  const T* camera, T* residual) const {
-    const Posed<T> p = pose_rig(rig, global, body, left, right, jaw, betas);
-    for (int k = 0; k < kPoints; ++k) {
-      if (weight[k] <= 0) {
-        residual[2 * k] = residual[2 * k + 1] = T(0);
-        continue;
-      }
-      const V3<T> X = point(rig, p, k, betas);
-      const T ex = camera[0] * X[0] + camera[1] - target[k].x(), ey = camera[0] * X[1] + camera[2] - target[k].y();
-      const T robust = T(std::sqrt(weight[k]) * sigma) / sqrt(ex * ex + ey * ey + T(sigma * sigma));
-      residual[2 * k] = robust * ex, residual[2 * k + 1] = robust * ey;
+  bool operator()(const T* global, const T* body, const T* third, const T* betas, const T* camera, T* residual) const {
+    const T zero[45] = {};
+    const Posed<T> p = pose_rig(rig, global, body, side == 0 ? third : zero, side == 1 ? third : zero,
+                                side < 0 ? third : zero, betas, need);
+    for (int i = 0; i < kMaxPoints; ++i) {
+      residual[2 * i] = residual[2 * i + 1] = T(0);
+      if (i >= count || weight[i] <= 0) continue;
+      const V3<T> X = point(rig, p, first + i, betas);
+      const T ex = camera[0] * X[0] + camera[1] - target[i].x(), ey = camera[0] * X[1] + camera[2] - target[i].y();
+      const T robust = T(std::sqrt(weight[i]) * sigma) / sqrt(ex * ex + ey * ey + T(sigma * sigma));
+      residual[2 * i] = robust * ex, residual[2 * i + 1] = robust * ey;
     }
     return true;
   }
@@ -178,12 +228,13 @@ struct HandMeshCost {
   int side;  // 0 left, 1 right
   std::array<Vec3, kHandSamples> target;  // relative to the wrist joint
   double weight;
+  std::array<bool, kJoints> need;
 
   template <class T>
   bool operator()(const T* global, const T* body, const T* hand, const T* betas, T* residual) const {
     const T zero[45] = {};
-    const Posed<T> p = side == 0 ? pose_rig(rig, global, body, hand, zero, zero, betas)
-                                 : pose_rig(rig, global, body, zero, hand, zero, betas);
+    const Posed<T> p = side == 0 ? pose_rig(rig, global, body, hand, zero, zero, betas, need)
+                                 : pose_rig(rig, global, body, zero, hand, zero, betas, need);
     const V3<T>& wrist = p.t[side == 0 ? kLeftWrist : kRightWrist];
     for (int i = 0; i < kHandSamples; ++i) {
       const V3<T> v = skin_vertex(rig, p, rig.hand_samples[side][i], betas) - wrist;
@@ -202,36 +253,54 @@ struct Joints3dCost {
   template <class T>
   bool operator()(const T* global, const T* body, const T* betas, T* residual) const {
     const T zero[45] = {};
-    const Posed<T> p = pose_rig(rig, global, body, zero, zero, zero, betas);
+    std::array<bool, kJoints> need{};
+    for (int j = 0; j < 22; ++j) need[j] = true;
+    const Posed<T> p = pose_rig(rig, global, body, zero, zero, zero, betas, need);
     for (int j = 0; j < 22; ++j)
       for (int c = 0; c < 3; ++c) residual[j * 3 + c] = T(std::sqrt(weight)) * (p.t[j][c] - T(target[j][c]));
     return true;
   }
 };
 
-// weight * (x - x0): shape toward zero, poses toward where they started.
+// weight_i (x_i - x0_i): shape toward zero, poses toward where they started.
 template <int N>
 struct DeviationCost {
   Eigen::Matrix<double, N, 1> start;
-  double weight;
+  Eigen::Matrix<double, N, 1> weight;
+  DeviationCost(const Eigen::Matrix<double, N, 1>& x0, double w) : start(x0), weight(Eigen::Matrix<double, N, 1>::Constant(w)) {}
+  DeviationCost(const Eigen::Matrix<double, N, 1>& x0, const Eigen::Matrix<double, N, 1>& w) : start(x0), weight(w) {}
   template <class T>
   bool operator()(const T* x, T* residual) const {
-    for (int i = 0; i < N; ++i) residual[i] = T(std::sqrt(weight)) * (x[i] - T(start[i]));
+    for (int i = 0; i < N; ++i) residual[i] = T(std::sqrt(weight[i])) * (x[i] - T(start[i]));
     return true;
   }
 };
 
-// Elbows and knees bend one way (SMPLify's angle prior, as a hinge): left
-// elbow y, right elbow y, left knee x, right knee x of the body pose.
-struct BendLimitCost {
-  double weight;
+// The body pose prior per joint: the spine, collars and wrists, which 2D
+// keypoints barely see, are held three times as firmly as the limbs.
+Eigen::Matrix<double, 63, 1> body_pose_weights(double w) {
+  Eigen::Matrix<double, 63, 1> weights = Eigen::Matrix<double, 63, 1>::Constant(w);
+  for (int joint : {3, 6, 9, 13, 14, 20, 21}) weights.segment<3>((joint - 1) * 3).setConstant(3 * w);
+  return weights;
+}
+
+// Elbows and knees are hinges that bend one way: SMPLify's angle prior as a
+// one-sided penalty on the bending component (left elbow y, right elbow y,
+// left knee x, right knee x of the body pose), plus a penalty on the two
+// other components, about which these joints hardly turn.
+struct HingeCost {
+  double bend_weight, off_axis_weight;
   template <class T>
   bool operator()(const T* body, T* residual) const {
-    constexpr int index[4] = {17 * 3 + 1, 18 * 3 + 1, 3 * 3 + 0, 4 * 3 + 0};
+    constexpr int joint[4] = {18, 19, 4, 5};
+    constexpr int axis[4] = {1, 1, 0, 0};
     constexpr double sign[4] = {1, -1, -1, -1};
     for (int i = 0; i < 4; ++i) {
-      const T v = T(sign[i]) * body[index[i]];
-      residual[i] = T(std::sqrt(weight)) * (v > T(0) ? v : T(0));
+      const T* aa = body + (joint[i] - 1) * 3;
+      const T v = T(sign[i]) * aa[axis[i]];
+      residual[3 * i] = T(std::sqrt(bend_weight)) * (v > T(0) ? v : T(0));
+      residual[3 * i + 1] = T(std::sqrt(off_axis_weight)) * aa[(axis[i] + 1) % 3];
+      residual[3 * i + 2] = T(std::sqrt(off_axis_weight)) * aa[(axis[i] + 2) % 3];
     }
     return true;
   }
@@ -272,13 +341,13 @@ BodyFitter::BodyFitter(const smplx::Model& m) : rig_(std::make_unique<Rig>()) {
     if (row < kJoints) {
       p.joint = row;
     } else if (row < kJoints + int(smplx::kExtraJointVertices.size())) {
-      p.vertex[0] = r.add_vertex(m, smplx::kExtraJointVertices[row - kJoints]);
+      p.vertex = r.add_vertex(m, smplx::kExtraJointVertices[row - kJoints]);
     } else {
       const int l = row - kJoints - int(smplx::kExtraJointVertices.size());
-      for (int i = 0; i < 3; ++i) {
-        p.vertex[i] = r.add_vertex(m, m.faces(m.landmark_faces[l], i));
-        p.bary[i] = m.landmark_bary(l, i);
-      }
+      std::vector<int> corners;
+      std::vector<double> bary;
+      for (int i = 0; i < 3; ++i) corners.push_back(m.faces(m.landmark_faces[l], i)), bary.push_back(m.landmark_bary(l, i));
+      p.vertex = r.add_point(m, corners, bary);
     }
   }
   for (int side = 0; side < 2; ++side) {
@@ -390,40 +459,61 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
   FitResult result;
   result.initial_error_px = mean_error(rig, x, kp);
 
-  auto keypoint_cost = [&]() {
-    auto* cost = new KeypointCost{rig, {}, {}, w.sigma_px};
-    for (int k = 0; k < kPoints; ++k) {
+  // Keypoint groups: body 0..24, left hand 25..45, right hand 46..66, face 67..117 (model points).
+  struct Group {
+    int first, count, side;
+  };
+  const Group groups[4] = {{0, 25, -1}, {25, 21, 0}, {46, 21, 1}, {67, 51, -1}};
+  auto keypoint_cost = [&]<int N>(const Group& g) -> ceres::CostFunction* {
+    auto* cost = new KeypointCost<N>{rig, g.first, g.count, g.side};
+    cost->sigma = w.sigma_px;
+    std::vector<int> ids;
+    for (int i = 0; i < g.count; ++i) {
+      const int k = g.first + i;
+      ids.push_back(k);
       const Keypoint& t = kp[keypoint_index(k)];
-      cost->target[k] = {t.x, t.y};
+      cost->target[i] = {t.x, t.y};
       const double group = k >= 67 ? w.face : 1.0;
-      cost->weight[k] = t.confidence > 0.05f ? w.keypoints * group * t.confidence : 0;
+      cost->weight[i] = t.confidence > 0.05f ? w.keypoints * group * t.confidence : 0;
     }
-    return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kPoints, 3, 63, 45, 45, 3, kBetas, 3>(cost);
+    cost->need = rig.joints_for(ids, {});
+    if (g.side < 0) return new ceres::AutoDiffCostFunction<KeypointCost<N>, 2 * N, 3, 63, 3, kBetas, 3>(cost);
+    return new ceres::AutoDiffCostFunction<KeypointCost<N>, 2 * N, 3, 63, 45, kBetas, 3>(cost);
   };
   auto add_priors = [&](ceres::Problem& problem) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationCost<kBetas>, kBetas, kBetas>(
-                                 new DeviationCost<kBetas>{Eigen::Matrix<double, kBetas, 1>::Zero(), w.shape}),
+                                 new DeviationCost<kBetas>(Eigen::Matrix<double, kBetas, 1>::Zero(), w.shape)),
                              nullptr, x.betas.data());
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationCost<63>, 63, 63>(
-                                 new DeviationCost<63>{Eigen::Map<const Eigen::Matrix<double, 63, 1>>(x0.body.data()), w.pose}),
+                                 new DeviationCost<63>(Eigen::Map<const Eigen::Matrix<double, 63, 1>>(x0.body.data()), body_pose_weights(w.pose))),
                              nullptr, x.body.data());
     for (auto [hand, hand0] : {std::pair{x.left.data(), x0.left.data()}, std::pair{x.right.data(), x0.right.data()}})
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationCost<45>, 45, 45>(
-                                   new DeviationCost<45>{Eigen::Map<const Eigen::Matrix<double, 45, 1>>(hand0), w.hand_pose}),
+                                   new DeviationCost<45>(Eigen::Map<const Eigen::Matrix<double, 45, 1>>(hand0), w.hand_pose)),
                                nullptr, hand);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationCost<3>, 3, 3>(
-                                 new DeviationCost<3>{Eigen::Vector3d::Zero(), w.pose}),
+                                 new DeviationCost<3>(Eigen::Vector3d::Zero(), w.pose)),
                              nullptr, x.jaw.data());
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BendLimitCost, 4, 63>(new BendLimitCost{w.bend_limit}), nullptr,
-                             x.body.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HingeCost, 12, 63>(new HingeCost{w.bend_limit, w.hinge}),
+                             nullptr, x.body.data());
   };
-  auto add_keypoints = [&](ceres::Problem& problem) {
-    problem.AddResidualBlock(keypoint_cost(), nullptr, x.global.data(), x.body.data(), x.left.data(), x.right.data(),
-                             x.jaw.data(), x.betas.data(), x.camera.data());
+  auto add_keypoints = [&](ceres::Problem& problem, bool body_only = false) {
+    for (const Group& g : groups) {
+      if (body_only && &g != &groups[0]) continue;
+      // A group with no detected keypoint adds nothing but work.
+      bool any = false;
+      for (int i = 0; i < g.count; ++i) any |= kp[keypoint_index(g.first + i)].confidence > 0.05f;
+      if (!any) continue;
+      double* third = g.side == 0 ? x.left.data() : g.side == 1 ? x.right.data() : x.jaw.data();
+      ceres::CostFunction* cost = g.count == 25   ? keypoint_cost.template operator()<25>(g)
+                                  : g.count == 21 ? keypoint_cost.template operator()<21>(g)
+                                                  : keypoint_cost.template operator()<51>(g);
+      problem.AddResidualBlock(cost, nullptr, x.global.data(), x.body.data(), third, x.betas.data(), x.camera.data());
+    }
   };
   auto solve = [&](ceres::Problem& problem, int iterations) {
     ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_QR;
+    options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 172 parameters: J^T J is small and dense
     options.max_num_iterations = iterations;
     options.num_threads = 1;  // deterministic
     options.logging_type = ceres::SILENT;
@@ -432,22 +522,35 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
     result.iterations += int(summary.iterations.size());
+    if (std::getenv("VKMOCAP_FIT_REPORT"))
+      std::fprintf(stderr, "fit: %zu iterations, jacobians %.1f ms, residuals %.1f ms, linear solver %.1f ms, total %.1f ms\n",
+                   summary.iterations.size(), summary.jacobian_evaluation_time_in_seconds * 1e3,
+                   summary.residual_evaluation_time_in_seconds * 1e3, summary.linear_solver_time_in_seconds * 1e3,
+                   summary.total_time_in_seconds * 1e3);
   };
 
-  // Stage 0 (no regression to start from): camera and global orientation on the keypoints alone.
+  // Stage 0 (no regression to start from): camera and global orientation on the body keypoints alone.
   if (!in.regressed) {
     ceres::Problem problem;
-    add_keypoints(problem);
+    add_keypoints(problem, true);
     for (double* block : {x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data()})
-      problem.SetParameterBlockConstant(block);
+      if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
     solve(problem, 10);
   }
-  // Stage 1: F_2d + F_pri.
+  // Stage 1: F_2d + F_pri; the body first (hands held), then everything, so
+  // that the hands' keypoints do not twist an arm that is not in place yet.
+  {
+    ceres::Problem problem;
+    add_keypoints(problem, true);
+    add_priors(problem);
+    for (double* block : {x.left.data(), x.right.data()}) problem.SetParameterBlockConstant(block);
+    solve(problem, o.stage1_iterations / 2);
+  }
   {
     ceres::Problem problem;
     add_keypoints(problem);
     add_priors(problem);
-    solve(problem, o.stage1_iterations);
+    solve(problem, o.stage1_iterations - o.stage1_iterations / 2);
   }
   result.stage1_error_px = mean_error(rig, x, kp);
   // Stage 2: + F_mesh (hands the hand module saw) + F_3d.
@@ -468,7 +571,9 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
         // The hand module's mesh: the regressed pose's hand around its wrist.
         const Posed<double> pr = pose_rig(rig, x0.global.data(), x0.body.data(), x0.left.data(), x0.right.data(),
                                           x0.jaw.data(), x0.betas.data());
-        auto* mesh = new HandMeshCost{rig, side, {}, w.mesh};
+        auto* mesh = new HandMeshCost{rig, side, {}, w.mesh, {}};
+        mesh->need = rig.joints_for({}, std::vector<int>(rig.hand_samples[side].begin(), rig.hand_samples[side].end()));
+        mesh->need[side == 0 ? kLeftWrist : kRightWrist] = true;
         for (int i = 0; i < kHandSamples; ++i)
           mesh->target[i] = skin_vertex(rig, pr, rig.hand_samples[side][i], x0.betas.data()) - pr.t[side == 0 ? kLeftWrist : kRightWrist];
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandMeshCost, 3 * kHandSamples, 3, 63, 45, kBetas>(mesh),

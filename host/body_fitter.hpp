@@ -7,7 +7,7 @@
 //   stage 2:  F_2d + F_mesh + F_pri + F_3d (3D joints kept near stage 1)
 // F_2d is robust (Geman-McClure, scale in pixels) and confidence-weighted;
 // F_pri = shape ||beta||^2 + deviation from the regressed (or mean) pose +
-// elbow and knee bending limits. SMPL-X is evaluated only where the costs
+// elbows and knees as one-way hinges. SMPL-X is evaluated only where the costs
 // look: its joints (linear in beta) and the few vertices behind the extra
 // keypoints, the face landmarks and a sample of the hand meshes (linear blend
 // skinning; pose correctives, which move these vertices by millimetres, are
@@ -32,12 +32,13 @@ struct FitWeights {
   double shape = 5;            // ||beta||
   double pose = 10;            // deviation from the initial (regressed or mean) body pose, per radian
   double hand_pose = 1;        // deviation of the fingers from the initial hand pose
-  double bend_limit = 30;      // elbows and knees bending backwards
+  double bend_limit = 1000;     // elbows and knees bending backwards
+  double hinge = 300;          // elbows and knees turning about their other two axes
   double joints_3d = 300;      // F_3d in stage 2, per metre
 };
 
 struct FitOptions {
-  int stage1_iterations = 40, stage2_iterations = 20;
+  int stage1_iterations = 30, stage2_iterations = 15;
   double time_budget_s = 2.0;  // for both stages together
   FitWeights weights;
 };

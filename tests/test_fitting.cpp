@@ -3,6 +3,7 @@
 // points), and the fit from the mean pose must find the body again.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <random>
 
@@ -89,9 +90,28 @@ TEST(BodyFitter, RecoversAKnownPoseFromNoisyKeypoints) {
     std::cout << "seed " << seed << ": 2D error " << fit.initial_error_px << " -> " << fit.stage1_error_px << " -> "
               << fit.stage2_error_px << " px, V2V after Procrustes " << v2v * 1000 << " mm, " << fit.iterations
               << " iterations, " << fit.ms << " ms\n";
+    if (std::getenv("VKMOCAP_FIT_DIAG")) {
+      for (int i = 0; i < 3; ++i) std::cout << " global " << truth.global_orient[i] << "/" << fit.params.global_orient[i];
+      std::cout << "\n";
+      for (int j = 1; j <= 21; ++j) {
+        const Eigen::Vector3f a = truth.body_pose.segment<3>((j - 1) * 3), b = fit.params.body_pose.segment<3>((j - 1) * 3);
+        if ((a - b).norm() > 0.3) std::cout << "  joint " << j << " truth " << a.transpose() << " fit " << b.transpose() << "\n";
+      }
+      CopyPasteResult mix = fit.params;
+      mix.betas = truth.betas;
+      std::cout << "  V2V with the true betas " << procrustes_error(vertices(mix), v_true) * 1000 << " mm\n";
+      mix = truth;
+      mix.left_hand_pose = fit.params.left_hand_pose, mix.right_hand_pose = fit.params.right_hand_pose;
+      std::cout << "  V2V of the true body with the fitted hands " << procrustes_error(vertices(mix), v_true) * 1000 << " mm\n";
+      mix = truth;
+      mix.global_orient = fit.params.global_orient;
+      std::cout << "  V2V of the true body with the fitted orientation " << procrustes_error(vertices(mix), v_true) * 1000 << " mm\n";
+      std::cout << "  betas truth " << truth.betas.transpose() << "\n  betas fit   " << fit.params.betas.transpose() << "\n";
+    }
     EXPECT_LT(fit.stage2_error_px, 4.0);
     EXPECT_LE(fit.stage2_error_px, fit.stage1_error_px + 0.05) << "stage 2 must not undo stage 1";
-    // 2D keypoints under a weak-perspective camera leave limb depth ambiguous: 65-85 mm is what the fit reaches.
+    // 2D keypoints leave limb depth ambiguous (an elbow bent toward the camera only foreshortens
+    // the forearm): 34-78 mm is what the fit reaches on these seeds.
     EXPECT_LT(v2v, 0.1) << "vertex error after Procrustes, metres";
     EXPECT_LT(fit.stage2_error_px, fit.initial_error_px / 5);
   }

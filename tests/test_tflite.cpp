@@ -96,7 +96,8 @@ TEST_P(MediapipeGolden, OutputsMatchTheTfliteRuntime) {
 INSTANTIATE_TEST_SUITE_P(Models, MediapipeGolden,
                          ::testing::Values("pose_detection", "pose_landmark_lite", "pose_landmark_full",
                                            "pose_landmark_heavy", "palm_detection_full", "hand_landmark_full",
-                                           "face_detection_short_range", "face_landmark"));
+                                           "face_detection_short_range", "face_landmark"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 // --- The reader on bad files --------------------------------------------------------------------
 
