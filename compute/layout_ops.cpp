@@ -97,6 +97,27 @@ void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tens
   seq.dispatch(ctx.kernel("copy_block"), {vkm::in(in), vkm::inout(out)}, p, grid(ctx, n));
 }
 
+void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, const GatherShape& g) {
+  const std::size_t n = g.elements();
+  need(out, n, "strided_gather");
+  // The extreme input offsets must lie inside the input.
+  int64_t lo = g.base, hi = g.base;
+  for (int a = 0; a < 4; ++a) {
+    const int64_t reach = int64_t(g.size[a] - 1) * g.stride[a];
+    (reach < 0 ? lo : hi) += reach;
+  }
+  if (lo < 0 || uint64_t(hi) >= in.bytes() / 4) throw Error("strided_gather: slice outside the input");
+  struct {
+    uint32_t size[4];
+    int32_t stride[4];
+    int32_t base;
+    uint32_t total;
+  } p{};
+  for (int a = 0; a < 4; ++a) p.size[a] = g.size[a], p.stride[a] = g.stride[a];
+  p.base = g.base, p.total = uint32_t(n);
+  seq.dispatch(ctx.kernel("strided_gather"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, n));
+}
+
 void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& alpha, const Tensor& out) {
   need(in, s.size(), "prelu"), need(out, s.size(), "prelu");
   const bool per_channel = alpha.bytes() < s.size() * 4;

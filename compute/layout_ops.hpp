@@ -28,6 +28,15 @@ void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw shape,
 // in viewed as [outer][axis_in][inner] -> out [outer][axis_out][inner] at axis_offset.
 void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t outer,
                        uint32_t axis_in, uint32_t axis_out, uint32_t axis_offset, uint32_t inner);
+// out[i] = in[base + sum_a i_a * stride[a]], i decomposed over `size`
+// (outermost first, unused axes of size 1): strided slices of any layout.
+struct GatherShape {
+  uint32_t size[4] = {1, 1, 1, 1};
+  int32_t stride[4] = {0, 0, 0, 0};
+  int32_t base = 0;
+  std::size_t elements() const { return std::size_t(size[0]) * size[1] * size[2] * size[3]; }
+};
+void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, const GatherShape& shape);
 // alpha has shape.c values (per channel) or shape.size() values laid out like the input.
 void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& alpha, const Tensor& out);
 

@@ -362,6 +362,68 @@ void TfliteNetwork::record_op(std::size_t k) {
                    fused(model_, k, o.activation));
       break;
     }
+    case OpCode::strided_slice: {
+      const TensorInfo& x_info = in_info(0);
+      const std::size_t rank = x_info.shape.size();
+      const std::vector<int32_t> &begin = constant_ints(1), &end = constant_ints(2), &step = constant_ints(3);
+      if (rank == 0 || rank > 4 || begin.size() != rank || end.size() != rank || step.size() != rank)
+        unsupported(model_, k, "begin, end and strides must have one value per dimension (rank 1-4)");
+      if (o.ellipsis_mask || o.new_axis_mask) unsupported(model_, k, "ellipsis and new-axis masks are not supported");
+      // Per logical dimension: first index, step and count (TFLite's clamping rules).
+      std::vector<int64_t> first(rank), count(rank);
+      for (std::size_t d = 0; d < rank; ++d) {
+        const int64_t size = x_info.shape[d], s = step[d];
+        if (s == 0) unsupported(model_, k, "zero stride");
+        auto clamp_index = [&](int64_t v) {
+          if (v < 0) v += size;
+          return s > 0 ? std::clamp<int64_t>(v, 0, size) : std::clamp<int64_t>(v, -1, size - 1);
+        };
+        int64_t b = (o.begin_mask >> d) & 1 ? (s > 0 ? 0 : size - 1) : clamp_index(begin[d]);
+        int64_t e = (o.end_mask >> d) & 1 ? (s > 0 ? size : -1) : clamp_index(end[d]);
+        if ((o.shrink_axis_mask >> d) & 1) {
+          b = begin[d] < 0 ? begin[d] + size : begin[d];
+          if (b < 0 || b >= size) unsupported(model_, k, "shrunk index out of range");
+          e = b + 1;
+        }
+        first[d] = b;
+        count[d] = s > 0 ? std::max<int64_t>(0, (e - b + s - 1) / s) : std::max<int64_t>(0, (b - e + (-s) - 1) / (-s));
+        if ((o.shrink_axis_mask >> d) & 1) count[d] = 1;
+      }
+      // Input strides per logical dimension in its physical layout.
+      std::vector<int64_t> in_stride(rank);
+      if (is_chw(x_info)) {
+        const int64_t H = x_info.shape[1], W = x_info.shape[2];
+        in_stride = {0, W, 1, H * W};  // n (batch 1), h, w, c of [C][H][W]
+      } else {
+        int64_t acc = 1;
+        for (std::size_t d = rank; d-- > 0;) in_stride[d] = acc, acc *= x_info.shape[d];
+      }
+      GatherShape g;
+      int64_t base = 0;
+      for (std::size_t d = 0; d < rank; ++d) base += first[d] * in_stride[d];
+      // Output axes in the output's physical order; shrunk dimensions are gone from the output.
+      std::vector<std::size_t> kept;
+      for (std::size_t d = 0; d < rank; ++d)
+        if (!((o.shrink_axis_mask >> d) & 1)) kept.push_back(d);
+      std::vector<std::size_t> order = kept;
+      if (is_chw(out_info)) {
+        if (kept.size() != 4) unsupported(model_, k, "output rank does not match");
+        order = {3, 0, 1, 2};
+      }
+      std::size_t elements = 1;
+      for (std::size_t a = 0; a < order.size(); ++a) {
+        const std::size_t slot = 4 - order.size() + a;
+        g.size[slot] = uint32_t(count[order[a]]);
+        g.stride[slot] = int32_t(in_stride[order[a]] * step[order[a]]);
+        elements *= std::size_t(count[order[a]]);
+      }
+      g.base = int32_t(base);
+      if (elements != out_info.elements()) unsupported(model_, k, "computed slice does not match the output shape");
+      const Tensor& x = value(op.inputs[0]);
+      if (elements > 0) record_strided_gather(ctx_, seq_, x, define(op.outputs[0]), g);
+      else define(op.outputs[0]);
+      break;
+    }
     default: unsupported(model_, k, "not implemented on the engine");
   }
   for (const Tensor* t : temporaries) pool_.release(*t);

@@ -196,7 +196,100 @@ TEST(TfliteReader, UnsupportedOperatorIsNamed) {
   }
 }
 
+// A STRIDED_SLICE model: input x (float, `in_shape`), constant int32 begin,
+// end and strides, output y (`out_shape`), with the given masks.
+std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std::vector<int32_t>& out_shape,
+                                const std::vector<int32_t>& begin, const std::vector<int32_t>& end,
+                                const std::vector<int32_t>& strides, int begin_mask, int end_mask, int shrink_mask) {
+  flatbuffers::FlatBufferBuilder b;
+  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
+  auto tensor = [&](const char* name, const std::vector<int32_t>& shape, int8_t type, uint32_t buffer) {
+    auto sh = b.CreateVector(shape);
+    auto n = b.CreateString(name);
+    auto start = b.StartTable();
+    b.AddOffset(slot(0), sh);
+    b.AddElement<int8_t>(slot(1), type, 0);
+    b.AddElement<uint32_t>(slot(2), buffer, 0);
+    b.AddOffset(slot(3), n);
+    return flatbuffers::Offset<void>(b.EndTable(start));
+  };
+  const int32_t rank = int32_t(in_shape.size());
+  std::vector<flatbuffers::Offset<void>> tensors = {tensor("x", in_shape, 0, 0), tensor("begin", {rank}, 2, 1),
+                                                    tensor("end", {rank}, 2, 2), tensor("strides", {rank}, 2, 3),
+                                                    tensor("y", out_shape, 0, 0)};
+  auto tensor_vec = b.CreateVector(tensors);
+  auto opt_start = b.StartTable();
+  b.AddElement<int32_t>(slot(0), begin_mask, 0);
+  b.AddElement<int32_t>(slot(1), end_mask, 0);
+  b.AddElement<int32_t>(slot(4), shrink_mask, 0);
+  auto options = flatbuffers::Offset<void>(b.EndTable(opt_start));
+  auto op_in = b.CreateVector(std::vector<int32_t>{0, 1, 2, 3}), op_out = b.CreateVector(std::vector<int32_t>{4});
+  auto op_start = b.StartTable();
+  b.AddOffset(slot(1), op_in);
+  b.AddOffset(slot(2), op_out);
+  b.AddElement<uint8_t>(slot(3), 32, 0);  // StridedSliceOptions in the BuiltinOptions union
+  b.AddOffset(slot(4), options);
+  auto op = flatbuffers::Offset<void>(b.EndTable(op_start));
+  auto ops = b.CreateVector(std::vector<flatbuffers::Offset<void>>{op});
+  auto g_in = b.CreateVector(std::vector<int32_t>{0}), g_out = b.CreateVector(std::vector<int32_t>{4});
+  auto g_start = b.StartTable();
+  b.AddOffset(slot(0), tensor_vec);
+  b.AddOffset(slot(1), g_in);
+  b.AddOffset(slot(2), g_out);
+  b.AddOffset(slot(3), ops);
+  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
+  auto code_start = b.StartTable();
+  b.AddElement<int8_t>(slot(0), 45, 0);
+  b.AddElement<int32_t>(slot(3), 45, 0);
+  auto opcode = flatbuffers::Offset<void>(b.EndTable(code_start));
+  std::vector<flatbuffers::Offset<void>> buffers;
+  buffers.push_back(flatbuffers::Offset<void>(b.EndTable(b.StartTable())));
+  for (const auto* v : {&begin, &end, &strides}) {
+    auto data = b.CreateVector(reinterpret_cast<const uint8_t*>(v->data()), v->size() * 4);
+    auto start = b.StartTable();
+    b.AddOffset(slot(0), data);
+    buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+  }
+  auto codes = b.CreateVector(std::vector<flatbuffers::Offset<void>>{opcode});
+  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
+  auto buffer_vec = b.CreateVector(buffers);
+  auto m_start = b.StartTable();
+  b.AddElement<uint32_t>(slot(0), 3, 0);
+  b.AddOffset(slot(1), codes);
+  b.AddOffset(slot(2), graphs);
+  b.AddOffset(slot(4), buffer_vec);
+  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
+  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+}
+
 class TfliteEngine : public test::VulkanTest {};
+
+TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
+  Gemm gemm(ctx());
+  auto run = [&](const std::string& bytes, const std::vector<float>& x) {
+    TfliteNetwork net(ctx(), gemm, tflite::parse_tflite(bytes, "slice.tflite"));
+    return net.run({x})[0];
+  };
+  std::vector<float> x(5 * 6 * 7);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(i);  // NHWC index as the value
+  // y[0][i][j][k] = x[0][1 + 2i][5 - 2j][2 + 3k]: a negative stride and a clamped end.
+  auto y = run(strided_slice_model({1, 5, 6, 7}, {1, 2, 3, 2}, {0, 1, 5, 2}, {1, 5, 0, 9}, {1, 2, -2, 3}, 0, 0, 0), x);
+  ASSERT_EQ(y.size(), 12u);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 2; ++k) EXPECT_EQ(y[(i * 3 + j) * 2 + k], float(((1 + 2 * i) * 6 + (5 - 2 * j)) * 7 + 2 + 3 * k));
+  // Shrinking the batch and channel axes of a [1,4,4,3] image: y[i][j] = x[0][i][1 + 2j][1].
+  std::vector<float> x2(4 * 4 * 3);
+  for (std::size_t i = 0; i < x2.size(); ++i) x2[i] = float(i);
+  y = run(strided_slice_model({1, 4, 4, 3}, {4, 2}, {0, 0, 1, 1}, {1, 4, 4, 2}, {1, 1, 2, 1}, 0, 0, 0b1001), x2);
+  ASSERT_EQ(y.size(), 8u);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 2; ++j) EXPECT_EQ(y[i * 2 + j], float((i * 4 + 1 + 2 * j) * 3 + 1));
+  // Masks on a matrix: the whole first axis, the second reversed from index 4.
+  std::vector<float> x3 = {0, 1, 2, 3, 4, 5};
+  y = run(strided_slice_model({1, 6}, {1, 5}, {0, 4}, {0, 0}, {1, -1}, 0b01, 0b11, 0), x3);
+  EXPECT_EQ(y, (std::vector<float>{4, 3, 2, 1, 0}));
+}
 
 TEST_F(TfliteEngine, BuiltModelRunsLogistic) {
   // The same minimal model with LOGISTIC runs end to end; the code sits in
