@@ -15,3 +15,8 @@ set_target_properties(bench_smplx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 add_executable(bench_resnet50 bench_resnet50.cpp)
 target_link_libraries(bench_resnet50 PRIVATE vkmocap_models benchmark::benchmark)
 set_target_properties(bench_resnet50 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_detection bench_detection.cpp)
+target_compile_definitions(bench_detection PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_detection PRIVATE vkmocap_host benchmark::benchmark)
+set_target_properties(bench_detection PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

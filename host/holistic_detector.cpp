@@ -17,11 +17,11 @@ namespace {
 float sigmoid(float x) { return 1.f / (1.f + std::exp(-x)); }
 cv::Point2d xy(const Landmark& l) { return {l.x, l.y}; }
 
-// The axis-aligned box of a rotated ROI, for overlap tests between tracks and detections.
-cv::Rect2d bounds(const Roi& r) {
-  const double c = std::abs(std::cos(r.rotation)), s = std::abs(std::sin(r.rotation));
-  const double w = r.w * c + r.h * s, h = r.w * s + r.h * c;
-  return {r.cx - w / 2, r.cy - h / 2, w, h};
+// Whether two pose crops hold the same person: their centres (the hips) are
+// within a tenth of the crop's side. Crops of people standing side by side
+// overlap a lot, so box overlap would merge them.
+bool same_person(const Roi& a, const Roi& b) {
+  return std::hypot(a.cx - b.cx, a.cy - b.cy) < 0.1 * std::min(a.w, b.w);
 }
 
 }  // namespace
@@ -190,7 +190,7 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     for (const Detection& d : detect_people(rgb)) {
       const Roi roi = pose_roi(d.keypoints[0], d.keypoints[1]);
       // A detection of someone already tracked keeps the track.
-      const bool tracked = std::any_of(rois.begin(), rois.end(), [&](const Roi& t) { return iou(bounds(t), bounds(roi)) > 0.3; });
+      const bool tracked = std::any_of(rois.begin(), rois.end(), [&](const Roi& t) { return same_person(t, roi); });
       if (!tracked && int(rois.size()) < options_.max_people) rois.push_back(roi), scores.push_back(d.score);
     }
   }
@@ -204,7 +204,7 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     if (!landmarks(rgb, rois[i], p)) continue;
     // Two tracks that converged on one person: keep the first.
     const Roi next = pose_roi(xy(p.body[33]), xy(p.body[34]));
-    if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return iou(bounds(t), bounds(next)) > 0.5; })) continue;
+    if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return same_person(t, next); })) continue;
     tracks_.push_back(next);
     hands(rgb, p, &palms, palms_ran);
     face(rgb, p);

@@ -58,7 +58,7 @@ struct DetectorOptions {
   float detection_score = 0.7f;  // above MediaPipe's 0.5: the tiles see more clutter
   float presence = 0.5f;
   bool tiles = true;        // second-scale tiles for small people
-  double tile_fraction = 0.5;  // tile side, as a fraction of the frame's short side
+  double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side
   int redetect_every = 10;  // video: frames between detector runs while tracking
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined

@@ -20,7 +20,6 @@ constexpr std::pair<int, int> kHand[] = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {0, 5},
 
 cv::Mat draw_skeletons(const cv::Mat& bgr, const std::vector<PersonDetection>& people, float min_conf) {
   cv::Mat out = bgr.clone();
-  const int thick = std::max(1, int(std::lround(std::max(out.cols, out.rows) / 400.0)));
   auto line = [&](const std::vector<Keypoint>& k, int a, int b, cv::Scalar colour, int width) {
     if (k[a].confidence < min_conf || k[b].confidence < min_conf) return;
     cv::line(out, {int(std::lround(k[a].x)), int(std::lround(k[a].y))}, {int(std::lround(k[b].x)), int(std::lround(k[b].y))},
@@ -29,6 +28,8 @@ cv::Mat draw_skeletons(const cv::Mat& bgr, const std::vector<PersonDetection>& p
   for (const PersonDetection& p : people) {
     const auto& k = p.keypoints;
     if (k.size() < kOpenPoseKeypoints) continue;
+    // Line widths and dots scale with the person, so that small people stay readable.
+    const int thick = std::max(1, int(std::lround(p.body.h / 250.0)));
     for (std::size_t i = 0; i < std::size(kBody); ++i) {
       // Hue around the wheel per limb, as OpenPose draws them.
       const double t = double(i) / std::size(kBody);
@@ -36,7 +37,7 @@ cv::Mat draw_skeletons(const cv::Mat& bgr, const std::vector<PersonDetection>& p
       line(k, kBody[i].first, kBody[i].second, colour, 2 * thick);
     }
     for (int i = 0; i < 25; ++i)
-      if (k[i].confidence >= min_conf) cv::circle(out, {int(k[i].x), int(k[i].y)}, 2 * thick, {0, 0, 255}, -1, cv::LINE_AA);
+      if (k[i].confidence >= min_conf) cv::circle(out, {int(k[i].x), int(k[i].y)}, thick + 1, {0, 0, 255}, -1, cv::LINE_AA);
     for (int side = 0; side < 2; ++side)
       for (auto [a, b] : kHand) line(k, 25 + 21 * side + a, 25 + 21 * side + b, side ? cv::Scalar(0, 200, 255) : cv::Scalar(255, 200, 0), thick);
     for (int i = 67; i < 67 + 70; ++i)
