@@ -1,5 +1,7 @@
 #include "compute/instance.hpp"
 
+#include <atomic>
+
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -7,6 +9,11 @@
 #include "compute/error.hpp"
 
 namespace vkm {
+
+std::atomic<std::size_t> total_validation_messages{0};
+
+std::size_t validation_message_count() { return total_validation_messages.load(); }
+
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
@@ -121,6 +128,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Instance::on_message(VkDebugUtilsMessageSeverityF
   std::cerr << "[vulkan validation] " << text << "\n";
   std::lock_guard lock(self->mutex_);
   self->messages_.push_back(std::move(text));
+  total_validation_messages.fetch_add(1);
   return VK_FALSE;
 }
 

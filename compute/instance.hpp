@@ -18,6 +18,10 @@ struct InstanceOptions {
   static InstanceOptions from_environment();
 };
 
+// Validation messages received by every Instance of this process so far
+// (the CLI fails with them when VKMOCAP_VALIDATION=require).
+std::size_t validation_message_count();
+
 class Instance {
  public:
   explicit Instance(const InstanceOptions& options = InstanceOptions::from_environment());

@@ -33,7 +33,10 @@ Sequence::Sequence(Context& context) : context_(context), profiling_(context.pro
 
 Sequence::~Sequence() {
   VkDevice device = context_.device().handle();
-  if (recording_ && !ended_) vkEndCommandBuffer(cb_);
+  // A sequence recorded but never submitted is freed while still recording:
+  // ending it here would validate it against tensors its owner may already
+  // have destroyed (members die before this one), and freeing is allowed in
+  // any state but pending.
   for (VkQueryPool pool : query_pools_) vkDestroyQueryPool(device, pool, nullptr);
   for (VkDescriptorPool pool : descriptor_pools_) vkDestroyDescriptorPool(device, pool, nullptr);
   vkDestroyFence(device, fence_, nullptr);

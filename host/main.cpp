@@ -1,9 +1,12 @@
 // vkmocap: monocular whole-body motion capture on Vulkan.
+#include <cstdlib>
 #include <exception>
+#include <string>
 #include <iostream>
 #include <vector>
 
 #include "compute/error.hpp"
+#include "compute/instance.hpp"
 #include "models/npz.hpp"
 #include "host/commands.hpp"
 
@@ -34,7 +37,16 @@ int main(int argc, char** argv) {
   }
   try {
     for (const Command& command : commands)
-      if (command.app->parsed()) return command.run();
+      if (command.app->parsed()) {
+        const int code = command.run();
+        // Under VKMOCAP_VALIDATION=require any validation message fails the run (tests rely on it).
+        const char* validation = std::getenv("VKMOCAP_VALIDATION");
+        if (code == kOk && validation && std::string(validation) == "require" && vkm::validation_message_count() > 0) {
+          std::cerr << "vkmocap: failing: " << vkm::validation_message_count() << " Vulkan validation message(s)\n";
+          return kCheckFailed;
+        }
+        return code;
+      }
   } catch (const std::exception& e) {
     std::cerr << "vkmocap: error: " << e.what() << "\n";
     return kRuntimeError;

@@ -90,10 +90,10 @@ set_tests_properties(tflite_vector_width_128 PROPERTIES ENVIRONMENT "${VKMOCAP_T
 set(VKMOCAP_SAMPLES /usr/share/doc/opencv-doc/examples/data)
 add_test(NAME cli_detect_messi5 COMMAND sh -c "$<TARGET_FILE:vkmocap> detect --input ${VKMOCAP_SAMPLES}/messi5.jpg --out ${CMAKE_CURRENT_BINARY_DIR}/detect_messi5 && python3 -c \"import json; p = json.load(open('${CMAKE_CURRENT_BINARY_DIR}/detect_messi5/messi5_keypoints.json'))['people']; assert len(p) == 1 and len(p[0]['pose_keypoints_2d']) == 75 and len(p[0]['face_keypoints_2d']) == 210; k = p[0]['pose_keypoints_2d']; assert 180 < k[3] < 300 and 60 < k[4] < 200, k[3:5]\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_detect_messi5 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+set_tests_properties(cli_detect_messi5 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
 add_test(NAME cli_detect_vtest_pedestrians COMMAND sh -c "$<TARGET_FILE:vkmocap> detect --input ${VKMOCAP_SAMPLES}/vtest.avi --end-frame 9 --out ${CMAKE_CURRENT_BINARY_DIR}/detect_vtest && python3 -c \"import json; n = [len(json.load(open('${CMAKE_CURRENT_BINARY_DIR}/detect_vtest/vtest_%06d_keypoints.json' % f))['people']) for f in range(10)]; assert min(n) >= 3, n\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_detect_vtest_pedestrians PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+set_tests_properties(cli_detect_vtest_pedestrians PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
 add_test(NAME cli_run_optimize_messi5 COMMAND sh -c "$<TARGET_FILE:vkmocap> run --input ${VKMOCAP_SAMPLES}/messi5.jpg --integration optimize --out ${CMAKE_CURRENT_BINARY_DIR}/run_optimize --profile 2>&1 | tee /dev/stderr | python3 -c \"import re, sys; e = [float(x) for x in re.findall(r'mean keypoint error ([0-9.]+) px', sys.stdin.read())]; assert e and e[0] < 12, e\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_run_optimize_messi5 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+set_tests_properties(cli_run_optimize_messi5 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")

@@ -111,6 +111,7 @@ TEST(RegressCli, WritesTheModulesOutputs) {
 }  // namespace vkm::models
 
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -243,6 +244,51 @@ TEST(RunCli, FastModeTakesHandBoxesFromTheBodyEstimate) {
   double sum = 0;
   for (const auto& v : p["smplx"]["left_hand_pose"]) sum += std::abs(v.get<double>());
   EXPECT_GT(sum, 0.0);
+}
+
+// FM-OPT: the regressed body (a head that returns the rest pose, random hands)
+// fitted to keypoints from the built-in detector. The fitted joints must land
+// on the keypoints, far closer than copy-paste's.
+TEST(RunCli, OptimizeFitsTheRegressedBodyToTheKeypoints) {
+  namespace fs = std::filesystem;
+  const std::string f = std::getenv("VKMOCAP_FIXTURES") ? std::getenv("VKMOCAP_FIXTURES") : "fixtures";
+  const fs::path keypoints = fs::temp_directory_path() / "vkmocap_opt_keypoints";
+  fs::remove_all(keypoints);
+  const std::string detect = std::string(VKMOCAP_BINARY) + " detect --models " VKMOCAP_SOURCE_DIR "/data/mediapipe --input " +
+                             kMessi + " --no-overlay --out " + keypoints.string() + " > /dev/null 2> " +
+                             (keypoints.string() + ".log");
+  ASSERT_EQ(std::system(detect.c_str()), 0) << detect;
+  std::stringstream log;
+  log << std::ifstream(keypoints.string() + ".log").rdbuf();
+  EXPECT_EQ(log.str().find("validation"), std::string::npos) << log.str().substr(0, 2000);
+  auto mean_error = [&](const std::string& integration) {
+    const fs::path out = fs::temp_directory_path() / ("vkmocap_opt_" + integration);
+    fs::remove_all(out);
+    const std::string cmd = std::string(VKMOCAP_BINARY) + " run --integration " + integration +
+                            " --smplx " VKMOCAP_SOURCE_DIR "/data/smplx_default.npz --body-checkpoint " + f +
+                            "/body_rest_pose.pt --hand-checkpoint " + f + "/hand_full_random.pth --hand-mean " + f +
+                            "/mean_mano_params.pkl --input " + kMessi + " --keypoints " + keypoints.string() +
+                            " --no-overlay --out " + out.string() + " > /dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
+    EXPECT_EQ(j["people"].size(), 1u);
+    const auto& p = j["people"][0];
+    // joints_2d rows follow OpenPose order (body 25, hands, face 51); keypoints_2d holds x, y, c per point.
+    double total = 0;
+    int n = 0;
+    for (int k = 0; k < 25; ++k) {
+      const double c = p["keypoints_2d"][k][2].get<double>();
+      if (c < 0.5) continue;
+      total += std::hypot(p["joints_2d"][k][0].get<double>() - p["keypoints_2d"][k][0].get<double>(),
+                          p["joints_2d"][k][1].get<double>() - p["keypoints_2d"][k][1].get<double>());
+      ++n;
+    }
+    return n ? total / n : 1e9;
+  };
+  const double copy_paste = mean_error("copy-paste"), optimized = mean_error("optimize");
+  std::cout << "body keypoint error: copy-paste " << copy_paste << " px, optimize " << optimized << " px\n";
+  EXPECT_LT(optimized, 12.0);
+  EXPECT_LT(optimized, copy_paste / 3);
 }
 
 }  // namespace

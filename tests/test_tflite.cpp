@@ -291,6 +291,15 @@ TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
   EXPECT_EQ(y, (std::vector<float>{4, 3, 2, 1, 0}));
 }
 
+TEST_F(TfliteEngine, NetworksThatNeverRunAreDestroyedCleanly) {
+  // A network is recorded at construction; one that is never run (a palm
+  // detector the pose made unnecessary) must go without validation messages.
+  Gemm gemm(ctx());
+  TfliteNetwork used(ctx(), gemm, tflite::parse_tflite(one_operator_model(14), "used.tflite"));
+  { TfliteNetwork unused(ctx(), gemm, tflite::parse_tflite(one_operator_model(14), "unused.tflite")); }
+  EXPECT_EQ(used.run({{1.f, 2.f, 3.f, 4.f}})[0].size(), 4u);
+}
+
 TEST_F(TfliteEngine, BuiltModelRunsLogistic) {
   // The same minimal model with LOGISTIC runs end to end; the code sits in
   // builtin_code only for codes above 127, in both fields here.
