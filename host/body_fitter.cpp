@@ -221,6 +221,30 @@ struct KeypointCost {
   }
 };
 
+// F_world: sum_k c_k rho_3d(|(X_k - X_midhip) - W_k|) over the BODY_25
+// points, W_k the detector's 3D points relative to its mid-hip, rho
+// Geman-McClure with a scale in metres.
+struct WorldCost {
+  const BodyFitter::Rig& rig;
+  std::array<Vec3, 25> target{};
+  std::array<double, 25> weight{};
+  double sigma = 0.1;
+  std::array<bool, kJoints> need{};
+
+  template <class T>
+  bool operator()(const T* global, const T* body, const T* jaw, const T* betas, T* residual) const {
+    const T zero[45] = {};
+    const Posed<T> p = pose_rig(rig, global, body, zero, zero, jaw, betas, need);
+    const V3<T> hip = point(rig, p, 8, betas);
+    for (int k = 0; k < 25; ++k) {
+      const V3<T> e = point(rig, p, k, betas) - hip - target[k].cast<T>();
+      const T robust = T(std::sqrt(weight[k]) * sigma) / sqrt(e.squaredNorm() + T(sigma * sigma));
+      for (int c = 0; c < 3; ++c) residual[3 * k + c] = weight[k] > 0 ? robust * e[c] : T(0);
+    }
+    return true;
+  }
+};
+
 // F_mesh: the body's hand vertices around its wrist against the hand module's
 // hand mesh placed at the same wrist.
 struct HandMeshCost {
@@ -445,6 +469,17 @@ Eigen::Matrix<double, Eigen::Dynamic, 2> BodyFitter::project(const CopyPasteResu
   return project_points(*rig_, x, {camera[0], camera[1], camera[2]});
 }
 
+Eigen::Matrix<double, Eigen::Dynamic, 3> BodyFitter::points_3d(const CopyPasteResult& c) const {
+  FitInput in;
+  in.regressed = c;
+  const Parameters x = start_parameters(in);
+  const Posed<double> p = pose_rig(*rig_, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(),
+                                   x.betas.data());
+  Eigen::Matrix<double, Eigen::Dynamic, 3> out(kPoints, 3);
+  for (int k = 0; k < kPoints; ++k) out.row(k) = point(*rig_, p, k, x.betas.data()).transpose();
+  return out;
+}
+
 FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
   const auto start = std::chrono::steady_clock::now();
   const Rig& rig = *rig_;
@@ -479,6 +514,20 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     cost->need = rig.joints_for(ids, {});
     if (g.side < 0) return new ceres::AutoDiffCostFunction<KeypointCost<N>, 2 * N, 3, 63, 3, kBetas, 3>(cost);
     return new ceres::AutoDiffCostFunction<KeypointCost<N>, 2 * N, 3, 63, 45, kBetas, 3>(cost);
+  };
+  auto add_world = [&](ceres::Problem& problem) {
+    if (in.world.size() < 25 || w.world <= 0) return;
+    auto* cost = new WorldCost{rig};
+    cost->sigma = w.world_sigma_m;
+    std::vector<int> ids;
+    for (int k = 0; k < 25; ++k) {
+      ids.push_back(k);
+      cost->target[k] = in.world[k].cast<double>();
+      cost->weight[k] = kp[k].confidence > 0.3f ? w.world * kp[k].confidence : 0;
+    }
+    cost->need = rig.joints_for(ids, {});
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<WorldCost, 75, 3, 63, 3, kBetas>(cost), nullptr,
+                             x.global.data(), x.body.data(), x.jaw.data(), x.betas.data());
   };
   auto add_priors = [&](ceres::Problem& problem) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DeviationCost<kBetas>, kBetas, kBetas>(
@@ -543,6 +592,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     ceres::Problem problem;
     add_keypoints(problem, true);
     add_priors(problem);
+    add_world(problem);
     for (double* block : {x.left.data(), x.right.data()}) problem.SetParameterBlockConstant(block);
     solve(problem, o.stage1_iterations / 2);
   }
@@ -550,6 +600,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     ceres::Problem problem;
     add_keypoints(problem);
     add_priors(problem);
+    add_world(problem);
     solve(problem, o.stage1_iterations - o.stage1_iterations / 2);
   }
   result.stage1_error_px = mean_error(rig, x, kp);
@@ -559,6 +610,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     ceres::Problem problem;
     add_keypoints(problem);
     add_priors(problem);
+    add_world(problem);
     const Posed<double> p1 = pose_rig(rig, x1.global.data(), x1.body.data(), x1.left.data(), x1.right.data(), x1.jaw.data(),
                                       x1.betas.data());
     auto* joints = new Joints3dCost{rig, {}, w.joints_3d};

@@ -3,8 +3,11 @@
 // CPU: the whole-body SMPL-X pose, shape and a weak-perspective camera are
 // fitted to 2D keypoints (OpenPose order) and, when the hand module ran, to
 // its hand meshes placed at the body's wrists:
-//   stage 1:  F_2d + F_pri
-//   stage 2:  F_2d + F_mesh + F_pri + F_3d (3D joints kept near stage 1)
+//   stage 1:  F_2d + F_pri [+ F_world]
+//   stage 2:  F_2d + F_mesh + F_pri + F_3d (3D joints kept near stage 1) [+ F_world]
+// F_world, when the detector gives 3D body points (BlazePose's world
+// landmarks), ties the body's joints relative to its pelvis to them: the
+// depth that 2D keypoints cannot see.
 // F_2d is robust (Geman-McClure, scale in pixels) and confidence-weighted;
 // F_pri = shape ||beta||^2 + deviation from the regressed (or mean) pose +
 // elbows and knees as one-way hinges. SMPL-X is evaluated only where the costs
@@ -35,6 +38,8 @@ struct FitWeights {
   double bend_limit = 1000;     // elbows and knees bending backwards
   double hinge = 300;          // elbows and knees turning about their other two axes
   double joints_3d = 300;      // F_3d in stage 2, per metre
+  double world = 3000;         // the detector's 3D body points (BlazePose world landmarks), per metre
+  double world_sigma_m = 0.1;  // Geman-McClure scale of that term
 };
 
 struct FitOptions {
@@ -51,6 +56,9 @@ struct FitInput {
   std::optional<CopyPasteResult> regressed;
   std::optional<Eigen::Vector3d> camera;  // (s, tx, ty): image = s * (x, y) + t
   bool left_hand_regressed = false, right_hand_regressed = false;
+  // Optional: BODY_25 points in metres relative to the mid-hip (image axes),
+  // from a detector that estimates them; confidences are the keypoints'.
+  std::vector<Eigen::Vector3f> world;
 };
 
 struct FitResult {
@@ -72,6 +80,8 @@ class BodyFitter {
 
   // The fitted model's keypoints (OpenPose order, 118: no face contour) in image pixels.
   Eigen::Matrix<double, Eigen::Dynamic, 2> project(const CopyPasteResult& params, const Eigen::Vector3d& camera) const;
+  // The same keypoints in model space (metres, after the global rotation).
+  Eigen::Matrix<double, Eigen::Dynamic, 3> points_3d(const CopyPasteResult& params) const;
   // OpenPose index (0..136) of each of the 118 model keypoints.
   static int keypoint_index(int model_point);
 

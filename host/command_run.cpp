@@ -87,7 +87,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     if (detector) {
       host::ScopedStage s(timer, "detect");
       for (const host::PersonLandmarks& p : detector->detect(frame->image, source.is_video()))
-        if (auto d = host::detection_from_keypoints(host::openpose_keypoints(p))) people.push_back(std::move(*d));
+        if (auto d = host::person_detection(p)) people.push_back(std::move(*d));
       host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
     } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
       people = host::read_openpose_json(*j);

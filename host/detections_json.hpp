@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "host/crops.hpp"
 
 namespace vkm::host {
@@ -25,6 +27,10 @@ struct PersonDetection {
   std::optional<Box> left_hand, right_hand;
   // OpenPose order: BODY_25, left hand 21, right hand 21, face 70 (empty when not given).
   std::vector<Keypoint> keypoints;
+  // BODY_25 points in metres relative to the mid-hip, image axes (x right, y
+  // down, z away from the camera), when the detector gives them (BlazePose's
+  // world landmarks); empty otherwise. Confidences are the keypoints'.
+  std::vector<Eigen::Vector3f> world;
 };
 
 constexpr std::size_t kOpenPoseKeypoints = 25 + 21 + 21 + 70;

@@ -53,4 +53,23 @@ std::vector<Keypoint> openpose_keypoints(const PersonLandmarks& p) {
   return k;
 }
 
+std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& p) {
+  if (p.world.size() < 33) return {};
+  auto at = [&](int k) { return Eigen::Vector3f(float(p.world[k].x), float(p.world[k].y), float(p.world[k].z)); };
+  auto mid = [&](int a, int b) { return Eigen::Vector3f((at(a) + at(b)) / 2); };
+  // The same BlazePose -> BODY_25 correspondence as the 2D keypoints.
+  const std::vector<Eigen::Vector3f> w = {
+      at(0),  mid(11, 12), at(12), at(14), at(16), at(11), at(13), at(15), mid(23, 24), at(24), at(26), at(28), at(23),
+      at(25), at(27),      at(5),  at(2),  at(8),  at(7),  at(31), at(31), at(29),      at(32), at(32), at(30)};
+  std::vector<Eigen::Vector3f> out;
+  for (const Eigen::Vector3f& v : w) out.push_back(v - w[8]);
+  return out;
+}
+
+std::optional<PersonDetection> person_detection(const PersonLandmarks& p) {
+  std::optional<PersonDetection> d = detection_from_keypoints(openpose_keypoints(p));
+  if (d) d->world = openpose_world(p);
+  return d;
+}
+
 }  // namespace vkm::host

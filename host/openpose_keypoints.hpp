@@ -3,6 +3,7 @@
 // reads (one interface for built-in detection and OpenPose JSON): BODY_25
 // from BlazePose's 33 points, 21 per hand (the same order in both), and the
 // 70 face points (68 iBUG points + 2 pupils) picked from the 468-point mesh.
+#include <optional>
 #include <vector>
 
 #include "host/detections_json.hpp"
@@ -12,6 +13,10 @@ namespace vkm::host {
 
 // kOpenPoseKeypoints values: BODY_25, left hand, right hand, face.
 std::vector<Keypoint> openpose_keypoints(const PersonLandmarks& person);
+// BODY_25 world points (metres, relative to the mid-hip) from BlazePose's world landmarks.
+std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& person);
+// The detection the rest of the pipeline reads: keypoints, boxes and world points.
+std::optional<PersonDetection> person_detection(const PersonLandmarks& person);
 
 // Face-mesh vertex behind each of the 68 iBUG face points.
 extern const int kFaceMeshToIbug68[68];

@@ -58,6 +58,7 @@ void Pipeline::optimise(std::vector<PersonResult>& results, bool regressed, Stag
   for (PersonResult& r : results) {
     FitInput in;
     in.keypoints = r.detection.keypoints;
+    in.world = r.detection.world;
     if (in.keypoints.empty()) continue;  // boxes only: nothing to fit to
     const double ratio = r.body_crop.scale_ratio;
     const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);

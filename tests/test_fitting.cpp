@@ -117,6 +117,39 @@ TEST(BodyFitter, RecoversAKnownPoseFromNoisyKeypoints) {
   }
 }
 
+TEST(BodyFitter, WorldPointsResolveTheDepthOf2dKeypoints) {
+  // The same recovery with BlazePose-like 3D body points (relative to the
+  // mid-hip, 1 cm noise) added: the limbs' depth is no longer a guess.
+  BodyFitter fitter(default_model());
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    const CopyPasteResult truth = known_pose(seed);
+    const Eigen::Vector3d camera(320, 300, 260);
+    const auto points = fitter.project(truth, camera);
+    const auto world = fitter.points_3d(truth);
+    std::mt19937 rng(200 + seed);
+    std::normal_distribution<double> px(0, 1.5), metres(0, 0.01);
+    FitInput in;
+    in.keypoints.resize(kOpenPoseKeypoints);
+    for (int k = 0; k < points.rows(); ++k)
+      in.keypoints[BodyFitter::keypoint_index(k)] = {float(points(k, 0) + px(rng)), float(points(k, 1) + px(rng)), 0.9f};
+    for (int k = 0; k < 25; ++k)
+      in.world.push_back((world.row(k) - world.row(8)).transpose().cast<float>() +
+                         Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
+    const FitResult with_world = fitter.fit(in);
+    in.world.clear();
+    const FitResult without = fitter.fit(in);
+    const Eigen::MatrixXd v_true = vertices(truth);
+    const double v2v_world = procrustes_error(vertices(with_world.params), v_true);
+    const double v2v_2d = procrustes_error(vertices(without.params), v_true);
+    std::cout << "seed " << seed << ": V2V after Procrustes " << v2v_2d * 1000 << " mm from 2D keypoints, "
+              << v2v_world * 1000 << " mm with 3D points, 2D error " << with_world.stage2_error_px << " px, "
+              << with_world.ms << " ms\n";
+    EXPECT_LT(v2v_world, 0.045);
+    EXPECT_LT(v2v_world, v2v_2d);
+    EXPECT_LT(with_world.stage2_error_px, 4.0);
+  }
+}
+
 TEST(BodyFitter, IsDeterministic) {
   BodyFitter fitter(default_model());
   const CopyPasteResult truth = known_pose(9);
