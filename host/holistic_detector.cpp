@@ -113,6 +113,7 @@ bool HolisticDetector::hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& h
   std::vector<std::vector<float>> out = hand_landmarks_->run(rgb, roi, crop);
   h.roi = crop.roi;
   h.presence = out[1][0];
+  h.handedness = out[2][0];
   h.found = h.presence >= options_.presence;
   const double z_scale = 1.0 / crop.tensor_px_per_image_px();
   h.points.clear(), h.world.clear();

@@ -31,6 +31,9 @@ struct HandLandmarks {
   bool from_palm_detector = false;
   Roi roi;
   float presence = 0;
+  // The model's handedness score: the probability that this is a right hand
+  // in a mirrored (selfie) image, i.e. a left hand in an unmirrored one.
+  float handedness = 0;
   std::vector<Landmark> points;     // 21, MediaPipe (= OpenPose) hand order
   std::vector<cv::Point3d> world;   // 21, metres
 };
