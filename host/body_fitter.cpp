@@ -392,6 +392,7 @@ Parameters start_parameters(const FitInput& in) {
     for (int i = 0; i < 63; ++i) x.body[i] = c.body_pose[i];
     for (int i = 0; i < 45; ++i) x.left[i] = c.left_hand_pose[i], x.right[i] = c.right_hand_pose[i];
     for (int i = 0; i < kBetas; ++i) x.betas[i] = c.betas[i];
+    for (int i = 0; i < 3; ++i) x.jaw[i] = c.jaw_pose[i];
   } else {
     x.global = {M_PI, 0, 0};  // upright, facing the camera: model y up is image y down
   }
@@ -404,6 +405,7 @@ CopyPasteResult to_result(const Parameters& x) {
   for (int i = 0; i < 63; ++i) c.body_pose[i] = float(x.body[i]);
   for (int i = 0; i < 45; ++i) c.left_hand_pose[i] = float(x.left[i]), c.right_hand_pose[i] = float(x.right[i]);
   for (int i = 0; i < kBetas; ++i) c.betas[i] = float(x.betas[i]);
+  for (int i = 0; i < 3; ++i) c.jaw_pose[i] = float(x.jaw[i]);
   c.body_pose_72.setZero();
   c.body_pose_72.head(3) = c.global_orient;
   c.body_pose_72.segment(3, 63) = c.body_pose;

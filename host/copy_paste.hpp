@@ -28,6 +28,7 @@ struct CopyPasteResult {
   Eigen::Matrix<float, 63, 1> body_pose;      // SMPL-X body_pose: joints 1..21
   Eigen::Matrix<float, 45, 1> right_hand_pose, left_hand_pose;  // zeros for a missing hand (SMPL-X's mean)
   Eigen::Matrix<float, 10, 1> betas;
+  Eigen::Vector3f jaw_pose = Eigen::Vector3f::Zero();  // copy-paste leaves the jaw closed; the optimiser fits it
   Eigen::Matrix3f right_wrist_local, left_wrist_local;
 };
 

@@ -48,7 +48,7 @@ void write_frame_json(const std::string& path, const std::string& frame, const c
                        {"body_pose", list(c.body_pose)},
                        {"left_hand_pose", list(c.left_hand_pose)},
                        {"right_hand_pose", list(c.right_hand_pose)},
-                       {"jaw_pose", {0.0, 0.0, 0.0}},
+                       {"jaw_pose", list(c.jaw_pose)},
                        {"betas", list(c.betas)},
                        {"expression", list(Eigen::VectorXf::Zero(10))}};
     person["body_box"] = box(p.detection.body);
@@ -88,7 +88,7 @@ void write_frame_npz(const std::string& path, const std::vector<PersonResult>& p
   add("body_pose", {P, 63}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); });
   add("left_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); });
   add("right_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.right_hand_pose); });
-  add("jaw_pose", {P, 3}, [](const PersonResult&) { return Eigen::VectorXf(Eigen::VectorXf::Zero(3)); });
+  add("jaw_pose", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.jaw_pose); });
   add("betas", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.betas); });
   add("expression", {P, 10}, [](const PersonResult&) { return Eigen::VectorXf(Eigen::VectorXf::Zero(10)); });
   add("camera_crop", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.body_camera); });

@@ -85,6 +85,7 @@ smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, boo
     const CopyPasteResult& c = people[b].params;
     params.global_orient.row(b) = c.global_orient.transpose();
     params.body_pose.row(b) = c.body_pose.transpose();
+    params.jaw_pose.row(b) = c.jaw_pose.transpose();
     if (with_hands) {
       params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
       params.right_hand_pose.row(b) = c.right_hand_pose.transpose();

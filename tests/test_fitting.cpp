@@ -27,6 +27,7 @@ Eigen::MatrixXd vertices(const CopyPasteResult& c) {
   p.left_hand_pose.row(0) = c.left_hand_pose.cast<double>().transpose();
   p.right_hand_pose.row(0) = c.right_hand_pose.cast<double>().transpose();
   p.betas.row(0).head(10) = c.betas.cast<double>().transpose();
+  p.jaw_pose.row(0) = c.jaw_pose.cast<double>().transpose();
   smplx::ForwardOptions o;
   o.use_pca = false;
   return smplx::forward(m, p, o).vertices[0];
@@ -66,6 +67,7 @@ CopyPasteResult known_pose(uint32_t seed) {
   c.left_hand_pose.setZero(), c.right_hand_pose.setZero();
   for (int i = 0; i < 45; ++i) c.left_hand_pose[i] = 0.2f * u(rng), c.right_hand_pose[i] = 0.2f * u(rng);
   for (int i = 0; i < 10; ++i) c.betas[i] = 0.8f * u(rng);
+  c.jaw_pose = Eigen::Vector3f(0.25f + 0.05f * u(rng), 0, 0);  // mouth open
   return c;
 }
 
@@ -108,6 +110,7 @@ TEST(BodyFitter, RecoversAKnownPoseFromNoisyKeypoints) {
       std::cout << "  V2V of the true body with the fitted orientation " << procrustes_error(vertices(mix), v_true) * 1000 << " mm\n";
       std::cout << "  betas truth " << truth.betas.transpose() << "\n  betas fit   " << fit.params.betas.transpose() << "\n";
     }
+    EXPECT_NEAR(fit.params.jaw_pose[0], truth.jaw_pose[0], 0.1) << "the jaw opening, from the face keypoints";
     EXPECT_LT(fit.stage2_error_px, 4.0);
     EXPECT_LE(fit.stage2_error_px, fit.stage1_error_px + 0.05) << "stage 2 must not undo stage 1";
     // 2D keypoints leave limb depth ambiguous (an elbow bent toward the camera only foreshortens
