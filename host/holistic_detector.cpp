@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "compute/error.hpp"
@@ -65,25 +63,28 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
 HolisticDetector::~HolisticDetector() = default;
 
 std::vector<Detection> HolisticDetector::run_detector(Net& net, const cv::Mat& rgb, const Roi& roi,
-                                                      const std::vector<Anchor>& anchors, int keypoints, float) {
+                                                      const std::vector<Anchor>& anchors, int keypoints, float min_score) {
   TensorCrop crop;
   std::vector<std::vector<float>> out = net.run(rgb, roi, crop);
-  return decode_detections(out[0], out[1], anchors, {net.size, keypoints, options_.detection_score}, crop);
+  return decode_detections(out[0], out[1], anchors, {net.size, keypoints, min_score}, crop);
 }
 
 std::vector<Detection> HolisticDetector::detect_people(const cv::Mat& rgb) {
   const double W = rgb.cols, H = rgb.rows;
-  std::vector<Detection> all = run_detector(*pose_detector_, rgb, {W / 2, H / 2, W, H, 0}, pose_anchors_, 4, -1.f);
+  std::vector<Detection> all = run_detector(*pose_detector_, rgb, {W / 2, H / 2, W, H, 0}, pose_anchors_, 4, options_.detection_score);
   if (options_.tiles) {
     // Overlapping square tiles (a quarter of their side overlaps), so that a
     // person a fraction of the frame tall fills the detector's input there.
-    const double tile = options_.tile_fraction * std::min(W, H), step = tile * 0.75;
+    // Tiles are never smaller than that input: the second scale goes up to
+    // the image's own resolution, not beyond (small photos get fewer tiles).
+    const double tile = std::min(std::min(W, H), std::max<double>(options_.tile_fraction * std::min(W, H), pose_detector_->size));
+    const double step = tile * 0.75;
     const int nx = std::max(1, int(std::ceil((W - tile) / step)) + 1), ny = std::max(1, int(std::ceil((H - tile) / step)) + 1);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const double cx = nx == 1 ? W / 2 : tile / 2 + i * (W - tile) / (nx - 1);
         const double cy = ny == 1 ? H / 2 : tile / 2 + j * (H - tile) / (ny - 1);
-        std::vector<Detection> d = run_detector(*pose_detector_, rgb, {cx, cy, tile, tile, 0}, pose_anchors_, 4, -1.f);
+        std::vector<Detection> d = run_detector(*pose_detector_, rgb, {cx, cy, tile, tile, 0}, pose_anchors_, 4, options_.detection_score);
         all.insert(all.end(), d.begin(), d.end());
       }
   }
@@ -132,11 +133,11 @@ void HolisticDetector::hands(const cv::Mat& rgb, PersonLandmarks& p, std::vector
     const cv::Point2d wrist = xy(p.body[15 + side]), pinky = xy(p.body[17 + side]), index = xy(p.body[19 + side]);
     const Roi roi = hand_roi_from_pose(wrist, index, pinky);
     if (roi.w < options_.min_part_px || p.body[15 + side].visibility < 0.3f) continue;
-    if (hand(rgb, roi, h)) continue;
+    if (options_.hands_from_pose && hand(rgb, roi, h)) continue;
     // The pose's crop missed the hand: a palm detection near this wrist.
     if (!palms_ran) {
       const double W = rgb.cols, H = rgb.rows;
-      *palms = weighted_nms(run_detector(*palm_detector_, rgb, {W / 2, H / 2, W, H, 0}, palm_anchors_, 7, 0.f), 0.3);
+      *palms = weighted_nms(run_detector(*palm_detector_, rgb, {W / 2, H / 2, W, H, 0}, palm_anchors_, 7, options_.part_detection_score), 0.3);
       palms_ran = true;
     }
     const Detection* best = nullptr;
@@ -160,7 +161,7 @@ void HolisticDetector::face(const cv::Mat& rgb, PersonLandmarks& p) {
   for (int k = 0; k <= 10; ++k) face_points.push_back(xy(p.body[k]));
   const Roi pose_face = face_roi_from_pose(face_points);
   if (pose_face.w < options_.min_part_px || p.body[0].visibility < 0.5f) return;
-  std::vector<Detection> faces = weighted_nms(run_detector(*face_detector_, rgb, pose_face, face_anchors_, 6, -1.f), 0.3);
+  std::vector<Detection> faces = weighted_nms(run_detector(*face_detector_, rgb, pose_face, face_anchors_, 6, options_.part_detection_score), 0.3);
   Roi roi;
   if (!faces.empty()) {
     roi = face_roi_from_detection(faces.front());

@@ -58,10 +58,15 @@ struct PersonLandmarks {
 struct DetectorOptions {
   std::string model_dir = "data/mediapipe";
   std::string pose_model = "pose_landmark_full";  // or _lite, _heavy
-  float detection_score = 0.7f;  // above MediaPipe's 0.5: the tiles see more clutter
+  float detection_score = 0.7f;  // people: above MediaPipe's 0.5, as the tiles see more clutter
+  float part_detection_score = 0.5f;  // palms and faces (MediaPipe's threshold)
+  // Hands from the pose's wrist, index and pinky points first (holistic), the
+  // palm detector where that crop holds no hand; false: from the palm
+  // detector only, as MediaPipe Hands does.
+  bool hands_from_pose = true;
   float presence = 0.5f;
   bool tiles = true;        // second-scale tiles for small people
-  double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side
+  double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side (at least the detector's input)
   int redetect_every = 10;  // video: frames between detector runs while tracking
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
@@ -86,7 +91,7 @@ class HolisticDetector {
   bool hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& out);
   void face(const cv::Mat& rgb, PersonLandmarks& person);
   std::vector<Detection> run_detector(Net& net, const cv::Mat& rgb, const Roi& roi, const std::vector<Anchor>& anchors,
-                                      int keypoints, float lo);
+                                      int keypoints, float min_score);
 
   DetectorOptions options_;
   std::unique_ptr<Net> pose_detector_, pose_landmarks_, palm_detector_, hand_landmarks_, face_detector_, face_mesh_;

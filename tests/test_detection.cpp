@@ -10,11 +10,14 @@
 #include <fstream>
 #include <sstream>
 
+#include "compute/gemm.hpp"
+#include "host/holistic_detector.hpp"
 #include "host/image_roi.hpp"
 #include "host/landmark_rois.hpp"
 #include "host/ssd_decoder.hpp"
 #include "models/npz.hpp"
 #include "tests/golden.hpp"
+#include "tests/vulkan_test.hpp"
 
 namespace vkm::host {
 namespace {
@@ -183,6 +186,38 @@ TEST(SsdDecoder, HandFromThePose) {
   const Roi left = hand_roi_from_pose(point(15), point(19), point(17)), right = hand_roi_from_pose(point(16), point(20), point(18));
   const Roi& got = std::hypot(left.cx - want.cx, left.cy - want.cy) < std::hypot(right.cx - want.cx, right.cy - want.cy) ? left : right;
   expect_roi_near(got, want, 0.1, "hand crop from the pose");
+}
+
+class HolisticDetectorTest : public test::VulkanTest {};
+
+// The palm-detector path end to end on messi5.jpg: palm detection, its hand
+// crop and the hand landmarks mapped back to the image land where the
+// reference's (hand_landmark_full__messi5, run on the crop of the top palm
+// detection) do.
+TEST_F(HolisticDetectorTest, HandsFromThePalmDetectorMatchTheReference) {
+  Gemm gemm(ctx());
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  options.hands_from_pose = false;  // MediaPipe Hands: palms only
+  HolisticDetector detector(ctx(), gemm, options);
+  const cv::Mat bgr = cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR);
+  const std::vector<PersonLandmarks> people = detector.detect(bgr, false);
+  ASSERT_EQ(people.size(), 1u);
+  const HandLandmarks* hand = nullptr;
+  for (const HandLandmarks* h : {&people[0].left_hand, &people[0].right_hand})
+    if (h->found && h->from_palm_detector) hand = h;
+  ASSERT_NE(hand, nullptr) << "no hand came from the palm detector";
+  const nlohmann::json entry = case_entry("hand_landmark_full__messi5.npz");
+  expect_roi_near(hand->roi, roi_of(entry.at("roi_px")), 0.5, "hand crop");
+  const TensorCrop crop = crop_to_tensor(rgb_of("messi5.jpg"), roi_of(entry.at("roi_px")), 224, true, Border::replicate, 0.f, 1.f);
+  const io::NpzFile g = golden("hand_landmark_full__messi5.npz");
+  double worst = 0;
+  for (int k = 0; k < 21; ++k) {
+    const cv::Point2d want = crop.to_image({g.at("Identity").values[k * 3], g.at("Identity").values[k * 3 + 1]});
+    worst = std::max(worst, std::hypot(hand->points[k].x - want.x, hand->points[k].y - want.y));
+  }
+  EXPECT_LT(worst, 1.0) << "largest landmark distance, pixels";
+  EXPECT_NEAR(hand->presence, g.at("Identity_1").values[0], 1e-3);
 }
 
 }  // namespace
