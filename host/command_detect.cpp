@@ -2,8 +2,6 @@
 // engine) over an image, a folder, a video or a webcam, writing OpenPose JSON
 // per frame (<frame>_keypoints.json, what `vkmocap run --keypoints` reads)
 // and a drawn skeleton overlay (PNG per frame, MP4 for videos).
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -15,6 +13,7 @@
 #include "host/context_options.hpp"
 #include "host/frame_source.hpp"
 #include "host/holistic_detector.hpp"
+#include "host/overlay_sink.hpp"
 #include "host/openpose_keypoints.hpp"
 #include "host/pipeline.hpp"
 #include "host/skeleton_overlay.hpp"
@@ -38,8 +37,7 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   host::DetectorOptions options = a.detector;
   options.tiles = !a.no_tiles;
   host::HolisticDetector detector(ctx, gemm, options);
-  fs::create_directories(fs::path(a.out) / "overlay");
-  cv::VideoWriter video;
+  host::OverlaySink overlays(a.out, source);
   host::StageTimer timer;
   int frames = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -52,14 +50,7 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
     }
     host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
     if (!a.no_overlay) {
-      cv::Mat picture = host::draw_skeletons(frame->image, people);
-      cv::imwrite((fs::path(a.out) / "overlay" / (frame->name + ".png")).string(), picture);
-      if (source.is_video()) {
-        if (!video.isOpened())
-          video.open((fs::path(a.out) / (source.stem() + ".mp4")).string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                     source.fps(), picture.size());
-        if (video.isOpened()) video.write(picture);
-      }
+      overlays.write(frame->name, host::draw_skeletons(frame->image, people));
     }
     ++frames;
     if (a.profile)

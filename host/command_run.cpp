@@ -1,8 +1,6 @@
 // `vkmocap run`: the whole-body pipeline (FM-CP) over an image, a folder, a
 // video or a webcam, with boxes or OpenPose keypoints from JSON, writing
 // per-frame JSON/NPZ, overlays (PNG per frame, MP4 per video) and meshes.
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -16,6 +14,7 @@
 #include "host/detections_json.hpp"
 #include "host/frame_source.hpp"
 #include "host/holistic_detector.hpp"
+#include "host/overlay_sink.hpp"
 #include "host/openpose_keypoints.hpp"
 #include "host/output_writer.hpp"
 #include "host/overlay.hpp"
@@ -68,9 +67,8 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     gemm = std::make_unique<Gemm>(ctx);
     detector = std::make_unique<host::HolisticDetector>(ctx, *gemm, a.detector);
   }
-  fs::create_directories(fs::path(a.out) / "overlay");
+  host::OverlaySink overlays(a.out, source);
   if (a.save_mesh) fs::create_directories(fs::path(a.out) / "mesh");
-  cv::VideoWriter video;
   std::unique_ptr<host::MeshRenderer> renderer;  // off-screen Vulkan rendering, one per frame size
   host::StageTimer timer;
   const auto start = std::chrono::steady_clock::now();
@@ -108,15 +106,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       host::write_frame_json(stem + ".json", frame->name, frame->image.size(), results);
       host::write_frame_npz(stem + ".npz", results);
       if (a.save_mesh) host::write_meshes((fs::path(a.out) / "mesh" / frame->name).string(), results, pipeline.model().faces);
-      if (!picture.empty()) {
-        cv::imwrite((fs::path(a.out) / "overlay" / (frame->name + ".png")).string(), picture);
-        if (source.is_video()) {
-          if (!video.isOpened())
-            video.open((fs::path(a.out) / (source.stem() + ".mp4")).string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                       source.fps(), picture.size());
-          if (video.isOpened()) video.write(picture);
-        }
-      }
+      if (!picture.empty()) overlays.write(frame->name, picture);
     }
     ++frames;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
