@@ -118,9 +118,9 @@ void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const 
   seq.dispatch(ctx.kernel("strided_gather"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, n));
 }
 
-void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& alpha, const Tensor& out) {
+void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& alpha, bool per_channel,
+                  const Tensor& out) {
   need(in, s.size(), "prelu"), need(out, s.size(), "prelu");
-  const bool per_channel = alpha.bytes() < s.size() * 4;
   need(alpha, per_channel ? s.c : s.size(), "prelu alpha");
   struct {
     uint32_t n, plane;

@@ -37,7 +37,8 @@ struct GatherShape {
   std::size_t elements() const { return std::size_t(size[0]) * size[1] * size[2] * size[3]; }
 };
 void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, const GatherShape& shape);
-// alpha has shape.c values (per channel) or shape.size() values laid out like the input.
-void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& alpha, const Tensor& out);
+// alpha holds shape.c values (per_channel) or shape.size() values laid out like the input.
+void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& alpha, bool per_channel,
+                  const Tensor& out);
 
 }  // namespace vkm

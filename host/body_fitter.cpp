@@ -194,13 +194,13 @@ V3<T> point(const BodyFitter::Rig& rig, const Posed<T>& p, int k, const T* betas
 // it. One cost per group of keypoints (body, each hand, face), so that each
 // differentiates only by the parameters its points depend on: the third block
 // is the jaw for body and face, the hand's pose for a hand.
-template <int kMaxPoints>
+template <int kCount>
 struct KeypointCost {
   const BodyFitter::Rig& rig;
-  int first = 0, count = 0;
+  int first = 0;  // the group: model points first .. first + kCount - 1
   int side = -1;  // -1: body or face (third block = jaw); 0 / 1: left / right hand
-  std::array<Eigen::Vector2d, kMaxPoints> target{};
-  std::array<double, kMaxPoints> weight{};  // confidence x group weight (0: missing)
+  std::array<Eigen::Vector2d, kCount> target{};
+  std::array<double, kCount> weight{};  // confidence x group weight (0: missing)
   double sigma = 40;
   std::array<bool, kJoints> need{};
 
@@ -209,9 +209,9 @@ struct KeypointCost {
     const T zero[45] = {};
     const Posed<T> p = pose_rig(rig, global, body, side == 0 ? third : zero, side == 1 ? third : zero,
                                 side < 0 ? third : zero, betas, need);
-    for (int i = 0; i < kMaxPoints; ++i) {
+    for (int i = 0; i < kCount; ++i) {
       residual[2 * i] = residual[2 * i + 1] = T(0);
-      if (i >= count || weight[i] <= 0) continue;
+      if (weight[i] <= 0) continue;
       const V3<T> X = point(rig, p, first + i, betas);
       const T ex = camera[0] * X[0] + camera[1] - target[i].x(), ey = camera[0] * X[1] + camera[2] - target[i].y();
       const T robust = T(std::sqrt(weight[i]) * sigma) / sqrt(ex * ex + ey * ey + T(sigma * sigma));
@@ -384,19 +384,25 @@ BodyFitter::~BodyFitter() = default;
 
 namespace {
 
-Parameters start_parameters(const FitInput& in) {
+Parameters parameters_of(const CopyPasteResult& c) {
   Parameters x;
-  if (in.regressed) {
-    const CopyPasteResult& c = *in.regressed;
-    for (int i = 0; i < 3; ++i) x.global[i] = c.global_orient[i];
-    for (int i = 0; i < 63; ++i) x.body[i] = c.body_pose[i];
-    for (int i = 0; i < 45; ++i) x.left[i] = c.left_hand_pose[i], x.right[i] = c.right_hand_pose[i];
-    for (int i = 0; i < kBetas; ++i) x.betas[i] = c.betas[i];
-    for (int i = 0; i < 3; ++i) x.jaw[i] = c.jaw_pose[i];
-  } else {
-    x.global = {M_PI, 0, 0};  // upright, facing the camera: model y up is image y down
-  }
+  for (int i = 0; i < 3; ++i) x.global[i] = c.global_orient[i];
+  for (int i = 0; i < 63; ++i) x.body[i] = c.body_pose[i];
+  for (int i = 0; i < 45; ++i) x.left[i] = c.left_hand_pose[i], x.right[i] = c.right_hand_pose[i];
+  for (int i = 0; i < kBetas; ++i) x.betas[i] = c.betas[i];
+  for (int i = 0; i < 3; ++i) x.jaw[i] = c.jaw_pose[i];
   return x;
+}
+
+Parameters start_parameters(const FitInput& in) {
+  if (in.regressed) return parameters_of(*in.regressed);
+  Parameters x;
+  x.global = {M_PI, 0, 0};  // upright, facing the camera: model y up is image y down
+  return x;
+}
+
+Posed<double> pose_of(const BodyFitter::Rig& rig, const Parameters& x) {
+  return pose_rig(rig, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data());
 }
 
 CopyPasteResult to_result(const Parameters& x) {
@@ -413,16 +419,18 @@ CopyPasteResult to_result(const Parameters& x) {
   return c;
 }
 
+Eigen::Matrix<double, Eigen::Dynamic, 3> model_points(const BodyFitter::Rig& rig, const Parameters& x) {
+  const Posed<double> p = pose_of(rig, x);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> out(kPoints, 3);
+  for (int k = 0; k < kPoints; ++k) out.row(k) = point(rig, p, k, x.betas.data()).transpose();
+  return out;
+}
+
+// image = s * (x, y) + t
 Eigen::Matrix<double, Eigen::Dynamic, 2> project_points(const BodyFitter::Rig& rig, const Parameters& x,
                                                          const std::array<double, 3>& camera) {
-  const Posed<double> p = pose_rig(rig, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(),
-                                   x.betas.data());
-  Eigen::Matrix<double, Eigen::Dynamic, 2> out(kPoints, 2);
-  for (int k = 0; k < kPoints; ++k) {
-    const Vec3 X = point(rig, p, k, x.betas.data());
-    out(k, 0) = camera[0] * X[0] + camera[1], out(k, 1) = camera[0] * X[1] + camera[2];
-  }
-  return out;
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> xy = model_points(rig, x).leftCols(2);
+  return (camera[0] * xy).rowwise() + Eigen::RowVector2d(camera[1], camera[2]);
 }
 
 double mean_error(const BodyFitter::Rig& rig, const Parameters& x, const std::vector<Keypoint>& kp) {
@@ -465,21 +473,11 @@ std::array<double, 3> torso_camera(const BodyFitter::Rig& rig, const Parameters&
 }  // namespace
 
 Eigen::Matrix<double, Eigen::Dynamic, 2> BodyFitter::project(const CopyPasteResult& c, const Eigen::Vector3d& camera) const {
-  FitInput in;
-  in.regressed = c;
-  Parameters x = start_parameters(in);
-  return project_points(*rig_, x, {camera[0], camera[1], camera[2]});
+  return project_points(*rig_, parameters_of(c), {camera[0], camera[1], camera[2]});
 }
 
 Eigen::Matrix<double, Eigen::Dynamic, 3> BodyFitter::points_3d(const CopyPasteResult& c) const {
-  FitInput in;
-  in.regressed = c;
-  const Parameters x = start_parameters(in);
-  const Posed<double> p = pose_rig(*rig_, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(),
-                                   x.betas.data());
-  Eigen::Matrix<double, Eigen::Dynamic, 3> out(kPoints, 3);
-  for (int k = 0; k < kPoints; ++k) out.row(k) = point(*rig_, p, k, x.betas.data()).transpose();
-  return out;
+  return model_points(*rig_, parameters_of(c));
 }
 
 FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
@@ -502,10 +500,10 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
   };
   const Group groups[4] = {{0, 25, -1}, {25, 21, 0}, {46, 21, 1}, {67, 51, -1}};
   auto keypoint_cost = [&]<int N>(const Group& g) -> ceres::CostFunction* {
-    auto* cost = new KeypointCost<N>{rig, g.first, g.count, g.side};
+    auto* cost = new KeypointCost<N>{rig, g.first, g.side};
     cost->sigma = w.sigma_px;
     std::vector<int> ids;
-    for (int i = 0; i < g.count; ++i) {
+    for (int i = 0; i < N; ++i) {
       const int k = g.first + i;
       ids.push_back(k);
       const Keypoint& t = kp[keypoint_index(k)];
@@ -608,23 +606,20 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
   result.stage1_error_px = mean_error(rig, x, kp);
   // Stage 2: + F_mesh (hands the hand module saw) + F_3d.
   {
-    const Parameters x1 = x;
     ceres::Problem problem;
     add_keypoints(problem);
     add_priors(problem);
     add_world(problem);
-    const Posed<double> p1 = pose_rig(rig, x1.global.data(), x1.body.data(), x1.left.data(), x1.right.data(), x1.jaw.data(),
-                                      x1.betas.data());
+    const Posed<double> p1 = pose_of(rig, x);  // stage 1's result
     auto* joints = new Joints3dCost{rig, {}, w.joints_3d};
     for (int j = 0; j < 22; ++j) joints->target[j] = p1.t[j];
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Joints3dCost, 66, 3, 63, kBetas>(joints), nullptr,
                              x.global.data(), x.body.data(), x.betas.data());
-    if (in.regressed)
+    if (in.regressed) {
+      // The hand module's mesh: the regressed pose's hands around their wrists.
+      const Posed<double> pr = pose_of(rig, x0);
       for (int side = 0; side < 2; ++side) {
         if (!(side == 0 ? in.left_hand_regressed : in.right_hand_regressed)) continue;
-        // The hand module's mesh: the regressed pose's hand around its wrist.
-        const Posed<double> pr = pose_rig(rig, x0.global.data(), x0.body.data(), x0.left.data(), x0.right.data(),
-                                          x0.jaw.data(), x0.betas.data());
         auto* mesh = new HandMeshCost{rig, side, {}, w.mesh, {}};
         mesh->need = rig.joints_for({}, std::vector<int>(rig.hand_samples[side].begin(), rig.hand_samples[side].end()));
         mesh->need[side == 0 ? kLeftWrist : kRightWrist] = true;
@@ -634,6 +629,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
                                  nullptr, x.global.data(), x.body.data(), side == 0 ? x.left.data() : x.right.data(),
                                  x.betas.data());
       }
+    }
     solve(problem, o.stage2_iterations);
   }
   result.stage2_error_px = mean_error(rig, x, kp);

@@ -45,8 +45,7 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
     std::vector<host::PersonDetection> people;
     {
       host::ScopedStage s(timer, "detect");
-      for (const host::PersonLandmarks& p : detector.detect(frame->image, source.is_video()))
-        if (auto d = host::person_detection(p)) people.push_back(std::move(*d));
+      people = host::person_detections(detector.detect(frame->image, source.is_video()));
     }
     host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
     if (!a.no_overlay) {

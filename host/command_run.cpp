@@ -84,8 +84,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::vector<host::PersonDetection> people;
     if (detector) {
       host::ScopedStage s(timer, "detect");
-      for (const host::PersonLandmarks& p : detector->detect(frame->image, source.is_video()))
-        if (auto d = host::person_detection(p)) people.push_back(std::move(*d));
+      people = host::person_detections(detector->detect(frame->image, source.is_video()));
       host::write_openpose_json((fs::path(a.out) / (frame->name + "_keypoints.json")).string(), people);
     } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
       people = host::read_openpose_json(*j);

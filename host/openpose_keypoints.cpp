@@ -66,10 +66,14 @@ std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& p) {
   return out;
 }
 
-std::optional<PersonDetection> person_detection(const PersonLandmarks& p) {
-  std::optional<PersonDetection> d = detection_from_keypoints(openpose_keypoints(p));
-  if (d) d->world = openpose_world(p);
-  return d;
+std::vector<PersonDetection> person_detections(const std::vector<PersonLandmarks>& people) {
+  std::vector<PersonDetection> out;
+  for (const PersonLandmarks& p : people)
+    if (std::optional<PersonDetection> d = detection_from_keypoints(openpose_keypoints(p))) {
+      d->world = openpose_world(p);
+      out.push_back(std::move(*d));
+    }
+  return out;
 }
 
 }  // namespace vkm::host

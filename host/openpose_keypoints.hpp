@@ -15,8 +15,9 @@ namespace vkm::host {
 std::vector<Keypoint> openpose_keypoints(const PersonLandmarks& person);
 // BODY_25 world points (metres, relative to the mid-hip) from BlazePose's world landmarks.
 std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& person);
-// The detection the rest of the pipeline reads: keypoints, boxes and world points.
-std::optional<PersonDetection> person_detection(const PersonLandmarks& person);
+// The detections the rest of the pipeline reads (keypoints, boxes, world
+// points), one per person whose body keypoints make a box.
+std::vector<PersonDetection> person_detections(const std::vector<PersonLandmarks>& people);
 
 // Face-mesh vertex behind each of the 68 iBUG face points.
 extern const int kFaceMeshToIbug68[68];

@@ -64,17 +64,14 @@ void Pipeline::optimise(std::vector<PersonResult>& results, bool regressed, Stag
     const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
     if (regressed) {
       in.regressed = r.params;
-      // The body camera in image terms: image = (112 s / ratio) x + tl + 112 / ratio (1 + t).
-      const Eigen::Vector3f& c = r.body_camera;
-      in.camera = Eigen::Vector3d(112.0 * c[0] / ratio, tl.x() + 112.0 / ratio * (1 + c[1]), tl.y() + 112.0 / ratio * (1 + c[2]));
+      in.camera = body_camera_in_image(r.body_camera, ratio, tl);
       in.left_hand_regressed = r.detection.left_hand.has_value();
       in.right_hand_regressed = r.detection.right_hand.has_value();
     }
     const FitResult fit = fitter_->fit(in, options_.fit);
     r.params = fit.params;
     r.fit_error_px = fit.stage2_error_px;
-    r.body_camera = Eigen::Vector3f(float(fit.camera[0] * ratio / 112.0), float((fit.camera[1] - tl.x()) * ratio / 112.0 - 1),
-                                    float((fit.camera[2] - tl.y()) * ratio / 112.0 - 1));
+    r.body_camera = body_camera_from_image(fit.camera, ratio, tl);
   }
 }
 
@@ -107,9 +104,9 @@ void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b) 
   r.joints_3d.resize(Eigen::Index(openpose.size()), 3);
   for (std::size_t k = 0; k < openpose.size(); ++k) r.joints_3d.row(Eigen::Index(k)) = out.joints[b].row(openpose[k]);
   r.joints_2d = crop_to_image(camera_to_crop(r.joints_3d, r.body_camera, CameraModel::body), ratio, tl).leftCols(2);
-  r.image_scale = r.body_camera[0] * 112.0 / ratio;
-  r.image_translation = tl + Eigen::Vector2d::Constant(112.0 / ratio) +
-                        112.0 / ratio * Eigen::Vector2d(r.body_camera[1], r.body_camera[2]);
+  const Eigen::Vector3d image_camera = body_camera_in_image(r.body_camera, ratio, tl);
+  r.image_scale = image_camera[0];
+  r.image_translation = image_camera.tail<2>();
 }
 
 std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<PersonDetection> people,

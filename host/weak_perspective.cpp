@@ -29,4 +29,14 @@ Points crop_to_image(const Points& b, double ratio, Eigen::Vector2d top_left) {
   return o;
 }
 
+Eigen::Vector3d body_camera_in_image(const Eigen::Vector3f& c, double ratio, Eigen::Vector2d tl) {
+  const double unit = 112.0 / ratio;
+  return {unit * c[0], tl.x() + unit * (1 + c[1]), tl.y() + unit * (1 + c[2])};
+}
+
+Eigen::Vector3f body_camera_from_image(const Eigen::Vector3d& i, double ratio, Eigen::Vector2d tl) {
+  const double unit = 112.0 / ratio;
+  return {float(i[0] / unit), float((i[1] - tl.x()) / unit - 1), float((i[2] - tl.y()) / unit - 1)};
+}
+
 }  // namespace vkm::host

@@ -17,4 +17,10 @@ Points camera_to_crop(const Points& points, const Eigen::Vector3f& camera, Camer
 // ratio = crop pixels per image pixel (BodyCrop/HandCrop::scale_ratio).
 Points crop_to_image(const Points& crop_points, double ratio, Eigen::Vector2d top_left);
 
+// The body camera as it acts on the original image, (S, Tx, Ty) with
+// image_xy = S p_xy + T: S = 112 s / ratio, T = top_left + 112 / ratio (1 + t);
+// and back (the optimiser fits the image-space form).
+Eigen::Vector3d body_camera_in_image(const Eigen::Vector3f& camera, double ratio, Eigen::Vector2d top_left);
+Eigen::Vector3f body_camera_from_image(const Eigen::Vector3d& image_camera, double ratio, Eigen::Vector2d top_left);
+
 }  // namespace vkm::host

@@ -72,6 +72,7 @@ TfliteNetwork::TfliteNetwork(Context& ctx, const Gemm& gemm, tflite::Model model
   values_.assign(n, nullptr);
   last_use_.assign(n, -1);
   is_output_.assign(n, false);
+  pooled_.assign(n, false);
   for (std::size_t k = 0; k < model_.operators.size(); ++k)
     for (int32_t t : model_.operators[k].inputs)
       if (t >= 0) last_use_[std::size_t(t)] = int(k);
@@ -121,6 +122,7 @@ const Tensor& TfliteNetwork::define(int32_t t) {
     values_[std::size_t(t)] = owned_.back().get();
   } else {
     values_[std::size_t(t)] = &pool_.acquire(floats);
+    pooled_[std::size_t(t)] = true;
   }
   return *values_[std::size_t(t)];
 }
@@ -141,10 +143,9 @@ void TfliteNetwork::record() {
     record_op(k);
     // Hand back what no later operator reads.
     for (int32_t t : model_.operators[k].inputs) {
-      if (t < 0 || last_use_[std::size_t(t)] != int(k) || is_output_[std::size_t(t)]) continue;
-      const Tensor* v = values_[std::size_t(t)];
-      const bool owned = std::any_of(owned_.begin(), owned_.end(), [&](const auto& o) { return o.get() == v; });
-      if (v && !owned) pool_.release(*v);
+      if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
+      pool_.release(*values_[std::size_t(t)]);
+      pooled_[std::size_t(t)] = false;  // an operator may read one tensor twice (x + x)
     }
   }
   seq_.set_label("");
@@ -238,12 +239,11 @@ void TfliteNetwork::record_op(std::size_t k) {
       const std::vector<float>& alpha = constant_floats(1);
       if (!is_chw(x_info)) unsupported(model_, k, "PReLU on a tensor that is not an image");
       const Chw s = chw_of(x_info);
-      const Tensor* alpha_t = nullptr;
-      if (alpha.size() == s.c) alpha_t = &constant(alpha);  // one slope per channel
-      else if (alpha.size() == s.size()) alpha_t = &constant(hwc_to_chw(alpha, s));
-      else unsupported(model_, k, "alpha shape does not broadcast to the input");
+      const bool per_channel = alpha.size() == s.c;  // else one slope per element
+      if (!per_channel && alpha.size() != s.size()) unsupported(model_, k, "alpha shape does not broadcast to the input");
+      const Tensor& alpha_t = constant(per_channel ? alpha : hwc_to_chw(alpha, s));
       const Tensor& x = value(op.inputs[0]);
-      record_prelu(ctx_, seq_, x, s, *alpha_t, define(op.outputs[0]));
+      record_prelu(ctx_, seq_, x, s, alpha_t, per_channel, define(op.outputs[0]));
       break;
     }
     case OpCode::max_pool_2d: case OpCode::average_pool_2d: {

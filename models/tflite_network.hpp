@@ -47,6 +47,7 @@ class TfliteNetwork {
   std::vector<const Tensor*> values_;           // per model tensor, once computed
   std::vector<int> last_use_;                   // per model tensor: index of the last operator reading it
   std::vector<bool> is_output_;
+  std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_
   std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants
   std::vector<std::unique_ptr<Conv2d>> convs_;
   std::vector<Tensor*> inputs_;

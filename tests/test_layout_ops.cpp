@@ -126,8 +126,8 @@ TEST_F(LayoutOpsTest, PreluPerChannelAndPerElement) {
                      alpha_e = test::random_floats(s.size(), 9);
   Tensor tx = Tensor::from<float>(ctx(), x), tc = Tensor::from<float>(ctx(), alpha_c),
          te = Tensor::from<float>(ctx(), alpha_e);
-  auto yc = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, tc, o); }, s.size());
-  auto ye = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, te, o); }, s.size());
+  auto yc = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, tc, true, o); }, s.size());
+  auto ye = run([&](Sequence& q, const Tensor& o) { record_prelu(ctx(), q, tx, s, te, false, o); }, s.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     ASSERT_EQ(yc[i], x[i] >= 0 ? x[i] : alpha_c[i / (s.h * s.w)] * x[i]);
     ASSERT_EQ(ye[i], x[i] >= 0 ? x[i] : alpha_e[i] * x[i]);
