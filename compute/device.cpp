@@ -58,6 +58,8 @@ DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   }
   info.max_shared_memory = limits.maxComputeSharedMemorySize;
   info.min_storage_buffer_offset_alignment = limits.minStorageBufferOffsetAlignment;
+  info.max_texel_buffer_elements = limits.maxTexelBufferElements;
+  info.min_texel_buffer_offset_alignment = limits.minTexelBufferOffsetAlignment;
   info.timestamp_period_ns = limits.timestampPeriod;
 
   uint32_t families = 0;

@@ -40,6 +40,8 @@ struct DeviceInfo {
   std::array<uint32_t, 3> max_workgroup_count{};
   uint32_t max_shared_memory = 0;
   uint64_t min_storage_buffer_offset_alignment = 0;
+  uint32_t max_texel_buffer_elements = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
   uint64_t device_local_bytes = 0;
   bool unified_memory = false;  // some memory type is both device-local and host-visible
 

@@ -11,6 +11,11 @@ namespace {
 
 constexpr uint32_t kSpirvMagic = 0x07230203;
 constexpr uint32_t kOpDecorate = 71;
+constexpr uint32_t kOpTypeImage = 25;
+constexpr uint32_t kOpTypeSampledImage = 27;
+constexpr uint32_t kOpTypePointer = 32;
+constexpr uint32_t kOpVariable = 59;
+constexpr uint32_t kDimBuffer = 5;
 constexpr uint32_t kDecorationSpecId = 1;
 constexpr uint32_t kDecorationBinding = 33;
 constexpr uint32_t kDecorationDescriptorSet = 34;
@@ -21,6 +26,10 @@ ShaderInterface reflect_spirv(std::span<const uint32_t> words, const std::string
   if (words.size() < 5 || words[0] != kSpirvMagic) throw Error("shader " + name + ": not a SPIR-V module");
   std::map<uint32_t, uint32_t> binding_of, set_of;  // id -> decoration value
   std::set<uint32_t> spec_ids;
+  // Type ids that make a variable a uniform texel buffer: OpTypeImage of
+  // Dim Buffer with Sampled = 1, the sampled image of it, a pointer to that.
+  std::set<uint32_t> buffer_images, texel_buffer_types, texel_buffer_variables;
+  std::map<uint32_t, uint32_t> pointee_of;
   for (std::size_t i = 5; i < words.size();) {
     uint32_t count = words[i] >> 16, opcode = words[i] & 0xffff;
     if (count == 0 || i + count > words.size()) throw Error("shader " + name + ": malformed SPIR-V");
@@ -30,6 +39,16 @@ ShaderInterface reflect_spirv(std::span<const uint32_t> words, const std::string
       if (decoration == kDecorationDescriptorSet) set_of[target] = value;
       if (decoration == kDecorationSpecId) spec_ids.insert(value);
     }
+    if (opcode == kOpTypeImage && count >= 9 && words[i + 3] == kDimBuffer && words[i + 7] == 1)
+      buffer_images.insert(words[i + 1]);
+    if (opcode == kOpTypeSampledImage && count >= 3 && buffer_images.count(words[i + 2]))
+      texel_buffer_types.insert(words[i + 1]);
+    if (opcode == kOpTypePointer && count >= 4) pointee_of[words[i + 1]] = words[i + 3];
+    if (opcode == kOpVariable && count >= 4) {
+      auto pointee = pointee_of.find(words[i + 1]);
+      if (pointee != pointee_of.end() && texel_buffer_types.count(pointee->second))
+        texel_buffer_variables.insert(words[i + 2]);
+    }
     i += count;
   }
   ShaderInterface iface;
@@ -38,6 +57,9 @@ ShaderInterface reflect_spirv(std::span<const uint32_t> words, const std::string
       throw Error("shader " + name + ": only descriptor set 0 is supported");
     iface.binding_count = std::max(iface.binding_count, binding + 1);
   }
+  iface.binding_types.assign(iface.binding_count, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+  for (auto [id, binding] : binding_of)
+    if (texel_buffer_variables.count(id)) iface.binding_types[binding] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
   iface.spec_ids.assign(spec_ids.begin(), spec_ids.end());
   return iface;
 }
@@ -52,7 +74,7 @@ Kernel::Kernel(const Device& device, std::string name, std::span<const uint32_t>
   std::vector<VkDescriptorSetLayoutBinding> bindings(interface_.binding_count);
   for (uint32_t b = 0; b < interface_.binding_count; ++b) {
     bindings[b].binding = b;
-    bindings[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[b].descriptorType = interface_.binding_types[b];
     bindings[b].descriptorCount = 1;
     bindings[b].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }

@@ -15,10 +15,12 @@ namespace vkm {
 
 class Device;
 
-// What a SPIR-V module declares: storage-buffer bindings of set 0 and the
-// specialization-constant ids it uses.
+// What a SPIR-V module declares: the bindings of set 0 (storage buffers, or
+// uniform texel buffers for `samplerBuffer`s) and the specialization-constant
+// ids it uses.
 struct ShaderInterface {
   uint32_t binding_count = 0;
+  std::vector<VkDescriptorType> binding_types;  // per binding
   std::vector<uint32_t> spec_ids;
 };
 ShaderInterface reflect_spirv(std::span<const uint32_t> words, const std::string& name);
@@ -36,6 +38,7 @@ class Kernel {
 
   const std::string& name() const { return name_; }
   uint32_t binding_count() const { return interface_.binding_count; }
+  VkDescriptorType binding_type(uint32_t binding) const { return interface_.binding_types[binding]; }
   VkPipelineLayout layout() const { return layout_; }
   VkDescriptorSetLayout set_layout() const { return set_layout_; }
 

@@ -37,8 +37,7 @@ Sequence::~Sequence() {
   // ending it here would validate it against tensors its owner may already
   // have destroyed (members die before this one), and freeing is allowed in
   // any state but pending.
-  for (VkQueryPool pool : query_pools_) vkDestroyQueryPool(device, pool, nullptr);
-  for (VkDescriptorPool pool : descriptor_pools_) vkDestroyDescriptorPool(device, pool, nullptr);
+  destroy_owned_objects();
   vkDestroyFence(device, fence_, nullptr);
   vkFreeCommandBuffers(device, context_.device().command_pool(), 1, &cb_);
 }
@@ -84,11 +83,12 @@ VkDescriptorSet Sequence::allocate_set(VkDescriptorSetLayout layout) {
       if (r != VK_ERROR_OUT_OF_POOL_MEMORY && r != VK_ERROR_FRAGMENTED_POOL)
         check_vk(r, "vkAllocateDescriptorSets");
     }
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSetsPerPool * 16};
+    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSetsPerPool * 16},
+                                    {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSetsPerPool * 8}};
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = kSetsPerPool;
-    pool_info.poolSizeCount = 1;
-    pool_info.pPoolSizes = &size;
+    pool_info.poolSizeCount = 2;
+    pool_info.pPoolSizes = sizes;
     VkDescriptorPool pool = VK_NULL_HANDLE;
     check_vk(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool), "vkCreateDescriptorPool");
     descriptor_pools_.push_back(pool);
@@ -110,6 +110,31 @@ void Sequence::timestamp(VkPipelineStageFlagBits stage) {
   ++queries_used_;
 }
 
+VkBufferView Sequence::texel_view(const Kernel& kernel, std::size_t b, const Binding& binding, VkDeviceSize range) {
+  const DeviceInfo& info = context_.device().info();
+  const std::string where = "kernel " + kernel.name() + ": texel binding " + std::to_string(b);
+  if (binding.access != Access::read) throw Error(where + " can only be read");
+  if (binding.texel_components != 1 && binding.texel_components != 4)
+    throw Error(where + " has " + std::to_string(binding.texel_components) + " floats per texel (1 or 4)");
+  const VkDeviceSize texel_bytes = 4ull * binding.texel_components;
+  const VkDeviceSize texels = range / texel_bytes;
+  if (texels == 0) throw Error(where + " holds less than one texel");
+  if (texels > info.max_texel_buffer_elements)
+    throw Error(where + " spans " + std::to_string(texels) + " texels, more than this device's maxTexelBufferElements (" +
+                std::to_string(info.max_texel_buffer_elements) + ")");
+  if (binding.offset % info.min_texel_buffer_offset_alignment != 0)
+    throw Error(where + ": offset is not aligned to minTexelBufferOffsetAlignment");
+  VkBufferViewCreateInfo view_info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  view_info.buffer = binding.tensor->buffer();
+  view_info.format = binding.texel_components == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+  view_info.offset = binding.offset;
+  view_info.range = texels * texel_bytes;
+  VkBufferView view = VK_NULL_HANDLE;
+  check_vk(vkCreateBufferView(context_.device().handle(), &view_info, nullptr, &view), "vkCreateBufferView");
+  buffer_views_.push_back(view);
+  return view;
+}
+
 Sequence& Sequence::dispatch(Kernel& kernel, std::span<const Binding> bindings, std::span<const std::byte> push,
                              Groups groups, std::span<const uint32_t> specialization) {
   const DeviceInfo& info = context_.device().info();
@@ -127,6 +152,7 @@ Sequence& Sequence::dispatch(Kernel& kernel, std::span<const Binding> bindings, 
   VkDescriptorSet set = allocate_set(kernel.set_layout());
   std::vector<VkDescriptorBufferInfo> buffer_infos(bindings.size());
   std::vector<VkWriteDescriptorSet> writes(bindings.size());
+  std::vector<VkBufferView> texel_views(bindings.size(), VK_NULL_HANDLE);
   std::vector<VkBuffer> reads, written;
   for (std::size_t b = 0; b < bindings.size(); ++b) {
     const Binding& binding = bindings[b];
@@ -135,19 +161,24 @@ Sequence& Sequence::dispatch(Kernel& kernel, std::span<const Binding> bindings, 
     VkDeviceSize range = binding.range == VK_WHOLE_SIZE ? size - binding.offset : binding.range;
     if (binding.offset > size || range > size - binding.offset || range == 0)
       throw Error("kernel " + kernel.name() + ": binding " + std::to_string(b) + " is outside its tensor");
-    if (range > info.max_storage_buffer_range)
-      throw Error("kernel " + kernel.name() + ": binding " + std::to_string(b) + " spans " +
-                  std::to_string(range) + " bytes, more than this device's maxStorageBufferRange (" +
-                  std::to_string(info.max_storage_buffer_range) + "); split the tensor or bind a range");
-    if (binding.offset % info.min_storage_buffer_offset_alignment != 0)
-      throw Error("kernel " + kernel.name() + ": binding offset is not aligned to minStorageBufferOffsetAlignment");
-    buffer_infos[b] = {binding.tensor->buffer(), binding.offset, range};
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[b].dstSet = set;
     writes[b].dstBinding = static_cast<uint32_t>(b);
     writes[b].descriptorCount = 1;
-    writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[b].pBufferInfo = &buffer_infos[b];
+    writes[b].descriptorType = kernel.binding_type(static_cast<uint32_t>(b));
+    if (writes[b].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+      texel_views[b] = texel_view(kernel, b, binding, range);
+      writes[b].pTexelBufferView = &texel_views[b];
+    } else {
+      if (range > info.max_storage_buffer_range)
+        throw Error("kernel " + kernel.name() + ": binding " + std::to_string(b) + " spans " +
+                    std::to_string(range) + " bytes, more than this device's maxStorageBufferRange (" +
+                    std::to_string(info.max_storage_buffer_range) + "); split the tensor or bind a range");
+      if (binding.offset % info.min_storage_buffer_offset_alignment != 0)
+        throw Error("kernel " + kernel.name() + ": binding offset is not aligned to minStorageBufferOffsetAlignment");
+      buffer_infos[b] = {binding.tensor->buffer(), binding.offset, range};
+      writes[b].pBufferInfo = &buffer_infos[b];
+    }
     if (binding.access != Access::write) reads.push_back(binding.tensor->buffer());
     if (binding.access != Access::read) written.push_back(binding.tensor->buffer());
   }
@@ -228,6 +259,16 @@ void Sequence::read_timestamps() {
   }
 }
 
+void Sequence::destroy_owned_objects() {
+  VkDevice device = context_.device().handle();
+  for (VkQueryPool pool : query_pools_) vkDestroyQueryPool(device, pool, nullptr);
+  for (VkDescriptorPool pool : descriptor_pools_) vkDestroyDescriptorPool(device, pool, nullptr);
+  for (VkBufferView view : buffer_views_) vkDestroyBufferView(device, view, nullptr);
+  query_pools_.clear();
+  descriptor_pools_.clear();
+  buffer_views_.clear();
+}
+
 std::vector<KernelTime> Sequence::kernel_times() const {
   std::map<std::string, KernelTime> by_name;
   for (const DispatchTime& t : times_) {
@@ -245,11 +286,7 @@ std::vector<KernelTime> Sequence::kernel_times() const {
 void Sequence::reset() {
   if (recording_ && !ended_) vkEndCommandBuffer(cb_);
   check_vk(vkResetCommandBuffer(cb_, 0), "vkResetCommandBuffer");
-  VkDevice device = context_.device().handle();
-  for (VkDescriptorPool pool : descriptor_pools_) vkDestroyDescriptorPool(device, pool, nullptr);
-  for (VkQueryPool pool : query_pools_) vkDestroyQueryPool(device, pool, nullptr);
-  descriptor_pools_.clear();
-  query_pools_.clear();
+  destroy_owned_objects();
   queries_used_ = 0;
   dispatch_names_.clear();
   dispatch_labels_.clear();

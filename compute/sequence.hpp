@@ -21,13 +21,16 @@ class Tensor;
 
 enum class Access { read, write, read_write };
 
-// One storage-buffer binding: a tensor (or a byte range of it) and how the
-// kernel uses it.
+// One binding: a tensor (or a byte range of it) and how the kernel uses it.
+// A kernel's `samplerBuffer` bindings read the tensor as texels of
+// texel_components floats (1 or 4): on lavapipe a texel fetch is one vector
+// gather, where a storage-buffer load is a loop over the lanes.
 struct Binding {
   const Tensor* tensor = nullptr;
   Access access = Access::read;
   VkDeviceSize offset = 0;
   VkDeviceSize range = VK_WHOLE_SIZE;
+  uint32_t texel_components = 1;
 };
 inline Binding in(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE) {
   return {&t, Access::read, offset, range};
@@ -37,6 +40,11 @@ inline Binding out(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range 
 }
 inline Binding inout(const Tensor& t, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE) {
   return {&t, Access::read_write, offset, range};
+}
+
+inline Binding texels(const Tensor& t, uint32_t components = 1, VkDeviceSize offset = 0,
+                      VkDeviceSize range = VK_WHOLE_SIZE) {
+  return {&t, Access::read, offset, range, components};
 }
 
 struct Groups {
@@ -97,6 +105,8 @@ class Sequence {
   void begin_if_needed();
   void order_after_previous(const std::vector<VkBuffer>& reads, const std::vector<VkBuffer>& writes);
   VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
+  VkBufferView texel_view(const Kernel& kernel, std::size_t b, const Binding& binding, VkDeviceSize range);
+  void destroy_owned_objects();
   void timestamp(VkPipelineStageFlagBits stage);
   void read_timestamps();
 
@@ -106,6 +116,7 @@ class Sequence {
   bool recording_ = false;
   bool ended_ = false;
   std::vector<VkDescriptorPool> descriptor_pools_;
+  std::vector<VkBufferView> buffer_views_;  // of texel-buffer bindings, alive until reset
   // Buffers accessed since the last barrier.
   std::set<VkBuffer> written_, read_;
   std::size_t barriers_ = 0;
