@@ -1,6 +1,9 @@
 #include "models/resnet50.hpp"
 
+#include <cstdlib>
+
 #include "compute/context.hpp"
+#include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
 
@@ -20,18 +23,36 @@ std::span<const float> values(const io::TensorData& t) { return t.values; }
 
 }  // namespace
 
-std::unique_ptr<Conv2d> ResNet50::conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
-                                          Conv2dShape s, Activation act) {
+ResNet50::Layout ResNet50::layout_for(const DeviceInfo& device) {
+  if (const char* env = std::getenv("VKMOCAP_RESNET_LAYOUT")) {
+    const std::string name = env;
+    if (name == "plain") return Layout::plain;
+    if (name == "c4" && supports_c4(device)) return Layout::c4;
+    if (name != "c4") throw Error("VKMOCAP_RESNET_LAYOUT must be plain or c4, not '" + name + "'");
+  }
+  return device.kind == DeviceKind::cpu && supports_c4(device) ? Layout::c4 : Layout::plain;
+}
+
+ResNet50::Conv ResNet50::conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
+                                 Conv2dShape s, Activation act) {
   std::vector<float> w = get(sd, prefix_ + conv + ".weight", std::size_t(s.cout) * s.cin * s.kh * s.kw).values;
   std::vector<float> b;
   const std::string p = prefix_ + bn;
   fold_batch_norm(w, b, s.cout, values(get(sd, p + ".weight", s.cout)), values(get(sd, p + ".bias", s.cout)),
                   values(get(sd, p + ".running_mean", s.cout)), values(get(sd, p + ".running_var", s.cout)), 1e-5f);
-  return std::make_unique<Conv2d>(ctx_, gemm_, s, w, b, act);
+  Conv c;
+  if (layout_ == Layout::c4)
+    c.c4 = std::make_unique<Conv2dC4>(ctx_, s, w, b, act, ConvC4Tile::for_device(ctx_.device().info()));
+  else
+    c.plain = std::make_unique<Conv2d>(ctx_, gemm_, s, w, b, act);
+  return c;
 }
 
 ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix)
-    : ctx_(ctx), gemm_(gemm), prefix_(prefix) {
+    : ResNet50(ctx, gemm, sd, prefix, layout_for(ctx.device().info())) {}
+
+ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix, Layout layout)
+    : ctx_(ctx), gemm_(gemm), prefix_(prefix), layout_(layout) {
   stem_ = conv_bn(sd, "conv1", "bn1", {3, 64, 7, 7, 2, 2, 3, 3}, Activation::relu);
   const uint32_t blocks[4] = {3, 4, 6, 3}, planes[4] = {64, 128, 256, 512};
   uint32_t inplanes = 64;
@@ -53,28 +74,43 @@ ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, cons
     }
 }
 
-const Tensor& ResNet50::run(Sequence& seq, const Conv2d& conv, const Tensor& x, uint32_t n, uint32_t& h,
+const Tensor& ResNet50::run(Sequence& seq, const Conv& conv, const Tensor& x, uint32_t n, uint32_t& h,
                             uint32_t& w, TensorPool& pool, const Tensor* residual) const {
   const Conv2dShape& s = conv.shape();
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   const Tensor& y = pool.acquire(std::size_t(s.cout) * n * ho * wo);
-  const std::size_t scratch_floats = conv.scratch_floats(n, h, w);
-  const Tensor* scratch = scratch_floats ? &pool.acquire(scratch_floats) : nullptr;
-  conv.record(seq, x, y, n, h, w, scratch, residual);
-  if (scratch) pool.release(*scratch);
+  if (conv.c4) {
+    conv.c4->record(seq, x, y, n, h, w, residual);
+  } else {
+    const std::size_t scratch_floats = conv.plain->scratch_floats(n, h, w);
+    const Tensor* scratch = scratch_floats ? &pool.acquire(scratch_floats) : nullptr;
+    conv.plain->record(seq, x, y, n, h, w, scratch, residual);
+    if (scratch) pool.release(*scratch);
+  }
   h = ho, w = wo;
   return y;
 }
 
 void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h,
                       uint32_t w, TensorPool& pool) const {
+  const bool c4 = layout_ == Layout::c4;
+  const Tensor* image = &input;
+  if (c4) {
+    seq.set_label("to_c4");
+    image = &pool.acquire(std::size_t(4) * n * h * w);
+    record_to_c4(ctx_, seq, input, *image, 3, n * h * w);
+  }
   seq.set_label("conv1");
-  const Tensor* x = &run(seq, *stem_, input, n, h, w, pool);
+  const Tensor* x = &run(seq, stem_, *image, n, h, w, pool);
+  if (image != &input) pool.release(*image);
   {
     seq.set_label("maxpool");
     Pool2dShape max_pool{3, 3, 2, 2, 1, 1, PoolMode::max};
     const Tensor& y = pool.acquire(std::size_t(64) * n * max_pool.out_h(h) * max_pool.out_w(w));
-    record_pool2d(ctx_, seq, *x, y, 64, n, h, w, max_pool);
+    if (c4)
+      record_pool2d_c4(ctx_, seq, *x, y, 64, n, h, w, max_pool);
+    else
+      record_pool2d(ctx_, seq, *x, y, 64, n, h, w, max_pool);
     pool.release(*x);
     h = max_pool.out_h(h), w = max_pool.out_w(w);
     x = &y;
@@ -83,15 +119,15 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     const Block& b = blocks_[i];
     seq.set_label(block_names_[i]);
     uint32_t h1 = h, w1 = w;
-    const Tensor& t1 = run(seq, *b.conv1, *x, n, h1, w1, pool);
-    const Tensor& t2 = run(seq, *b.conv2, t1, n, h1, w1, pool);
+    const Tensor& t1 = run(seq, b.conv1, *x, n, h1, w1, pool);
+    const Tensor& t2 = run(seq, b.conv2, t1, n, h1, w1, pool);
     pool.release(t1);
     const Tensor* identity = x;
-    if (b.downsample) {
+    if (b.downsample.plain || b.downsample.c4) {
       uint32_t hd = h, wd = w;
-      identity = &run(seq, *b.downsample, *x, n, hd, wd, pool);
+      identity = &run(seq, b.downsample, *x, n, hd, wd, pool);
     }
-    const Tensor& t3 = run(seq, *b.conv3, t2, n, h1, w1, pool, identity);  // relu(F(x) + x)
+    const Tensor& t3 = run(seq, b.conv3, t2, n, h1, w1, pool, identity);  // relu(F(x) + x)
     pool.release(t2);
     if (identity != x) pool.release(*identity);
     pool.release(*x);
@@ -99,27 +135,31 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     h = h1, w = w1;
   }
   seq.set_label("avgpool");
-  record_pool2d(ctx_, seq, *x, features, kFeatures, n, h, w, {h, w, 1, 1, 0, 0, PoolMode::average});
+  const Pool2dShape global_average{h, w, 1, 1, 0, 0, PoolMode::average};
+  if (c4)
+    record_pool2d_c4(ctx_, seq, *x, features, kFeatures, n, h, w, global_average, /*plain_output=*/true);
+  else
+    record_pool2d(ctx_, seq, *x, features, kFeatures, n, h, w, global_average);
   pool.release(*x);
   seq.set_label("");
 }
 
 double ResNet50::macs(uint32_t h, uint32_t w) const {
   double total = 0;
-  auto add = [&](const Conv2d& c, uint32_t& hh, uint32_t& ww) {
+  auto add = [&](const Conv& c, uint32_t& hh, uint32_t& ww) {
     const Conv2dShape& s = c.shape();
     uint32_t ho = s.out_h(hh), wo = s.out_w(ww);
     total += double(s.cout) * ho * wo * (s.cin / s.groups) * s.kh * s.kw;
     hh = ho, ww = wo;
   };
-  add(*stem_, h, w);
+  add(stem_, h, w);
   h = (h + 2 - 3) / 2 + 1, w = (w + 2 - 3) / 2 + 1;
   for (const Block& b : blocks_) {
     uint32_t h1 = h, w1 = w, hd = h, wd = w;
-    add(*b.conv1, h1, w1);
-    add(*b.conv2, h1, w1);
-    add(*b.conv3, h1, w1);
-    if (b.downsample) add(*b.downsample, hd, wd);
+    add(b.conv1, h1, w1);
+    add(b.conv2, h1, w1);
+    add(b.conv3, h1, w1);
+    if (b.downsample.plain || b.downsample.c4) add(b.downsample, hd, wd);
     h = h1, w = w1;
   }
   return total;

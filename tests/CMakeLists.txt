@@ -42,6 +42,10 @@ set_tests_properties(make_regressor_reference PROPERTIES FIXTURES_SETUP regresso
 add_test(NAME regressors COMMAND vkmocap_regressor_tests)
 set_tests_properties(regressors PROPERTIES FIXTURES_REQUIRED regressor_reference
   ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR}")
+# The plain-layout ResNet-50 (im2col + GEMM, what GPUs run) on lavapipe too.
+add_test(NAME regressors_plain_layout COMMAND vkmocap_regressor_tests --gtest_filter=RegressorTest.*)
+set_tests_properties(regressors_plain_layout PROPERTIES FIXTURES_REQUIRED regressor_reference
+  ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};VKMOCAP_RESNET_LAYOUT=plain")
 foreach(width 128 512)
   add_test(NAME regressors_vector_width_${width} COMMAND vkmocap_regressor_tests --gtest_filter=RegressorTest.*)
   set_tests_properties(regressors_vector_width_${width} PROPERTIES FIXTURES_REQUIRED regressor_reference

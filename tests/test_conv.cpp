@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "compute/conv2d.hpp"
+#include "compute/conv2d_c4.hpp"
+#include "compute/device.hpp"
 #include "compute/sequence.hpp"
 #include "tests/vulkan_test.hpp"
 
@@ -93,6 +95,63 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{conv(4, 8, 3, 1, 2, 2, 4), 1, 11, 13, Activation::none},    // depthwise x2, dilated
                       ConvCase{conv(3, 3, 7, 3, 3, 1, 3), 1, 17, 23, Activation::relu6}));  // depthwise 7x7 stride 3
 
+// The implicit-GEMM convolution on channel quads: the input goes through
+// to_c4, the output back through from_c4, against the same CPU reference, for
+// several register tiles (the device's subgroup size, rows R, pixels TN).
+struct ConvC4Case {
+  Conv2dShape shape;
+  uint32_t n, h, w;
+  Activation act;
+  uint32_t r, tn;
+  bool residual;
+};
+
+class ConvC4Test : public test::VulkanTest, public ::testing::WithParamInterface<ConvC4Case> {};
+
+TEST_P(ConvC4Test, MatchesTheCpuReference) {
+  const ConvC4Case c = GetParam();
+  const Conv2dShape& s = c.shape;
+  if (!supports_c4(ctx().device().info())) GTEST_SKIP() << "no subgroup shuffles";
+  const ConvC4Tile tile{ctx().device().info().subgroup_size, c.r, c.tn};
+  const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), columns = c.n * ho * wo;
+  std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.n * c.h * c.w, 31);
+  std::vector<float> wt = test::random_floats(std::size_t(s.cout) * s.cin * s.kh * s.kw, 32);
+  std::vector<float> b = test::random_floats(s.cout, 33);
+  std::vector<float> res = test::random_floats(std::size_t(s.cout) * columns, 34);
+  Conv2dC4 conv(ctx(), s, wt, b, c.act, tile);
+  Tensor tx = Tensor::from<float>(ctx(), x), tres = Tensor::from<float>(ctx(), res);
+  Tensor x4 = Tensor::of<float>(ctx(), std::size_t(conv.input_quads()) * 4 * c.n * c.h * c.w);
+  Tensor res4 = Tensor::of<float>(ctx(), res.size()), y4 = Tensor::of<float>(ctx(), res.size());
+  Tensor ty = Tensor::of<float>(ctx(), res.size());
+  Sequence seq(ctx());
+  record_to_c4(ctx(), seq, tx, x4, s.cin, c.n * c.h * c.w);
+  record_to_c4(ctx(), seq, tres, res4, s.cout, columns);
+  conv.record(seq, x4, y4, c.n, c.h, c.w, c.residual ? &res4 : nullptr);
+  record_from_c4(ctx(), seq, y4, ty, s.cout, columns);
+  seq.submit();
+  // The reference adds the residual before the activation, as the epilogue does.
+  std::vector<float> want = conv_reference(x, wt, b, s, c.n, c.h, c.w, Activation::none);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    double v = want[i] + (c.residual ? res[i] : 0.f);
+    if (c.act == Activation::relu) v = std::max(v, 0.0);
+    if (c.act == Activation::relu6) v = std::clamp(v, 0.0, 6.0);
+    want[i] = float(v);
+  }
+  std::vector<float> got = ty.download<float>();
+  const float tol = 1e-5f * std::sqrt(float(s.cin * s.kh * s.kw)) + 1e-6f;
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], tol) << i << " tile " << tile.describe();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AwkwardShapes, ConvC4Test,
+    ::testing::Values(ConvC4Case{conv(3, 8, 7, 2, 3), 1, 23, 19, Activation::relu, 1, 2, false},  // stem: RGB padded to RGB0
+                      ConvC4Case{conv(8, 12, 1, 1, 0), 3, 9, 5, Activation::none, 1, 2, true},     // pointwise + residual
+                      ConvC4Case{conv(12, 20, 1, 2, 0), 2, 9, 9, Activation::relu, 1, 1, false},   // strided projection
+                      ConvC4Case{conv(16, 8, 3, 2, 1), 2, 13, 11, Activation::relu, 2, 1, false},  // 3x3 stride 2
+                      ConvC4Case{conv(5, 4, 3, 1, 2, 2), 2, 10, 12, Activation::relu6, 1, 3, true}, // dilated, odd cin
+                      ConvC4Case{conv(4, 36, 3, 1, 1), 1, 7, 7, Activation::relu, 2, 2, true},     // rows past cout
+                      ConvC4Case{conv(13, 4, 2, 3, 0), 1, 8, 7, Activation::none, 1, 4, false}));  // even kernel, stride 3
+
 class PoolTest : public test::VulkanTest {};
 
 TEST_F(PoolTest, MaxAndAverageMatchTheCpuReference) {
@@ -125,6 +184,29 @@ TEST_F(PoolTest, MaxAndAverageMatchTheCpuReference) {
           if (s.mode == PoolMode::average_valid) acc /= valid;
           ASSERT_NEAR(got[(std::size_t(ch) * ho + oy) * wo + ox], acc, 1e-5) << int(s.mode);
         }
+  }
+}
+
+TEST_F(PoolTest, C4PoolingMatchesThePlainKernel) {
+  if (!supports_c4(ctx().device().info())) GTEST_SKIP() << "no subgroup shuffles";
+  const uint32_t c = 8, n = 2, h = 13, w = 10;
+  std::vector<float> x = test::random_floats(std::size_t(c) * n * h * w, 22);
+  Tensor tx = Tensor::from<float>(ctx(), x), x4 = Tensor::of<float>(ctx(), x.size());
+  for (Pool2dShape s : {Pool2dShape{3, 3, 2, 2, 1, 1, PoolMode::max}, Pool2dShape{3, 3, 2, 2, 1, 1, PoolMode::average},
+                        Pool2dShape{2, 3, 2, 1, 1, 0, PoolMode::average_valid},
+                        Pool2dShape{h, w, 1, 1, 0, 0, PoolMode::average}}) {
+    for (bool plain_output : {false, true}) {
+      const std::size_t out = std::size_t(c) * n * s.out_h(h) * s.out_w(w);
+      Tensor want = Tensor::of<float>(ctx(), out), y = Tensor::of<float>(ctx(), out), got = Tensor::of<float>(ctx(), out);
+      Sequence seq(ctx());
+      record_pool2d(ctx(), seq, tx, want, c, n, h, w, s);
+      record_to_c4(ctx(), seq, tx, x4, c, n * h * w);
+      record_pool2d_c4(ctx(), seq, x4, plain_output ? got : y, c, n, h, w, s, plain_output);
+      if (!plain_output) record_from_c4(ctx(), seq, y, got, c, uint32_t(out / c));
+      seq.submit();
+      std::vector<float> a = want.download<float>(), b = got.download<float>();
+      for (std::size_t i = 0; i < out; ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << int(s.mode) << " plain " << plain_output;
+    }
   }
 }
 

@@ -1,0 +1,164 @@
+#include "compute/conv2d_c4.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
+
+#include "compute/context.hpp"
+#include "compute/device.hpp"
+#include "compute/error.hpp"
+#include "compute/sequence.hpp"
+
+namespace vkm {
+namespace {
+
+// Matches shaders/conv_c4.comp.
+struct ConvC4Push {
+  uint32_t Cin4, N, H, W;
+  uint32_t kh, kw, sh, sw;
+  int32_t ph, pw;
+  uint32_t dh, dw;
+  uint32_t Ho, Wo, Cout;
+  uint32_t activation, residual;
+};
+
+// Matches shaders/pool2d_c4.comp.
+struct PoolC4Push {
+  uint32_t C4, N, H, W;
+  uint32_t kh, kw, sh, sw;
+  int32_t ph, pw;
+  uint32_t Ho, Wo, plain_output;
+};
+
+struct LayoutPush {
+  uint32_t C, columns;
+};
+
+uint32_t ceil_div(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
+
+Groups grid64(Context& ctx, uint64_t invocations) {
+  const uint64_t groups = (invocations + 63) / 64;
+  const uint32_t gx = uint32_t(std::min<uint64_t>(groups, ctx.device().info().max_workgroup_count[0]));
+  return {gx, ceil_div(groups, gx), 1};
+}
+
+void need(const Tensor& t, uint64_t floats, const std::string& what) {
+  if (t.bytes() < floats * 4) throw Error(what + " is smaller than the activation");
+}
+
+}  // namespace
+
+bool supports_c4(const DeviceInfo& device) {
+  return device.subgroup_shuffle && device.subgroup_size >= 4 && device.subgroup_size <= 64;
+}
+
+ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
+  if (const char* env = std::getenv("VKMOCAP_CONV_C4")) return parse(env);
+  ConvC4Tile t;
+  t.s = device.subgroup_size;
+  return t;
+}
+
+ConvC4Tile ConvC4Tile::parse(const std::string& text) {
+  std::vector<uint32_t> v;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ':');) {
+    try {
+      const unsigned long x = std::stoul(part);
+      if (x == 0 || x > 64) throw std::out_of_range("");
+      v.push_back(uint32_t(x));
+    } catch (...) {
+      v.clear();
+      break;
+    }
+  }
+  if (v.size() != 3 || v[0] % 4 != 0) throw Error("bad C4 convolution tile '" + text + "' (want S:R:TN, S a multiple of 4)");
+  return {v[0], v[1], v[2]};
+}
+
+std::string ConvC4Tile::describe() const {
+  std::ostringstream s;
+  s << this->s << ":" << r << ":" << tn;
+  return s.str();
+}
+
+std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& sh, uint32_t s) {
+  const uint32_t cin4 = (sh.cin + 3) / 4, taps = sh.kh * sh.kw, quads = taps * cin4;
+  const uint32_t blocks = ceil_div(sh.cout, s);
+  std::vector<float> packed(std::size_t(blocks) * s * quads * 4, 0.f);
+  for (uint32_t m = 0; m < sh.cout; ++m)
+    for (uint32_t c = 0; c < sh.cin; ++c)
+      for (uint32_t tap = 0; tap < taps; ++tap) {
+        const uint32_t q = tap * cin4 + c / 4;
+        const std::size_t texel = std::size_t(m / s) * quads * s + std::size_t(q) * s + m % s;
+        packed[texel * 4 + c % 4] = weights[(std::size_t(m) * sh.cin + c) * taps + tap];
+      }
+  return packed;
+}
+
+Conv2dC4::Conv2dC4(Context& ctx, Conv2dShape s, std::span<const float> weights, std::span<const float> bias,
+                   Activation activation, ConvC4Tile tile)
+    : ctx_(ctx), shape_(s), activation_(activation), tile_(tile), weights_(ctx, 4), bias_(ctx, 4),
+      no_residual_(ctx, 16) {
+  if (s.groups != 1) throw Error("Conv2dC4: grouped convolutions are not supported");
+  if (s.cout % 4 != 0) throw Error("Conv2dC4: output channels must be a multiple of 4");
+  if (s.kh == 0 || s.kw == 0 || s.sh == 0 || s.sw == 0 || s.dh == 0 || s.dw == 0)
+    throw Error("Conv2dC4: zero kernel, stride or dilation");
+  if (s.pb >= 0 || s.pr >= 0) throw Error("Conv2dC4: asymmetric padding is not supported");
+  if (weights.size() != std::size_t(s.cout) * s.cin * s.kh * s.kw) throw Error("Conv2dC4: weight count does not match the shape");
+  if (!bias.empty() && bias.size() != s.cout) throw Error("Conv2dC4: bias count does not match the output channels");
+  if (tile.r * tile.s % 4 != 0) throw Error("Conv2dC4: a tile's channels must be a multiple of 4");
+  weights_ = Tensor::from<float>(ctx, pack_conv_c4_weights(weights, s, tile.s));
+  // The epilogue reads bias four channels at a time up to the tile's end.
+  std::vector<float> b(std::size_t(ceil_div(s.cout, tile.s * tile.r)) * tile.s * tile.r, 0.f);
+  std::copy(bias.begin(), bias.end(), b.begin());
+  bias_ = Tensor::from<float>(ctx, b);
+}
+
+void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
+                      const Tensor* residual) const {
+  const Conv2dShape& s = shape_;
+  if (h + s.pad_h() < s.dh * (s.kh - 1) + 1 || w + s.pad_w() < s.dw * (s.kw - 1) + 1)
+    throw Error("Conv2dC4: input smaller than the kernel");
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+  const uint64_t columns = uint64_t(n) * ho * wo;
+  need(input, uint64_t(input_quads()) * 4 * n * h * w, "Conv2dC4: input");
+  need(output, uint64_t(s.cout) * columns, "Conv2dC4: output");
+  if (residual) need(*residual, uint64_t(s.cout) * columns, "Conv2dC4: residual");
+  ConvC4Push push{input_quads(), n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
+                  s.cout, uint32_t(activation_), residual ? 1u : 0u};
+  const Groups groups{ceil_div(columns, tile_.s * tile_.tn), ceil_div(s.cout, tile_.s * tile_.r), 1};
+  seq.dispatch(ctx_.kernel("conv_c4"),
+               {texels(input, 4), texels(weights_, 4), in(bias_), out(output), in(residual ? *residual : no_residual_)},
+               push, groups, {tile_.s, tile_.r, tile_.tn});
+}
+
+void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
+  need(in, uint64_t(c) * columns, "to_c4: input");
+  need(out, uint64_t(c + 3) / 4 * 4 * columns, "to_c4: output");
+  seq.dispatch(ctx.kernel("to_c4"), {vkm::in(in), vkm::out(out)}, LayoutPush{c, columns},
+               grid64(ctx, uint64_t(c + 3) / 4 * columns));
+}
+
+void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
+  if (c % 4 != 0) throw Error("from_c4: channels must be a multiple of 4");
+  need(in, uint64_t(c) * columns, "from_c4: input");
+  need(out, uint64_t(c) * columns, "from_c4: output");
+  seq.dispatch(ctx.kernel("from_c4"), {texels(in, 4), vkm::out(out)}, LayoutPush{c, columns},
+               grid64(ctx, uint64_t(c / 4) * columns));
+}
+
+void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
+                      uint32_t h, uint32_t w, const Pool2dShape& s, bool plain_output) {
+  if (c % 4 != 0) throw Error("pooling (C4): channels must be a multiple of 4");
+  if (s.pb >= 0 || s.pr >= 0) throw Error("pooling (C4): asymmetric padding is not supported");
+  if (h + s.pad_h() < s.kh || w + s.pad_w() < s.kw) throw Error("pooling: input smaller than the window");
+  const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+  need(input, uint64_t(c) * n * h * w, "pooling (C4): input");
+  need(output, uint64_t(c) * n * ho * wo, "pooling (C4): output");
+  PoolC4Push push{c / 4, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), ho, wo, plain_output ? 1u : 0u};
+  seq.dispatch(ctx.kernel("pool2d_c4"), {texels(input, 4), out(output), out(output)}, push,
+               grid64(ctx, uint64_t(c / 4) * n * ho * wo), {uint32_t(s.mode)});
+}
+
+}  // namespace vkm

@@ -1,0 +1,71 @@
+#pragma once
+// Convolution, pooling and layout conversion on activations in channel quads,
+// C4 = [C/4][N][H][W][4]: texel (c4, pixel) holds channels 4c4 .. 4c4+3 of a
+// pixel. This is the layout lavapipe wants (compute/README.md): kernels fetch
+// four channels as one RGBA32F texel — eight 16-byte loads and a transpose per
+// 8 lanes, the cost of one 8-float gather for four times the data, where a
+// storage-buffer load is a loop over the lanes. The convolution is an implicit
+// GEMM (shaders/conv_c4.comp): no im2col buffer, bias, residual and
+// activation in its epilogue. Channel counts of C4 tensors are multiples of 4;
+// to_c4 pads others (an RGB image) with zero channels.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "compute/activation.hpp"
+#include "compute/conv2d.hpp"
+#include "compute/tensor.hpp"
+
+namespace vkm {
+
+class Context;
+class Sequence;
+struct DeviceInfo;
+
+// The register tile of conv_c4: a workgroup is one subgroup of s lanes and
+// computes s*r output channels by s*tn pixels.
+struct ConvC4Tile {
+  uint32_t s = 8, r = 1, tn = 2;
+  // The device's subgroup size, r = 1, tn = 2 (bench/README.md); VKMOCAP_CONV_C4=S:R:TN overrides.
+  static ConvC4Tile for_device(const DeviceInfo& device);
+  static ConvC4Tile parse(const std::string& text);
+  std::string describe() const;
+};
+
+// Whether the device runs the C4 kernels (they need subgroup shuffles).
+bool supports_c4(const DeviceInfo& device);
+
+// Weights [cout][cin][kh][kw] -> texels (m/s)*(taps*cin4*s) + q*s + m%s with
+// q = (ky*kw + kx)*cin4 + c/4, component c%4; zero past cin and cout.
+std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& shape, uint32_t s);
+
+class Conv2dC4 {
+ public:
+  // shape.groups must be 1 and shape.cout a multiple of 4; any cin (padded to quads).
+  Conv2dC4(Context& context, Conv2dShape shape, std::span<const float> weights, std::span<const float> bias,
+           Activation activation, ConvC4Tile tile);
+
+  const Conv2dShape& shape() const { return shape_; }
+  uint32_t input_quads() const { return (shape_.cin + 3) / 4; }
+  // input C4 [cin4][n][h][w] -> output C4 [cout/4][n][ho][wo]; residual like the output.
+  void record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
+              const Tensor* residual = nullptr) const;
+
+ private:
+  Context& ctx_;
+  Conv2dShape shape_;
+  Activation activation_;
+  ConvC4Tile tile_;
+  Tensor weights_, bias_, no_residual_;
+};
+
+// Plain [c][columns] -> C4 [ceil(c/4)][columns] (zero channels past c), and back (c a multiple of 4).
+void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns);
+void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns);
+
+// Pooling C4 -> C4, or -> plain [c][n*ho*wo] when plain_output (pooled features).
+void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
+                      uint32_t h, uint32_t w, const Pool2dShape& shape, bool plain_output = false);
+
+}  // namespace vkm

@@ -1,0 +1,106 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_shuffle : require
+// Convolution as an implicit GEMM on activations laid out in channel quads,
+// C4 = [C/4][N*H*W][4] (texel (c4, column) holds channels 4c4 .. 4c4+3 of one
+// pixel), for CPU Vulkan (lavapipe). There a storage-buffer load is a loop over
+// the lanes with a branch per lane, while fetching an RGBA32F texel is eight
+// 16-byte loads and a transpose: 32 floats for the price of one 8-float gather.
+// So both operands are fetched as RGBA texels and nothing is unfolded in
+// memory (no im2col buffer).
+//
+// GEMM view: C[cout][column] = sum_q W[cout][q] . X[q][column] with
+// q = (ky*kw + kx)*Cin4 + c4 running over taps and channel quads.
+// The workgroup is one subgroup of S lanes computing S*R output channels by
+// S*TN output pixels: lane l owns pixels n0 + l + j*S and fetches, per q, one
+// texel of weights for channel m0 + r*S + l (shared by subgroup shuffles) and
+// one input texel per pixel — R + TN fetches for 4*R*S*TN FMAs.
+// Weights are packed at load per block of S output channels:
+// texel (m/S)*(taps*Cin4*S) + q*S + m%S, so a fetch reads 8 neighbouring texels.
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const uint R = 1;
+layout(constant_id = 2) const uint TN = 2;
+
+layout(binding = 0) uniform samplerBuffer x4;  // input, C4
+layout(binding = 1) uniform samplerBuffer w4;  // weights, packed as above
+layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
+layout(std430, binding = 3) writeonly buffer Out { vec4 y4[]; };       // output, C4
+layout(std430, binding = 4) readonly buffer Residual { vec4 r4[]; };  // added before the activation
+layout(push_constant) uniform Params {
+  uint Cin4, N, H, W;
+  uint kh, kw, sh, sw;
+  int ph, pw;
+  uint dh, dw;
+  uint Ho, Wo, Cout;
+  uint activation, residual;
+} p;
+
+#include "activation.glsl"
+
+float acc[R * gl_WorkGroupSize.x][TN];  // acc[i][j]: output channel m0 + i, pixel n0 + j*S
+
+void main() {
+  const uint S = gl_WorkGroupSize.x;
+  const uint lane = gl_LocalInvocationID.x;
+  const uint columns = p.N * p.Ho * p.Wo, plane = p.N * p.H * p.W;
+  const uint n0 = gl_WorkGroupID.x * S * TN + lane;
+  const uint m0 = gl_WorkGroupID.y * S * R;
+  const uint quads = p.kh * p.kw * p.Cin4;
+
+  // Where each of the lane's pixels reads its receptive field (columns past
+  // the end are clamped and their results dropped).
+  int x_origin[TN], y_origin[TN], image_base[TN];
+  for (uint j = 0; j < TN; ++j) {
+    const uint column = min(n0 + j * S, columns - 1u);
+    const uint ox = column % p.Wo, oy = (column / p.Wo) % p.Ho, n = column / (p.Wo * p.Ho);
+    x_origin[j] = int(ox * p.sw) - p.pw;
+    y_origin[j] = int(oy * p.sh) - p.ph;
+    image_base[j] = int(n * p.H * p.W);
+  }
+  int w_row[R];  // texel of W[m0 + r*S + lane][q = 0]
+  for (uint r = 0; r < R; ++r) w_row[r] = int((gl_WorkGroupID.y * R + r) * quads * S + lane);
+  for (uint i = 0; i < R * S; ++i)
+    for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
+
+  uint q = 0u;
+  for (uint ky = 0u; ky < p.kh; ++ky)
+    for (uint kx = 0u; kx < p.kw; ++kx) {
+      // This tap's input texel per pixel, and 0 for pixels in the padding.
+      int texel[TN];
+      float inside[TN];
+      for (uint j = 0; j < TN; ++j) {
+        const int iy = y_origin[j] + int(ky * p.dh), ix = x_origin[j] + int(kx * p.dw);
+        const bool ok = iy >= 0 && iy < int(p.H) && ix >= 0 && ix < int(p.W);
+        texel[j] = ok ? image_base[j] + iy * int(p.W) + ix : 0;
+        inside[j] = ok ? 1.0 : 0.0;
+      }
+      for (uint c4 = 0u; c4 < p.Cin4; ++c4, ++q) {
+        vec4 wq[R], xq[TN];
+        for (uint r = 0; r < R; ++r) wq[r] = texelFetch(w4, w_row[r] + int(q * S));
+        for (uint j = 0; j < TN; ++j) xq[j] = texelFetch(x4, int(c4 * plane) + texel[j]) * inside[j];
+        for (uint kk = 0; kk < 4; ++kk)
+          for (uint r = 0; r < R; ++r)
+            for (uint i = 0; i < S; ++i) {
+              const float w = subgroupShuffle(wq[r][kk], i);  // W[m0 + r*S + i][4q + kk]
+              for (uint j = 0; j < TN; ++j) acc[r * S + i][j] = fma(w, xq[j][kk], acc[r * S + i][j]);
+            }
+      }
+    }
+
+  // Four output channels at a time: one C4 texel per pixel.
+  for (uint i = 0; i < R * S; i += 4) {
+    const uint m = m0 + i;
+    if (m >= p.Cout) break;
+    const vec4 b = vec4(bias[m], bias[m + 1], bias[m + 2], bias[m + 3]);
+    for (uint j = 0; j < TN; ++j) {
+      const uint n = n0 + j * S;
+      if (n >= columns) continue;
+      const uint at = (m / 4u) * columns + n;
+      vec4 v = vec4(acc[i][j], acc[i + 1][j], acc[i + 2][j], acc[i + 3][j]) + b;
+      if (p.residual == 1u) v += r4[at];
+      y4[at] = vec4(activate(v.x, p.activation), activate(v.y, p.activation), activate(v.z, p.activation),
+                    activate(v.w, p.activation));
+    }
+  }
+}
