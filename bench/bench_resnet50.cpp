@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -87,7 +88,8 @@ void resnet50(benchmark::State& state) {
   state.counters["activation_MiB"] = double(pool.total_bytes()) / (1 << 20);
 }
 
-void breakdown(uint32_t batch) {
+// Per block ("layer1.0"), or per convolution ("layer1.0/conv2") with `each`.
+void breakdown(uint32_t batch, bool each) {
   Net n(true);
   if (!n.ctx->profiling()) {
     std::printf("device has no timestamps\n");
@@ -99,19 +101,22 @@ void breakdown(uint32_t batch) {
   Sequence seq(*n.ctx);
   n.resnet->record(seq, input, features, batch, 224, 224, pool);
   seq.submit();
+  const auto start = std::chrono::steady_clock::now();
   seq.submit();
+  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::map<std::string, double> per_layer;
   std::vector<std::string> order;
   double total = 0;
   for (const DispatchTime& t : seq.dispatch_times()) {
-    if (!per_layer.count(t.label)) order.push_back(t.label);
-    per_layer[t.label] += t.ms;
+    const std::string label = each ? t.label : t.label.substr(0, t.label.find('/'));
+    if (!per_layer.count(label)) order.push_back(label);
+    per_layer[label] += t.ms;
     total += t.ms;
   }
-  std::printf("ResNet-50 batch %u on %s: %.1f ms in kernels (%zu dispatches, %zu barriers, %.0f MiB activations)\n",
-              batch, n.ctx->device().info().name.c_str(), total, seq.dispatch_count(), seq.barrier_count(),
+  std::printf("ResNet-50 batch %u on %s: %.1f ms in kernels of %.1f ms submit to finish (%zu dispatches, %zu barriers, %.0f MiB activations)\n",
+              batch, n.ctx->device().info().name.c_str(), total, wall_ms, seq.dispatch_count(), seq.barrier_count(),
               double(pool.total_bytes()) / (1 << 20));
-  for (const std::string& l : order) std::printf("  %-10s %8.2f ms\n", l.c_str(), per_layer[l]);
+  for (const std::string& l : order) std::printf("  %-20s %8.2f ms\n", l.c_str(), per_layer[l]);
   for (const KernelTime& k : seq.kernel_times())
     std::printf("  kernel %-12s %3d dispatches %8.2f ms (%.0f%%)\n", k.kernel.c_str(), k.dispatches, k.total_ms,
                 100 * k.total_ms / total);
@@ -123,8 +128,8 @@ BENCHMARK(resnet50)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime(
 
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--breakdown") == 0) {
-      breakdown(1);
+    if (std::strcmp(argv[i], "--breakdown") == 0 || std::strcmp(argv[i], "--breakdown=convolutions") == 0) {
+      breakdown(1, std::strcmp(argv[i], "--breakdown=convolutions") == 0);
       return 0;
     }
   benchmark::Initialize(&argc, argv);

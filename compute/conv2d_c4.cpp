@@ -54,8 +54,12 @@ bool supports_c4(const DeviceInfo& device) {
 
 ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
   if (const char* env = std::getenv("VKMOCAP_CONV_C4")) return parse(env);
+  // 32 accumulators per lane (R*S*TN) measured best on llvmpipe at 8 and 16
+  // lanes; more make LLVM keep the tile in memory (10x slower).
   ConvC4Tile t;
   t.s = device.subgroup_size;
+  t.tn = 2;
+  t.r = std::max(1u, 16u / t.s);
   return t;
 }
 
@@ -127,9 +131,10 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   if (residual) need(*residual, uint64_t(s.cout) * columns, "Conv2dC4: residual");
   ConvC4Push push{input_quads(), n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
                   s.cout, uint32_t(activation_), residual ? 1u : 0u};
-  const Groups groups{ceil_div(columns, tile_.s * tile_.tn), ceil_div(s.cout, tile_.s * tile_.r), 1};
+  const Groups groups{ceil_div(s.cout, tile_.s * tile_.r), ceil_div(columns, tile_.s * tile_.tn), 1};
   seq.dispatch(ctx_.kernel("conv_c4"),
-               {texels(input, 4), texels(weights_, 4), in(bias_), out(output), in(residual ? *residual : no_residual_)},
+               {texels(input, 4), texels(weights_, 4), in(bias_), out(output),
+                texels(residual ? *residual : no_residual_, 4)},
                push, groups, {tile_.s, tile_.r, tile_.tn});
 }
 

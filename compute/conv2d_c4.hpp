@@ -27,7 +27,7 @@ struct DeviceInfo;
 // computes s*r output channels by s*tn pixels.
 struct ConvC4Tile {
   uint32_t s = 8, r = 1, tn = 2;
-  // The device's subgroup size, r = 1, tn = 2 (bench/README.md); VKMOCAP_CONV_C4=S:R:TN overrides.
+  // The device's subgroup size, tn = 2, r = 16 / s (bench/README.md); VKMOCAP_CONV_C4=S:R:TN overrides.
   static ConvC4Tile for_device(const DeviceInfo& device);
   static ConvC4Tile parse(const std::string& text);
   std::string describe() const;

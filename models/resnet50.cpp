@@ -117,16 +117,20 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
   }
   for (std::size_t i = 0; i < blocks_.size(); ++i) {
     const Block& b = blocks_[i];
-    seq.set_label(block_names_[i]);
+    const std::string& name = block_names_[i];
     uint32_t h1 = h, w1 = w;
+    seq.set_label(name + "/conv1");
     const Tensor& t1 = run(seq, b.conv1, *x, n, h1, w1, pool);
+    seq.set_label(name + "/conv2");
     const Tensor& t2 = run(seq, b.conv2, t1, n, h1, w1, pool);
     pool.release(t1);
     const Tensor* identity = x;
     if (b.downsample.plain || b.downsample.c4) {
       uint32_t hd = h, wd = w;
+      seq.set_label(name + "/downsample");
       identity = &run(seq, b.downsample, *x, n, hd, wd, pool);
     }
+    seq.set_label(name + "/conv3");
     const Tensor& t3 = run(seq, b.conv3, t2, n, h1, w1, pool, identity);  // relu(F(x) + x)
     pool.release(t2);
     if (identity != x) pool.release(*identity);

@@ -26,7 +26,7 @@ layout(binding = 0) uniform samplerBuffer x4;  // input, C4
 layout(binding = 1) uniform samplerBuffer w4;  // weights, packed as above
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Out { vec4 y4[]; };       // output, C4
-layout(std430, binding = 4) readonly buffer Residual { vec4 r4[]; };  // added before the activation
+layout(binding = 4) uniform samplerBuffer r4;                         // residual, C4, added before the activation
 layout(push_constant) uniform Params {
   uint Cin4, N, H, W;
   uint kh, kw, sh, sw;
@@ -44,8 +44,10 @@ void main() {
   const uint S = gl_WorkGroupSize.x;
   const uint lane = gl_LocalInvocationID.x;
   const uint columns = p.N * p.Ho * p.Wo, plane = p.N * p.H * p.W;
-  const uint n0 = gl_WorkGroupID.x * S * TN + lane;
-  const uint m0 = gl_WorkGroupID.y * S * R;
+  // Workgroups that follow each other share their pixels (x runs over the
+  // output-channel blocks): the input they stream stays in cache.
+  const uint n0 = gl_WorkGroupID.y * S * TN + lane;
+  const uint m0 = gl_WorkGroupID.x * S * R;
   const uint quads = p.kh * p.kw * p.Cin4;
 
   // Where each of the lane's pixels reads its receptive field (columns past
@@ -59,7 +61,7 @@ void main() {
     image_base[j] = int(n * p.H * p.W);
   }
   int w_row[R];  // texel of W[m0 + r*S + lane][q = 0]
-  for (uint r = 0; r < R; ++r) w_row[r] = int((gl_WorkGroupID.y * R + r) * quads * S + lane);
+  for (uint r = 0; r < R; ++r) w_row[r] = int((gl_WorkGroupID.x * R + r) * quads * S + lane);
   for (uint i = 0; i < R * S; ++i)
     for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
 
@@ -98,7 +100,7 @@ void main() {
       if (n >= columns) continue;
       const uint at = (m / 4u) * columns + n;
       vec4 v = vec4(acc[i][j], acc[i + 1][j], acc[i + 2][j], acc[i + 3][j]) + b;
-      if (p.residual == 1u) v += r4[at];
+      if (p.residual == 1u) v += texelFetch(r4, int(at));
       y4[at] = vec4(activate(v.x, p.activation), activate(v.y, p.activation), activate(v.z, p.activation),
                     activate(v.w, p.activation));
     }
