@@ -50,7 +50,20 @@ InstanceOptions InstanceOptions::from_environment() {
   return options;
 }
 
+void prefer_wide_lavapipe_vectors() {
+#if defined(__x86_64__) || defined(__i386__)
+  // llvmpipe compiles shaders for 256-bit vectors (8 lanes) unless told
+  // otherwise; on CPUs with AVX-512 the 16-lane build runs ResNet-50 about
+  // 20% faster (bench/README.md) and the other networks as fast. It reads the
+  // variable when the driver loads, so it is set before any Vulkan call, and
+  // only when the user has not chosen.
+  if (!std::getenv("LP_NATIVE_VECTOR_WIDTH") && __builtin_cpu_supports("avx512f"))
+    setenv("LP_NATIVE_VECTOR_WIDTH", "512", 0);
+#endif
+}
+
 Instance::Instance(const InstanceOptions& options) {
+  prefer_wide_lavapipe_vectors();
   bool validation = options.validation || options.require_validation;
   if (validation && !layer_available(kValidationLayer)) {
     if (options.require_validation)

@@ -22,6 +22,10 @@ struct InstanceOptions {
 // (the CLI fails with them when VKMOCAP_VALIDATION=require).
 std::size_t validation_message_count();
 
+// Asks lavapipe for 512-bit (16-lane) shaders on CPUs with AVX-512 unless
+// LP_NATIVE_VECTOR_WIDTH is set; called by Instance before the driver loads.
+void prefer_wide_lavapipe_vectors();
+
 class Instance {
  public:
   explicit Instance(const InstanceOptions& options = InstanceOptions::from_environment());

@@ -1,6 +1,7 @@
 # Kernel and runtime tests. CTest runs them with the Khronos validation layer
 # required (any message fails), and the kernel tests again with llvmpipe's
-# subgroup size forced to 4 and 16 so that no kernel assumes a subgroup size.
+# subgroup size forced to 4, 8 and 16 so that no kernel assumes a subgroup size
+# (vkmocap itself asks for 16 lanes on CPUs with AVX-512, 8 elsewhere).
 add_executable(vkmocap_tests
   vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp test_conv.cpp test_layout_ops.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -15,7 +16,7 @@ target_link_libraries(vkmocap_smplx_tests PRIVATE vkmocap_smplx GTest::gtest_mai
 set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
-foreach(width 128 512)
+foreach(width 128 256 512)
   add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
@@ -46,7 +47,7 @@ set_tests_properties(regressors PROPERTIES FIXTURES_REQUIRED regressor_reference
 add_test(NAME regressors_plain_layout COMMAND vkmocap_regressor_tests --gtest_filter=RegressorTest.*)
 set_tests_properties(regressors_plain_layout PROPERTIES FIXTURES_REQUIRED regressor_reference
   ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};VKMOCAP_RESNET_LAYOUT=plain")
-foreach(width 128 512)
+foreach(width 128 256 512)
   add_test(NAME regressors_vector_width_${width} COMMAND vkmocap_regressor_tests --gtest_filter=RegressorTest.*)
   set_tests_properties(regressors_vector_width_${width} PROPERTIES FIXTURES_REQUIRED regressor_reference
     ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
@@ -61,7 +62,7 @@ set_tests_properties(pipeline PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)
 set_tests_properties(smplx PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
-foreach(width 128 512)
+foreach(width 128 256 512)
   add_test(NAME smplx_kernels_vector_width_${width} COMMAND vkmocap_smplx_tests --gtest_filter=*Vulkan*)
   set_tests_properties(smplx_kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
@@ -87,8 +88,10 @@ target_compile_definitions(vkmocap_tflite_tests PRIVATE VKMOCAP_SOURCE_DIR="${PR
 target_link_libraries(vkmocap_tflite_tests PRIVATE vkmocap_models GTest::gtest_main nlohmann_json::nlohmann_json)
 add_test(NAME tflite COMMAND vkmocap_tflite_tests)
 set_tests_properties(tflite PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
-add_test(NAME tflite_vector_width_128 COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
-set_tests_properties(tflite_vector_width_128 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=128")
+foreach(width 128 256)
+  add_test(NAME tflite_vector_width_${width} COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
+  set_tests_properties(tflite_vector_width_${width} PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
+endforeach()
 
 # Built-in detection and the optimisation on real pictures (opencv-doc), through the CLI.
 set(VKMOCAP_SAMPLES /usr/share/doc/opencv-doc/examples/data)
