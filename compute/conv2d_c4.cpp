@@ -133,7 +133,7 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
                   s.cout, uint32_t(activation_), residual ? 1u : 0u};
   const Groups groups{ceil_div(s.cout, tile_.s * tile_.r), ceil_div(columns, tile_.s * tile_.tn), 1};
   seq.dispatch(ctx_.kernel("conv_c4"),
-               {texels(input, 4), texels(weights_, 4), in(bias_), out(output),
+               {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output),
                 texels(residual ? *residual : no_residual_, 4)},
                push, groups, {tile_.s, tile_.r, tile_.tn});
 }
