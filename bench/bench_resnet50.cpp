@@ -1,11 +1,12 @@
 // ResNet-50 forward (224 x 224) at batch 1 and 3 (a body and two hands) on
 // the chosen Vulkan device, random weights. With --breakdown, one profiled
-// run prints the time per layer and per kernel from the device timestamps.
+// run prints the time per block and per kernel from the device timestamps;
+// --breakdown=convolutions per convolution.
 // bench/resnet50_vs_torch.sh runs this next to PyTorch on the CPU.
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <memory>
