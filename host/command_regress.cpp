@@ -8,6 +8,7 @@
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
+#include "compute/sequence.hpp"
 #include "host/commands.hpp"
 #include "host/context_options.hpp"
 #include "models/checkpoint.hpp"
@@ -27,6 +28,14 @@ io::NpyArray read_npy(const std::string& path) {
   return io::parse_npy(bytes, path);
 }
 
+// VKMOCAP_PROFILE=1: where the time of a (warm) call went, per kernel.
+void print_kernel_times(const Sequence* seq) {
+  if (!seq || !seq->profiling()) return;
+  for (const KernelTime& k : seq->kernel_times())
+    std::cout << "  kernel " << std::left << std::setw(18) << k.kernel << std::right << std::setw(4) << k.dispatches
+              << " dispatches " << std::fixed << std::setprecision(2) << k.total_ms << " ms\n";
+}
+
 io::NpzEntry entry(const models::RowMatrixF& m, std::vector<std::size_t> shape) {
   return io::NpzEntry{std::move(shape), std::vector<double>(m.data(), m.data() + m.size()), true, false};
 }
@@ -44,6 +53,10 @@ int run_regress(const GlobalOptions& global, const RegressArgs& a) {
   if (a.module == "body") {
     models::BodyRegressor body(ctx, weights);
     models::BodyOutput r = body.run(images, batch);
+    if (ctx.profiling()) {
+      body.run(images, batch);
+      print_kernel_times(body.sequence());
+    }
     out["pred_rotmat"] = io::NpzEntry{{B, 24, 3, 3}, std::vector<double>(r.rotmat.begin(), r.rotmat.end()), true};
     out["pred_betas"] = entry(r.betas, {B, 10});
     out["pred_camera"] = entry(r.camera, {B, 3});
@@ -55,6 +68,10 @@ int run_regress(const GlobalOptions& global, const RegressArgs& a) {
                   "extra_data/hand_module/mean_mano_params.pkl (from FrankMocap's data download)");
     models::HandRegressor hand(ctx, weights, models::read_hand_mean_pose(a.hand_mean));
     out["output_61"] = entry(hand.run(images, batch).output_61, {B, 61});
+    if (ctx.profiling()) {
+      hand.run(images, batch);
+      print_kernel_times(hand.sequence());
+    }
   }
   io::write_npz(a.out, out);
   std::cout << "wrote " << a.out << " (" << a.module << " module, batch " << batch << ")\n";

@@ -1,5 +1,6 @@
 #include "models/regressors.hpp"
 
+#include "compute/device.hpp"
 #include "compute/elementwise.hpp"
 #include "compute/error.hpp"
 
@@ -59,14 +60,21 @@ std::vector<float> nchw_to_channel_major(const std::vector<float>& x, uint32_t b
 }
 
 FullyConnected::FullyConnected(Context& ctx, const Gemm& gemm, const Linear& l)
-    : gemm_(gemm),
-      in_(uint32_t(l.weight.cols())),
-      out_(uint32_t(l.weight.rows())),
-      weight_(Tensor::from<float>(ctx, std::span<const float>(l.weight.data(), l.weight.size()))),
-      bias_(Tensor::from<float>(ctx, std::span<const float>(l.bias.data(), l.bias.size()))) {}
+    : gemm_(gemm), in_(uint32_t(l.weight.cols())), out_(uint32_t(l.weight.rows())) {
+  const std::span<const float> w(l.weight.data(), l.weight.size()), b(l.bias.data(), l.bias.size());
+  if (Gemv::supported(ctx.device().info())) {
+    gemv_ = std::make_unique<Gemv>(ctx, out_, in_, w, b);
+  } else {
+    weight_ = std::make_unique<Tensor>(Tensor::from<float>(ctx, w));
+    bias_ = std::make_unique<Tensor>(Tensor::from<float>(ctx, b));
+  }
+}
 
 void FullyConnected::record(Sequence& seq, const Tensor& x, const Tensor& y, uint32_t batch, Activation act) const {
-  gemm_.record(seq, weight_, x, &bias_, y, {out_, batch, in_}, BiasMode::per_row, act);
+  if (gemv_)
+    gemv_->record(seq, x, y, batch, act);
+  else
+    gemm_.record(seq, *weight_, x, bias_.get(), y, {out_, batch, in_}, BiasMode::per_row, act);
 }
 
 // ---- Body ----

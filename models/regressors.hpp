@@ -9,6 +9,7 @@
 
 #include "compute/context.hpp"
 #include "compute/gemm.hpp"
+#include "compute/gemv.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor_pool.hpp"
 #include "models/heads.hpp"
@@ -17,6 +18,9 @@
 namespace vkm::models {
 
 // y [out][N] = act(W x + b), W (out, in) as PyTorch stores it.
+// A linear layer on [in][batch] -> [out][batch]: Gemv (lanes over output
+// rows, for the heads' batches of 1-3) where the device has subgroup
+// shuffles, else the GEMM.
 class FullyConnected {
  public:
   FullyConnected(Context& ctx, const Gemm& gemm, const Linear& layer);
@@ -26,7 +30,8 @@ class FullyConnected {
  private:
   const Gemm& gemm_;
   uint32_t in_, out_;
-  Tensor weight_, bias_;
+  std::unique_ptr<Gemv> gemv_;
+  std::unique_ptr<Tensor> weight_, bias_;  // for the GEMM when there is no Gemv
 };
 
 struct BodyOutput {

@@ -17,7 +17,7 @@ set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 256 512)
-  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*)
+  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Gemv*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()

@@ -7,6 +7,7 @@
 #include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/gemm.hpp"
+#include "compute/gemv.hpp"
 #include "compute/sequence.hpp"
 #include "tests/vulkan_test.hpp"
 
@@ -139,6 +140,40 @@ TEST_F(GemmLayoutTest, TooSmallTensorsAreRefused) {
   Gemm gemm(ctx());
   Sequence seq(ctx());
   EXPECT_THROW(gemm.record(seq, small, small, nullptr, small, {4, 4, 4}), Error);
+}
+
+// Fully connected layers at small batches: odd M and K (K not a multiple of
+// 4 or of the subgroup), columns past one dispatch's 8.
+class GemvTest : public test::VulkanTest {};
+
+TEST_F(GemvTest, MatchesEigenForFewColumns) {
+  if (!ctx().device().info().subgroup_shuffle) GTEST_SKIP() << "no subgroup shuffles";
+  struct Case {
+    uint32_t M, K, N;
+    Activation act;
+  };
+  for (const Case& c : {Case{61, 1085, 1, Activation::none}, Case{1024, 2205, 2, Activation::relu},
+                        Case{5, 3, 3, Activation::none}, Case{157, 1024, 11, Activation::relu}}) {
+    RowMatrix w = Eigen::Map<RowMatrix>(test::random_floats(std::size_t(c.M) * c.K, c.M).data(), c.M, c.K);
+    RowMatrix x = Eigen::Map<RowMatrix>(test::random_floats(std::size_t(c.K) * c.N, c.K).data(), c.K, c.N);
+    std::vector<float> bias = test::random_floats(c.M, 7);
+    Eigen::MatrixXd want = w.cast<double>() * x.cast<double>();
+    for (uint32_t m = 0; m < c.M; ++m)
+      for (uint32_t n = 0; n < c.N; ++n) {
+        want(m, n) += bias[m];
+        if (c.act == Activation::relu) want(m, n) = std::max(want(m, n), 0.0);
+      }
+    Gemv gemv(ctx(), c.M, c.K, std::span<const float>(w.data(), w.size()), bias);
+    Tensor tx = Tensor::from<float>(ctx(), std::span<const float>(x.data(), x.size()));
+    Tensor ty = Tensor::of<float>(ctx(), std::size_t(c.M) * c.N);
+    Sequence seq(ctx());
+    gemv.record(seq, tx, ty, c.N, c.act);
+    seq.submit();
+    std::vector<float> got = ty.download<float>();
+    for (uint32_t m = 0; m < c.M; ++m)
+      for (uint32_t n = 0; n < c.N; ++n)
+        ASSERT_NEAR(got[m * c.N + n], want(m, n), 1e-5 * (1 + std::abs(want(m, n)))) << c.M << "x" << c.K << "x" << c.N;
+  }
 }
 
 TEST(GemmVariantText, ParsesAndRejects) {
