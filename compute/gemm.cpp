@@ -1,5 +1,6 @@
 #include "compute/gemm.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 #include <vector>
@@ -16,6 +17,11 @@ struct GemmPush {
   uint32_t M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel, residual;
 };
 
+// Matches shaders/gemm_quads.comp.
+struct QuadsPush {
+  uint32_t M, N, K, lda, ldb, ldc, bias_mode, activation;
+};
+
 uint32_t ceil_div(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 }  // namespace
@@ -26,11 +32,13 @@ GemmVariant GemmVariant::for_device(const DeviceInfo& device) {
   if (device.kind != DeviceKind::cpu) {
     v.kind = Kind::tiled;  // 16x16 threads, 4x4 register tiles, 16-deep shared tiles
   } else if (device.subgroup_shuffle && device.subgroup_size >= 4 && device.subgroup_size <= 64) {
-    // Measured on llvmpipe (bench/README.md): 4x4 per lane is the best ratio of
-    // FMAs to loads before the accumulators crowd out everything else.
-    v.kind = Kind::bcast;
+    // Texel fetches where the shapes allow (bench/README.md); bcast with 4x4
+    // per lane (2x2 at 16 lanes) otherwise, the best ratio of FMAs to loads
+    // before the accumulators crowd out everything else.
+    v.kind = Kind::quads;
     v.wg = device.subgroup_size;
-    v.tm = v.tn = device.subgroup_size >= 16 ? 2 : 4;
+    v.tm = std::min(8u, device.subgroup_size);
+    v.tn = device.subgroup_size >= 16 ? 2 : 4;
   } else {
     v.kind = Kind::lanes;
     v.wg = 8, v.tm = 6, v.tn = 2;
@@ -48,7 +56,7 @@ GemmVariant GemmVariant::parse(const std::string& text) {
       if (v == 0 || v > 1024) throw std::out_of_range("");
       return static_cast<uint32_t>(v);
     } catch (...) {
-      throw Error("bad GEMM variant '" + text + "' (want bcast:S:R:TN, lanes:WG:TM:TN or tiled:WX:WY:T:BK)");
+      throw Error("bad GEMM variant '" + text + "' (want quads:S:RB, bcast:S:R:TN, lanes:WG:TM:TN or tiled:WX:WY:T:BK)");
     }
   };
   GemmVariant v;
@@ -58,6 +66,11 @@ GemmVariant GemmVariant::parse(const std::string& text) {
   } else if (!parts.empty() && parts[0] == "bcast" && parts.size() == 4) {
     v.kind = Kind::bcast;
     v.wg = number(1), v.tm = number(2), v.tn = number(3);
+  } else if (!parts.empty() && parts[0] == "quads" && parts.size() == 3) {
+    v.kind = Kind::quads;
+    v.wg = number(1), v.tm = number(2);
+    v.tn = v.wg >= 16 ? 2 : 4;  // of the bcast fallback
+    if (v.tm > v.wg) number(99);
   } else if (!parts.empty() && parts[0] == "tiled" && parts.size() == 5) {
     v.kind = Kind::tiled;
     v.wx = number(1), v.wy = number(2), v.t = number(3), v.bk = number(4);
@@ -70,6 +83,7 @@ GemmVariant GemmVariant::parse(const std::string& text) {
 uint32_t GemmVariant::panel_width() const {
   switch (kind) {
     case Kind::bcast: return wg * tn;
+    case Kind::quads: return wg * tn;  // panels go to the bcast fallback
     case Kind::lanes: return wg * tn;
     default: return wx * t;
   }
@@ -89,6 +103,8 @@ std::string GemmVariant::describe() const {
     s << "lanes:" << wg << ":" << tm << ":" << tn;
   else if (kind == Kind::bcast)
     s << "bcast:" << wg << ":" << tm << ":" << tn;
+  else if (kind == Kind::quads)
+    s << "quads:" << wg << ":" << tm;
   else
     s << "tiled:" << wx << ":" << wy << ":" << t << ":" << bk;
   return s.str();
@@ -102,8 +118,9 @@ Gemm::Gemm(Context& context, std::optional<GemmVariant> variant)
   uint32_t invocations = variant_.kind != GemmVariant::Kind::tiled ? variant_.wg : variant_.wx * variant_.wy;
   if (invocations > info.max_workgroup_invocations)
     throw Error("GEMM variant " + variant_.describe() + " exceeds the device's workgroup size");
-  // The shuffles of the bcast kernel need the workgroup to be exactly one subgroup.
-  if (variant_.kind == GemmVariant::Kind::bcast && (!info.subgroup_shuffle || variant_.wg != info.subgroup_size))
+  // The shuffles of the bcast and quads kernels need the workgroup to be exactly one subgroup.
+  const bool shuffles = variant_.kind == GemmVariant::Kind::bcast || variant_.kind == GemmVariant::Kind::quads;
+  if (shuffles && (!info.subgroup_shuffle || variant_.wg != info.subgroup_size))
     throw Error("GEMM variant " + variant_.describe() + " needs subgroup shuffles with subgroup size " +
                 std::to_string(variant_.wg) + " (device: " + std::to_string(info.subgroup_size) + ")");
 }
@@ -133,13 +150,24 @@ void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor*
   const Tensor& bias_tensor = bias ? *bias : no_bias_;
   const Tensor& residual_tensor = residual ? *residual : no_bias_;
   const GemmVariant& v = variant_;
-  if (v.kind == GemmVariant::Kind::lanes) {
+  // quads fetches rows of A, B and C in texels of 4 floats, A's last quad
+  // reaching into the row's padding.
+  const bool quads_fit = s.N % 4 == 0 && s.lda % 4 == 0 && s.ldb % 4 == 0 && s.ldc % 4 == 0 && s.K > 0 &&
+                         s.b_panel == 0 && !residual && bias_mode != BiasMode::per_column &&
+                         a.bytes() >= (uint64_t(s.M - 1) * s.lda + (s.K + 3) / 4 * 4) * 4;
+  if (v.kind == GemmVariant::Kind::quads && quads_fit) {
+    QuadsPush qp{s.M, s.N, s.K, s.lda, s.ldb, s.ldc, static_cast<uint32_t>(bias_mode), static_cast<uint32_t>(activation)};
+    Groups groups{ceil_div(s.M, v.tm), ceil_div(s.N, 4 * v.wg), 1};
+    seq.dispatch(context_.kernel("gemm_quads"), {texels(a, 4), texels(b, 4), texels(bias_tensor), out(c)}, qp, groups,
+                 {v.wg, v.tm});
+  } else if (v.kind == GemmVariant::Kind::bcast || v.kind == GemmVariant::Kind::quads) {
+    const uint32_t rows_per_lane = v.kind == GemmVariant::Kind::quads ? v.tn : v.tm;  // quads falls back to R = TN
+    Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.wg * rows_per_lane), 1};
+    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
+                 {v.wg, rows_per_lane, v.tn});
+  } else if (v.kind == GemmVariant::Kind::lanes) {
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.tm), 1};
     seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
-                 {v.wg, v.tm, v.tn});
-  } else if (v.kind == GemmVariant::Kind::bcast) {
-    Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.wg * v.tm), 1};
-    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
                  {v.wg, v.tm, v.tn});
   } else {
     Groups groups{ceil_div(s.N, v.wx * v.t), ceil_div(s.M, v.wy * v.t), 1};

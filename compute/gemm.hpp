@@ -1,12 +1,16 @@
 #pragma once
 // C[M,N] = act(A[M,K] B[K,N] + bias [+ residual]): the building block of fully connected
 // layers and 1x1 convolutions. Three kernels:
+//   quads  (lavapipe, the default there): A and B fetched as RGBA texels, four
+//          columns per lane, rows shared by shuffles; needs N and the leading
+//          dimensions to be multiples of 4, no residual, bias per row or none,
+//          B not in panels — other calls run bcast;
 //   bcast  (CPU Vulkan, lavapipe): one subgroup per workgroup; every A and B
 //          value is loaded once per subgroup and shared by subgroup shuffles;
 //   lanes  (CPU Vulkan without subgroup shuffles): rows shared, columns per lane;
 //   tiled  (GPUs): shared-memory tiles and register tiles.
 // The variant is chosen from the device type and can be overridden with
-// VKMOCAP_GEMM=bcast:S:R:TN, lanes:WG:TM:TN or tiled:WX:WY:T:BK.
+// VKMOCAP_GEMM=quads:S:RB, bcast:S:R:TN, lanes:WG:TM:TN or tiled:WX:WY:T:BK.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,15 +39,16 @@ struct GemmShape {
 std::vector<float> pack_b_panels(const float* b, uint32_t K, uint32_t N, uint32_t P);
 
 struct GemmVariant {
-  enum class Kind { lanes, bcast, tiled } kind = Kind::lanes;
+  enum class Kind { lanes, bcast, quads, tiled } kind = Kind::lanes;
   // lanes: wg = lanes per workgroup, tm = rows, tn = columns per lane.
   // bcast: wg = subgroup size, tm = rows per lane (R), tn = columns per lane.
+  // quads: wg = subgroup size, tm = rows per workgroup (RB).
   // tiled: wx, wy = workgroup, t = register tile side, bk = shared-memory depth.
   uint32_t wg = 8, tm = 4, tn = 2;
   uint32_t wx = 16, wy = 16, t = 4, bk = 16;
 
   static GemmVariant for_device(const DeviceInfo& device);
-  static GemmVariant parse(const std::string& text);  // "bcast:8:4:4", "lanes:8:4:2", "tiled:16:16:4:16"
+  static GemmVariant parse(const std::string& text);  // "bcast:8:4:4", "quads:16:8", "lanes:8:4:2", "tiled:16:16:4:16"
   std::string describe() const;
   // The panel width whose panels each workgroup reads whole.
   uint32_t panel_width() const;

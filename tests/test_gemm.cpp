@@ -34,6 +34,8 @@ std::vector<GemmVariant> variants_for(const DeviceInfo& device) {
     std::string s = std::to_string(device.subgroup_size);
     v.push_back(GemmVariant::parse("bcast:" + s + ":4:4"));
     v.push_back(GemmVariant::parse("bcast:" + s + ":1:3"));
+    v.push_back(GemmVariant::parse("quads:" + s + ":" + std::to_string(std::min(8u, device.subgroup_size))));
+    v.push_back(GemmVariant::parse("quads:" + s + ":3"));
   }
   return v;
 }
@@ -85,9 +87,37 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{64, 49, 256, BiasMode::per_row, Activation::relu},  // a 1x1 conv at 7x7
                       Case{129, 127, 63, BiasMode::none, Activation::none},
                       Case{200, 3, 300, BiasMode::per_column, Activation::none},
-                      Case{5, 300, 0 + 1, BiasMode::per_row, Activation::relu}));
+                      Case{5, 300, 0 + 1, BiasMode::per_row, Activation::relu},
+                      // Shapes the quads kernel takes (N and K multiples of 4), with edge tiles:
+                      Case{37, 132, 64, BiasMode::per_row, Activation::relu},
+                      Case{8, 16, 4, BiasMode::none, Activation::none},
+                      Case{300, 196, 48, BiasMode::per_row, Activation::relu6}));
 
 class GemmLayoutTest : public test::VulkanTest {};
+
+TEST_F(GemmLayoutTest, QuadsTakesPaddedRowsWithATail) {
+  // K not a multiple of 4 in rows padded to 4 (A's last quad reaches into
+  // the padding, which holds garbage), C wider than N.
+  const uint32_t M = 21, N = 44, K = 30, lda = 32, ldb = 48, ldc = 52;
+  if (!ctx().device().info().subgroup_shuffle) GTEST_SKIP() << "no subgroup shuffles";
+  std::vector<float> a = test::random_floats(M * lda, 8), b = test::random_floats(K * ldb, 9);
+  for (uint32_t m = 0; m < M; ++m) a[m * lda + K] = a[m * lda + K + 1] = 1e30f;  // the padding
+  std::vector<float> bias = test::random_floats(M, 10);
+  Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b), tbias = Tensor::from<float>(ctx(), bias);
+  Tensor tc = Tensor::of<float>(ctx(), M * ldc);
+  const std::string s = std::to_string(ctx().device().info().subgroup_size);
+  Gemm gemm(ctx(), GemmVariant::parse("quads:" + s + ":4"));
+  Sequence seq(ctx());
+  gemm.record(seq, ta, tb, &tbias, tc, {M, N, K, lda, ldb, ldc}, BiasMode::per_row, Activation::relu);
+  seq.submit();
+  std::vector<float> c = tc.download<float>();
+  for (uint32_t m = 0; m < M; ++m)
+    for (uint32_t n = 0; n < N; ++n) {
+      double e = bias[m];
+      for (uint32_t k = 0; k < K; ++k) e += double(a[m * lda + k]) * b[k * ldb + n];
+      ASSERT_NEAR(c[m * ldc + n], std::max(e, 0.0), 1e-5) << m << "," << n;
+    }
+}
 
 TEST_F(GemmLayoutTest, LeadingDimensionsSelectSubmatrices) {
   // C[0:M, 0:N] of a wider matrix from sub-blocks of wider A and B.
@@ -178,6 +208,8 @@ TEST_F(GemvTest, MatchesEigenForFewColumns) {
 
 TEST(GemmVariantText, ParsesAndRejects) {
   EXPECT_EQ(GemmVariant::parse("bcast:8:4:4").describe(), "bcast:8:4:4");
+  EXPECT_EQ(GemmVariant::parse("quads:16:8").describe(), "quads:16:8");
+  EXPECT_THROW(GemmVariant::parse("quads:8:9"), Error);  // more rows than lanes
   EXPECT_EQ(GemmVariant::parse("tiled:16:16:4:16").describe(), "tiled:16:16:4:16");
   EXPECT_THROW(GemmVariant::parse("lanes:8:0:2"), Error);
   EXPECT_THROW(GemmVariant::parse("fast"), Error);
