@@ -135,7 +135,7 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   seq.dispatch(ctx_.kernel("conv_c4"),
                {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output),
                 texels(residual ? *residual : no_residual_, 4)},
-               push, groups, {tile_.s, tile_.r, tile_.tn});
+               push, groups, {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u});
 }
 
 void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {

@@ -21,6 +21,11 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint R = 1;
 layout(constant_id = 2) const uint TN = 2;
+// One loop over all (tap, quad) instead of taps then quads: llvmpipe pays for
+// every loop level (execution masks, masked stores of the accumulators), so
+// convolutions with one or two quads per tap (the 7x7 RGB stem: 10.4 ->
+// 6.1 ms) want it, and the others are faster nested (bench/README.md).
+layout(constant_id = 3) const bool FLAT_TAPS = false;
 
 layout(binding = 0) uniform samplerBuffer x4;  // input, C4
 layout(binding = 1) uniform samplerBuffer w4;  // weights, packed as above
@@ -39,6 +44,32 @@ layout(push_constant) uniform Params {
 #include "activation.glsl"
 
 float acc[R * gl_WorkGroupSize.x][TN];  // acc[i][j]: output channel m0 + i, pixel n0 + j*S
+
+// Tap (ky, kx)'s input texel per pixel of the lane, and 0 for pixels in the padding.
+void tap_texels(uint ky, uint kx, int x_origin[TN], int y_origin[TN], int image_base[TN], out int texel[TN],
+                out float inside[TN]) {
+  for (uint j = 0; j < TN; ++j) {
+    const int iy = y_origin[j] + int(ky * p.dh), ix = x_origin[j] + int(kx * p.dw);
+    const bool ok = iy >= 0 && iy < int(p.H) && ix >= 0 && ix < int(p.W);
+    texel[j] = ok ? image_base[j] + iy * int(p.W) + ix : 0;
+    inside[j] = ok ? 1.0 : 0.0;
+  }
+}
+
+// acc += W[rows][quad q] x X[channel quad c4][the lane's pixels at this tap]
+// (a macro: written as a function with array parameters it ran slower).
+#define ACCUMULATE_QUAD(q, c4)                                                                     \
+  {                                                                                                \
+    vec4 wq[R], xq[TN];                                                                            \
+    for (uint r = 0; r < R; ++r) wq[r] = texelFetch(w4, w_row[r] + int((q) * S));                  \
+    for (uint j = 0; j < TN; ++j) xq[j] = texelFetch(x4, int((c4) * plane) + texel[j]) * inside[j]; \
+    for (uint kk = 0; kk < 4; ++kk)                                                                \
+      for (uint r = 0; r < R; ++r)                                                                 \
+        for (uint i = 0; i < S; ++i) {                                                             \
+          const float w = subgroupShuffle(wq[r][kk], i); /* W[m0 + r*S + i][4q + kk] */           \
+          for (uint j = 0; j < TN; ++j) acc[r * S + i][j] = fma(w, xq[j][kk], acc[r * S + i][j]);  \
+        }                                                                                          \
+  }
 
 void main() {
   const uint S = gl_WorkGroupSize.x;
@@ -65,30 +96,28 @@ void main() {
   for (uint i = 0; i < R * S; ++i)
     for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
 
-  uint q = 0u;
-  for (uint ky = 0u; ky < p.kh; ++ky)
-    for (uint kx = 0u; kx < p.kw; ++kx) {
-      // This tap's input texel per pixel, and 0 for pixels in the padding.
-      int texel[TN];
-      float inside[TN];
-      for (uint j = 0; j < TN; ++j) {
-        const int iy = y_origin[j] + int(ky * p.dh), ix = x_origin[j] + int(kx * p.dw);
-        const bool ok = iy >= 0 && iy < int(p.H) && ix >= 0 && ix < int(p.W);
-        texel[j] = ok ? image_base[j] + iy * int(p.W) + ix : 0;
-        inside[j] = ok ? 1.0 : 0.0;
-      }
-      for (uint c4 = 0u; c4 < p.Cin4; ++c4, ++q) {
-        vec4 wq[R], xq[TN];
-        for (uint r = 0; r < R; ++r) wq[r] = texelFetch(w4, w_row[r] + int(q * S));
-        for (uint j = 0; j < TN; ++j) xq[j] = texelFetch(x4, int(c4 * plane) + texel[j]) * inside[j];
-        for (uint kk = 0; kk < 4; ++kk)
-          for (uint r = 0; r < R; ++r)
-            for (uint i = 0; i < S; ++i) {
-              const float w = subgroupShuffle(wq[r][kk], i);  // W[m0 + r*S + i][4q + kk]
-              for (uint j = 0; j < TN; ++j) acc[r * S + i][j] = fma(w, xq[j][kk], acc[r * S + i][j]);
-            }
+  if (FLAT_TAPS) {
+    int texel[TN];
+    float inside[TN];
+    uint ky = 0u, kx = 0u, c4 = 0u;
+    for (uint q = 0u; q < quads; ++q) {
+      if (c4 == 0u) tap_texels(ky, kx, x_origin, y_origin, image_base, texel, inside);
+      ACCUMULATE_QUAD(q, c4);
+      if (++c4 == p.Cin4) {
+        c4 = 0u;
+        if (++kx == p.kw) kx = 0u, ++ky;
       }
     }
+  } else {
+    uint q = 0u;
+    for (uint ky = 0u; ky < p.kh; ++ky)
+      for (uint kx = 0u; kx < p.kw; ++kx) {
+        int texel[TN];
+        float inside[TN];
+        tap_texels(ky, kx, x_origin, y_origin, image_base, texel, inside);
+        for (uint c4 = 0u; c4 < p.Cin4; ++c4, ++q) ACCUMULATE_QUAD(q, c4);
+      }
+  }
 
   // Four output channels at a time: one C4 texel per pixel.
   for (uint i = 0; i < R * S; i += 4) {
