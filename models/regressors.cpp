@@ -62,7 +62,11 @@ std::vector<float> nchw_to_channel_major(const std::vector<float>& x, uint32_t b
 FullyConnected::FullyConnected(Context& ctx, const Gemm& gemm, const Linear& l)
     : gemm_(gemm), in_(uint32_t(l.weight.cols())), out_(uint32_t(l.weight.rows())) {
   const std::span<const float> w(l.weight.data(), l.weight.size()), b(l.bias.data(), l.bias.size());
-  if (Gemv::supported(ctx.device().info())) {
+  // On CPU devices only: the kernel shares values by shuffles across a
+  // workgroup of one subgroup, and some GPUs may run a workgroup in smaller
+  // subgroups than they report.
+  const DeviceInfo& device = ctx.device().info();
+  if (device.kind == DeviceKind::cpu && Gemv::supported(device)) {
     gemv_ = std::make_unique<Gemv>(ctx, out_, in_, w, b);
   } else {
     weight_ = std::make_unique<Tensor>(Tensor::from<float>(ctx, w));

@@ -19,7 +19,7 @@ namespace vkm::models {
 
 // y [out][N] = act(W x + b), W (out, in) as PyTorch stores it.
 // A linear layer on [in][batch] -> [out][batch]: Gemv (lanes over output
-// rows, for the heads' batches of 1-3) where the device has subgroup
+// rows, for the heads' batches of 1-3) on CPU devices with subgroup
 // shuffles, else the GEMM.
 class FullyConnected {
  public:
