@@ -22,12 +22,7 @@ struct ConvPush {
   uint32_t activation, groups;
 };
 
-Groups grid(Context& ctx, uint64_t invocations) {
-  uint64_t groups = (invocations + 63) / 64;
-  uint32_t gx = uint32_t(std::min<uint64_t>(groups, ctx.device().info().max_workgroup_count[0]));
-  uint32_t gy = uint32_t((groups + gx - 1) / gx);
-  return {gx, gy, 1};
-}
+Groups grid(Context& ctx, uint64_t invocations) { return spread_groups(ctx.device().info(), invocations); }
 
 }  // namespace
 

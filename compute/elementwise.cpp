@@ -22,13 +22,11 @@ void record_eltwise(Context& ctx, Sequence& seq, Op op, const Tensor& a, const T
   struct Push {
     uint32_t n, op, activation;
   } push{n, op, static_cast<uint32_t>(activation)};
-  uint32_t groups = (n + kWorkgroup - 1) / kWorkgroup;
-  uint32_t gx = std::min(groups, ctx.device().info().max_workgroup_count[0]);
-  uint32_t gy = (groups + gx - 1) / gx;
+  const Groups groups = spread_groups(ctx.device().info(), n, kWorkgroup);
   // `out` may alias an input: bind it read-write then, so the barrier logic sees one buffer.
   bool aliased = out.buffer() == a.buffer() || out.buffer() == b.buffer();
   Binding result = aliased ? inout(out) : vkm::out(out);
-  seq.dispatch(ctx.kernel("eltwise"), {in(a), in(b), result}, push, {gx, gy, 1}, {kWorkgroup});
+  seq.dispatch(ctx.kernel("eltwise"), {in(a), in(b), result}, push, groups, {kWorkgroup});
 }
 
 }  // namespace

@@ -21,11 +21,7 @@ struct LayoutPush {
   uint32_t to_hwc;
 };
 
-Groups grid(Context& ctx, std::size_t invocations) {
-  const std::size_t groups = (invocations + 63) / 64;
-  const uint32_t gx = uint32_t(std::min<std::size_t>(std::max<std::size_t>(groups, 1), ctx.device().info().max_workgroup_count[0]));
-  return {gx, uint32_t((groups + gx - 1) / gx), 1};
-}
+Groups grid(Context& ctx, std::size_t invocations) { return spread_groups(ctx.device().info(), invocations); }
 
 void need(const Tensor& t, std::size_t floats, const char* what) {
   if (t.bytes() < floats * 4) throw Error(std::string(what) + ": tensor smaller than the activation");

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "compute/context.hpp"
+#include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/kernel.hpp"
 #include "compute/tensor.hpp"
@@ -19,6 +20,13 @@ constexpr VkAccessFlags kDeviceAccesses =
     kDeviceWrites | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
 
 }  // namespace
+
+Groups spread_groups(const DeviceInfo& device, uint64_t invocations, uint32_t workgroup_size) {
+  const uint64_t groups = (invocations + workgroup_size - 1) / workgroup_size;
+  if (groups == 0) return {0, 1, 1};  // nothing to do: dispatch() records nothing
+  const uint32_t gx = uint32_t(std::min<uint64_t>(groups, device.max_workgroup_count[0]));
+  return {gx, uint32_t((groups + gx - 1) / gx), 1};
+}
 
 Sequence::Sequence(Context& context) : context_(context), profiling_(context.profiling()) {
   VkDevice device = context_.device().handle();

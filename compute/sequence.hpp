@@ -18,6 +18,7 @@ namespace vkm {
 class Context;
 class Kernel;
 class Tensor;
+struct DeviceInfo;
 
 enum class Access { read, write, read_write };
 
@@ -50,6 +51,11 @@ inline Binding texels(const Tensor& t, uint32_t components = 1, VkDeviceSize off
 struct Groups {
   uint32_t x = 1, y = 1, z = 1;
 };
+
+// Enough workgroups of `workgroup_size` invocations for `invocations`, in x
+// and then in y once x reaches the device's limit; kernels find their index as
+// gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x.
+Groups spread_groups(const DeviceInfo& device, uint64_t invocations, uint32_t workgroup_size = 64);
 
 struct DispatchTime {
   std::string kernel;
