@@ -36,21 +36,13 @@ struct LayoutPush {
 
 uint32_t ceil_div(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
 
-Groups grid64(Context& ctx, uint64_t invocations) {
-  const uint64_t groups = (invocations + 63) / 64;
-  const uint32_t gx = uint32_t(std::min<uint64_t>(groups, ctx.device().info().max_workgroup_count[0]));
-  return {gx, ceil_div(groups, gx), 1};
-}
+Groups grid(Context& ctx, uint64_t invocations) { return spread_groups(ctx.device().info(), invocations); }
 
 void need(const Tensor& t, uint64_t floats, const std::string& what) {
   if (t.bytes() < floats * 4) throw Error(what + " is smaller than the activation");
 }
 
 }  // namespace
-
-bool supports_c4(const DeviceInfo& device) {
-  return device.subgroup_shuffle && device.subgroup_size >= 4 && device.subgroup_size <= 64;
-}
 
 ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
   if (const char* env = std::getenv("VKMOCAP_CONV_C4")) return parse(env);
@@ -142,7 +134,7 @@ void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& o
   need(in, uint64_t(c) * columns, "to_c4: input");
   need(out, uint64_t(c + 3) / 4 * 4 * columns, "to_c4: output");
   seq.dispatch(ctx.kernel("to_c4"), {vkm::in(in), vkm::out(out)}, LayoutPush{c, columns},
-               grid64(ctx, uint64_t(c + 3) / 4 * columns));
+               grid(ctx, uint64_t(c + 3) / 4 * columns));
 }
 
 void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
@@ -150,7 +142,7 @@ void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor&
   need(in, uint64_t(c) * columns, "from_c4: input");
   need(out, uint64_t(c) * columns, "from_c4: output");
   seq.dispatch(ctx.kernel("from_c4"), {texels(in, 4), vkm::out(out)}, LayoutPush{c, columns},
-               grid64(ctx, uint64_t(c / 4) * columns));
+               grid(ctx, uint64_t(c / 4) * columns));
 }
 
 void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
@@ -163,7 +155,7 @@ void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Te
   need(output, uint64_t(c) * n * ho * wo, "pooling (C4): output");
   PoolC4Push push{c / 4, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), ho, wo, plain_output ? 1u : 0u};
   seq.dispatch(ctx.kernel("pool2d_c4"), {texels(input, 4), out(output), out(output)}, push,
-               grid64(ctx, uint64_t(c / 4) * n * ho * wo), {uint32_t(s.mode)});
+               grid(ctx, uint64_t(c / 4) * n * ho * wo), {uint32_t(s.mode)});
 }
 
 }  // namespace vkm

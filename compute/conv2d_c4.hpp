@@ -33,9 +33,6 @@ struct ConvC4Tile {
   std::string describe() const;
 };
 
-// Whether the device runs the C4 kernels (they need subgroup shuffles).
-bool supports_c4(const DeviceInfo& device);
-
 // Weights [cout][cin][kh][kw] -> texels (m/s)*(taps*cin4*s) + q*s + m%s with
 // q = (ky*kw + kx)*cin4 + c/4, component c%4; zero past cin and cout.
 std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& shape, uint32_t s);

@@ -117,6 +117,10 @@ const char* device_kind_name(DeviceKind kind) {
   }
 }
 
+bool DeviceInfo::runs_shuffle_kernels() const {
+  return subgroup_shuffle && subgroup_size >= 4 && subgroup_size <= 64 && subgroup_size % 4 == 0;
+}
+
 int DeviceInfo::rank() const {
   if (!compute_queue_family) return -1;
   switch (kind) {

@@ -47,6 +47,10 @@ struct DeviceInfo {
 
   // Higher is preferred: discrete > integrated > virtual > CPU; -1 = unusable.
   int rank() const;
+  // Subgroup shuffles in subgroups of 4 to 64 lanes, a multiple of 4: what the
+  // kernels need that make a workgroup one subgroup and share values by
+  // shuffles (GEMM bcast and quads, conv_c4, gemv).
+  bool runs_shuffle_kernels() const;
 };
 
 std::vector<DeviceInfo> list_devices(const Instance& instance);

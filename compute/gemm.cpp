@@ -31,7 +31,7 @@ GemmVariant GemmVariant::for_device(const DeviceInfo& device) {
   GemmVariant v;
   if (device.kind != DeviceKind::cpu) {
     v.kind = Kind::tiled;  // 16x16 threads, 4x4 register tiles, 16-deep shared tiles
-  } else if (device.subgroup_shuffle && device.subgroup_size >= 4 && device.subgroup_size <= 64) {
+  } else if (device.runs_shuffle_kernels()) {
     // Texel fetches where the shapes allow (bench/README.md); bcast with 4x4
     // per lane (2x2 at 16 lanes) otherwise, the best ratio of FMAs to loads
     // before the accumulators crowd out everything else.

@@ -19,14 +19,10 @@ struct GemvPush {
 
 }  // namespace
 
-bool Gemv::supported(const DeviceInfo& d) {
-  return d.subgroup_shuffle && d.subgroup_size >= 4 && d.subgroup_size % 4 == 0 && d.subgroup_size <= 64;
-}
-
 Gemv::Gemv(Context& ctx, uint32_t M, uint32_t K, std::span<const float> weights, std::span<const float> bias)
     : ctx_(ctx), M_(M), K_(K), Kq_((K + 3) / 4), subgroup_(ctx.device().info().subgroup_size), weights_(ctx, 16),
       bias_(ctx, 4) {
-  if (!supported(ctx.device().info()))
+  if (!ctx.device().info().runs_shuffle_kernels())
     throw Error("Gemv needs subgroup shuffles and a subgroup size that is a multiple of 4");
   if (M == 0 || K == 0) throw Error("Gemv: empty weight matrix");
   if (weights.size() != std::size_t(M) * K) throw Error("Gemv: weight count does not match M x K");

@@ -2,7 +2,7 @@
 // y = act(W x + b) for a weight matrix W [M][K] and a few columns x [K][N]:
 // a fully connected layer at a small batch (shaders/gemv.comp). Columns go in
 // dispatches of up to 8; W is packed once in quads of k for RGBA texel
-// fetches. Needs subgroup shuffles (supported()); otherwise use Gemm.
+// fetches. Needs DeviceInfo::runs_shuffle_kernels(); otherwise use Gemm.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -14,12 +14,10 @@ namespace vkm {
 
 class Context;
 class Sequence;
-struct DeviceInfo;
 
 class Gemv {
  public:
   static constexpr uint32_t kMaxColumnsPerDispatch = 8;
-  static bool supported(const DeviceInfo& device);
 
   // weights [M][K] row-major, bias [M] (or empty: zero).
   Gemv(Context& context, uint32_t M, uint32_t K, std::span<const float> weights, std::span<const float> bias);

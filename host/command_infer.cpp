@@ -11,6 +11,7 @@
 #include "compute/sequence.hpp"
 #include "host/commands.hpp"
 #include "host/context_options.hpp"
+#include "host/kernel_times.hpp"
 #include "models/npz.hpp"
 #include "models/tflite_network.hpp"
 
@@ -51,10 +52,7 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / a.repeat;
     std::cout << std::fixed << std::setprecision(1) << network.model().path << ": " << ms << " ms per call, "
               << network.macs() / 1e6 << " M multiply-accumulates, " << network.macs() * 2 / (ms * 1e6) << " GFLOP/s\n";
-    if (network.sequence().profiling())  // VKMOCAP_PROFILE=1: where the time of the last call went
-      for (const KernelTime& k : network.sequence().kernel_times())
-        std::cout << "  " << std::left << std::setw(18) << k.kernel << std::right << std::setw(5) << k.dispatches
-                  << " dispatches " << std::setw(8) << k.total_ms << " ms\n";
+    print_kernel_times(std::cout, network.sequence());  // VKMOCAP_PROFILE=1: the last call
   }
   std::map<std::string, io::NpzEntry> out;
   for (std::size_t i = 0; i < outputs.size(); ++i) {

@@ -11,6 +11,7 @@
 #include "compute/sequence.hpp"
 #include "host/commands.hpp"
 #include "host/context_options.hpp"
+#include "host/kernel_times.hpp"
 #include "models/checkpoint.hpp"
 #include "models/regressors.hpp"
 
@@ -26,14 +27,6 @@ io::NpyArray read_npy(const std::string& path) {
   if (!in) throw io::FormatError(path + ": cannot open file");
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
   return io::parse_npy(bytes, path);
-}
-
-// VKMOCAP_PROFILE=1: where the time of a (warm) call went, per kernel.
-void print_kernel_times(const Sequence* seq) {
-  if (!seq || !seq->profiling()) return;
-  for (const KernelTime& k : seq->kernel_times())
-    std::cout << "  kernel " << std::left << std::setw(18) << k.kernel << std::right << std::setw(4) << k.dispatches
-              << " dispatches " << std::fixed << std::setprecision(2) << k.total_ms << " ms\n";
 }
 
 io::NpzEntry entry(const models::RowMatrixF& m, std::vector<std::size_t> shape) {
@@ -54,8 +47,8 @@ int run_regress(const GlobalOptions& global, const RegressArgs& a) {
     models::BodyRegressor body(ctx, weights);
     models::BodyOutput r = body.run(images, batch);
     if (ctx.profiling()) {
-      body.run(images, batch);
-      print_kernel_times(body.sequence());
+      body.run(images, batch);  // warm: the first call also built the pipelines
+      print_kernel_times(std::cout, *body.sequence());
     }
     out["pred_rotmat"] = io::NpzEntry{{B, 24, 3, 3}, std::vector<double>(r.rotmat.begin(), r.rotmat.end()), true};
     out["pred_betas"] = entry(r.betas, {B, 10});
@@ -70,7 +63,7 @@ int run_regress(const GlobalOptions& global, const RegressArgs& a) {
     out["output_61"] = entry(hand.run(images, batch).output_61, {B, 61});
     if (ctx.profiling()) {
       hand.run(images, batch);
-      print_kernel_times(hand.sequence());
+      print_kernel_times(std::cout, *hand.sequence());
     }
   }
   io::write_npz(a.out, out);

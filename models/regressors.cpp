@@ -66,7 +66,7 @@ FullyConnected::FullyConnected(Context& ctx, const Gemm& gemm, const Linear& l)
   // workgroup of one subgroup, and some GPUs may run a workgroup in smaller
   // subgroups than they report.
   const DeviceInfo& device = ctx.device().info();
-  if (device.kind == DeviceKind::cpu && Gemv::supported(device)) {
+  if (device.kind == DeviceKind::cpu && device.runs_shuffle_kernels()) {
     gemv_ = std::make_unique<Gemv>(ctx, out_, in_, w, b);
   } else {
     weight_ = std::make_unique<Tensor>(Tensor::from<float>(ctx, w));

@@ -27,10 +27,10 @@ ResNet50::Layout ResNet50::layout_for(const DeviceInfo& device) {
   if (const char* env = std::getenv("VKMOCAP_RESNET_LAYOUT")) {
     const std::string name = env;
     if (name == "plain") return Layout::plain;
-    if (name == "c4" && supports_c4(device)) return Layout::c4;
+    if (name == "c4" && device.runs_shuffle_kernels()) return Layout::c4;
     if (name != "c4") throw Error("VKMOCAP_RESNET_LAYOUT must be plain or c4, not '" + name + "'");
   }
-  return device.kind == DeviceKind::cpu && supports_c4(device) ? Layout::c4 : Layout::plain;
+  return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels() ? Layout::c4 : Layout::plain;
 }
 
 ResNet50::Conv ResNet50::conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
@@ -49,10 +49,7 @@ ResNet50::Conv ResNet50::conv_bn(const io::StateDict& sd, const std::string& con
 }
 
 ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix)
-    : ResNet50(ctx, gemm, sd, prefix, layout_for(ctx.device().info())) {}
-
-ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix, Layout layout)
-    : ctx_(ctx), gemm_(gemm), prefix_(prefix), layout_(layout) {
+    : ctx_(ctx), gemm_(gemm), prefix_(prefix), layout_(layout_for(ctx.device().info())) {
   stem_ = conv_bn(sd, "conv1", "bn1", {3, 64, 7, 7, 2, 2, 3, 3}, Activation::relu);
   const uint32_t blocks[4] = {3, 4, 6, 3}, planes[4] = {64, 128, 256, 512};
   uint32_t inplanes = 64;
@@ -125,7 +122,7 @@ void ResNet50::record(Sequence& seq, const Tensor& input, const Tensor& features
     const Tensor& t2 = run(seq, b.conv2, t1, n, h1, w1, pool);
     pool.release(t1);
     const Tensor* identity = x;
-    if (b.downsample.plain || b.downsample.c4) {
+    if (b.downsample) {
       uint32_t hd = h, wd = w;
       seq.set_label(name + "/downsample");
       identity = &run(seq, b.downsample, *x, n, hd, wd, pool);
@@ -163,7 +160,7 @@ double ResNet50::macs(uint32_t h, uint32_t w) const {
     add(b.conv1, h1, w1);
     add(b.conv2, h1, w1);
     add(b.conv3, h1, w1);
-    if (b.downsample.plain || b.downsample.c4) add(b.downsample, hd, wd);
+    if (b.downsample) add(b.downsample, hd, wd);
     h = h1, w = w1;
   }
   return total;

@@ -28,9 +28,6 @@ class ResNet50 {
   static Layout layout_for(const DeviceInfo& device);
 
   ResNet50(Context& context, const Gemm& gemm, const io::StateDict& weights, const std::string& prefix = "");
-  ResNet50(Context& context, const Gemm& gemm, const io::StateDict& weights, const std::string& prefix, Layout layout);
-
-  Layout layout() const { return layout_; }
 
   // input [3][N][H][W] -> features [2048][N]; intermediates come from `pool`.
   void record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h, uint32_t w,
@@ -46,6 +43,7 @@ class ResNet50 {
     std::unique_ptr<Conv2d> plain;
     std::unique_ptr<Conv2dC4> c4;
     const Conv2dShape& shape() const { return plain ? plain->shape() : c4->shape(); }
+    explicit operator bool() const { return plain || c4; }
   };
   struct Block {
     Conv conv1, conv2, conv3, downsample;

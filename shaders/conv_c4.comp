@@ -17,14 +17,14 @@
 // texel of weights for channel m0 + r*S + l (shared by subgroup shuffles) and
 // one input texel per pixel — R + TN fetches for 4*R*S*TN FMAs.
 // Weights are packed at load per block of S output channels:
-// texel (m/S)*(taps*Cin4*S) + q*S + m%S, so a fetch reads 8 neighbouring texels.
+// texel (m/S)*(taps*Cin4*S) + q*S + m%S, so a fetch reads S neighbouring texels.
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint R = 1;
 layout(constant_id = 2) const uint TN = 2;
 // One loop over all (tap, quad) instead of taps then quads: llvmpipe pays for
 // every loop level (execution masks, masked stores of the accumulators), so
 // convolutions with one or two quads per tap (the 7x7 RGB stem: 10.4 ->
-// 6.1 ms) want it, and the others are faster nested (bench/README.md).
+// 5.9 ms) want it, and the others are faster nested (bench/README.md).
 layout(constant_id = 3) const bool FLAT_TAPS = false;
 
 layout(binding = 0) uniform samplerBuffer x4;  // input, C4

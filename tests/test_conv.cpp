@@ -111,7 +111,7 @@ class ConvC4Test : public test::VulkanTest, public ::testing::WithParamInterface
 TEST_P(ConvC4Test, MatchesTheCpuReference) {
   const ConvC4Case c = GetParam();
   const Conv2dShape& s = c.shape;
-  if (!supports_c4(ctx().device().info())) GTEST_SKIP() << "no subgroup shuffles";
+  if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
   const ConvC4Tile tile{ctx().device().info().subgroup_size, c.r, c.tn};
   const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), columns = c.n * ho * wo;
   std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.n * c.h * c.w, 31);
@@ -188,7 +188,7 @@ TEST_F(PoolTest, MaxAndAverageMatchTheCpuReference) {
 }
 
 TEST_F(PoolTest, C4PoolingMatchesThePlainKernel) {
-  if (!supports_c4(ctx().device().info())) GTEST_SKIP() << "no subgroup shuffles";
+  if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
   const uint32_t c = 8, n = 2, h = 13, w = 10;
   std::vector<float> x = test::random_floats(std::size_t(c) * n * h * w, 22);
   Tensor tx = Tensor::from<float>(ctx(), x), x4 = Tensor::of<float>(ctx(), x.size());

@@ -99,7 +99,7 @@ TEST_F(GemmLayoutTest, QuadsTakesPaddedRowsWithATail) {
   // K not a multiple of 4 in rows padded to 4 (A's last quad reaches into
   // the padding, which holds garbage), C wider than N.
   const uint32_t M = 21, N = 44, K = 30, lda = 32, ldb = 48, ldc = 52;
-  if (!ctx().device().info().subgroup_shuffle) GTEST_SKIP() << "no subgroup shuffles";
+  if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
   std::vector<float> a = test::random_floats(M * lda, 8), b = test::random_floats(K * ldb, 9);
   for (uint32_t m = 0; m < M; ++m) a[m * lda + K] = a[m * lda + K + 1] = 1e30f;  // the padding
   std::vector<float> bias = test::random_floats(M, 10);
@@ -177,7 +177,7 @@ TEST_F(GemmLayoutTest, TooSmallTensorsAreRefused) {
 class GemvTest : public test::VulkanTest {};
 
 TEST_F(GemvTest, MatchesEigenForFewColumns) {
-  if (!ctx().device().info().subgroup_shuffle) GTEST_SKIP() << "no subgroup shuffles";
+  if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
   struct Case {
     uint32_t M, K, N;
     Activation act;
