@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <numeric>
 #include <sstream>
 
 #include "compute/context.hpp"
@@ -19,7 +20,6 @@ struct ConvC4Push {
   int32_t ph, pw;
   uint32_t dh, dw;
   uint32_t Ho, Wo, Cout;
-  uint32_t activation, residual;
 };
 
 // Matches shaders/pool2d_c4.comp.
@@ -45,14 +45,44 @@ void need(const Tensor& t, uint64_t floats, const std::string& what) {
 }  // namespace
 
 ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
-  if (const char* env = std::getenv("VKMOCAP_CONV_C4")) return parse(env);
-  // 32 accumulators per lane (R*S*TN) measured best on llvmpipe at 8 and 16
-  // lanes; more make LLVM keep the tile in memory (10x slower).
   ConvC4Tile t;
-  t.s = device.subgroup_size;
-  t.tn = 2;
-  t.r = std::max(1u, 16u / t.s);
+  if (const char* env = std::getenv("VKMOCAP_CONV_C4")) {
+    t = parse(env);
+  } else {
+    // 32 accumulators per lane (R*S*TN) measured best on llvmpipe at 8 lanes
+    // (more made LLVM keep the tile in memory, 10x slower); at 16 lanes
+    // 16:1:2, 16:2:2 and 16:1:3 are within the noise (bench/README.md).
+    t.s = device.subgroup_size;
+    t.tn = 2;
+    t.r = std::max(1u, 16u / t.s);
+  }
+  if (const char* env = std::getenv("VKMOCAP_CONV_C4_PIXELS")) {
+    try {
+      const unsigned long p = std::stoul(env);
+      if (p > 64) throw std::out_of_range("");
+      t.p = uint32_t(p);
+    } catch (...) {
+      throw Error(std::string("bad VKMOCAP_CONV_C4_PIXELS '") + env + "' (want pixels per tile, 0 to 64)");
+    }
+  }
   return t;
+}
+
+uint32_t ConvC4Tile::channel_lane_pixels(uint64_t columns, uint32_t cout) const {
+  if (p != kAutoPixels) return p;
+  // Compare the work both kernels do with their padding. Channel-lane tiles
+  // of 12 to 16 pixels: one input fetch per lane at 16 lanes, at most 64
+  // accumulators, and below 12 the weight fetches (four per lane and quad)
+  // dominate (49 pixels as 7 tiles of 7 measured slower than conv_c4).
+  auto padded = [](uint64_t n, uint64_t tile) { return (n + tile - 1) / tile * tile; };
+  const uint64_t conv_c4_work = padded(cout, s * r) * padded(columns, s * tn);
+  uint32_t best = 0;
+  uint64_t best_work = conv_c4_work;
+  for (uint32_t pixels = 16; pixels >= 12; --pixels) {
+    const uint64_t work = padded(cout, channel_lane_channels()) * padded(columns, pixels);
+    if (work < best_work) best = pixels, best_work = work;
+  }
+  return best;
 }
 
 ConvC4Tile ConvC4Tile::parse(const std::string& text) {
@@ -75,12 +105,14 @@ ConvC4Tile ConvC4Tile::parse(const std::string& text) {
 std::string ConvC4Tile::describe() const {
   std::ostringstream s;
   s << this->s << ":" << r << ":" << tn;
+  if (p != kAutoPixels) s << " p=" << p;
   return s.str();
 }
 
-std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& sh, uint32_t s) {
+std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& sh, uint32_t s,
+                                        uint32_t tile_channels) {
   const uint32_t cin4 = (sh.cin + 3) / 4, taps = sh.kh * sh.kw, quads = taps * cin4;
-  const uint32_t blocks = ceil_div(sh.cout, s);
+  const uint32_t blocks = ceil_div(sh.cout, tile_channels) * (tile_channels / s);
   std::vector<float> packed(std::size_t(blocks) * s * quads * 4, 0.f);
   for (uint32_t m = 0; m < sh.cout; ++m)
     for (uint32_t c = 0; c < sh.cin; ++c)
@@ -104,9 +136,11 @@ Conv2dC4::Conv2dC4(Context& ctx, Conv2dShape s, std::span<const float> weights, 
   if (weights.size() != std::size_t(s.cout) * s.cin * s.kh * s.kw) throw Error("Conv2dC4: weight count does not match the shape");
   if (!bias.empty() && bias.size() != s.cout) throw Error("Conv2dC4: bias count does not match the output channels");
   if (tile.r * tile.s % 4 != 0) throw Error("Conv2dC4: a tile's channels must be a multiple of 4");
-  weights_ = Tensor::from<float>(ctx, pack_conv_c4_weights(weights, s, tile.s));
-  // The epilogue reads bias four channels at a time up to the tile's end.
-  std::vector<float> b(std::size_t(ceil_div(s.cout, tile.s * tile.r)) * tile.s * tile.r, 0.f);
+  // Both kernels read whole tiles of weights and bias: zeros past cout up to
+  // the wider tile's end.
+  const uint32_t tile_channels = tile.s * std::lcm(tile.r, 4u);
+  weights_ = Tensor::from<float>(ctx, pack_conv_c4_weights(weights, s, tile.s, tile_channels));
+  std::vector<float> b(std::size_t(ceil_div(s.cout, tile_channels)) * tile_channels, 0.f);
   std::copy(bias.begin(), bias.end(), b.begin());
   bias_ = Tensor::from<float>(ctx, b);
 }
@@ -122,12 +156,19 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   need(output, uint64_t(s.cout) * columns, "Conv2dC4: output");
   if (residual) need(*residual, uint64_t(s.cout) * columns, "Conv2dC4: residual");
   ConvC4Push push{input_quads(), n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), s.dh, s.dw, ho, wo,
-                  s.cout, uint32_t(activation_), residual ? 1u : 0u};
+                  s.cout};
+  const Tensor& res = residual ? *residual : no_residual_;
+  if (const uint32_t pixels = tile_.channel_lane_pixels(columns, s.cout)) {
+    const Groups groups{ceil_div(s.cout, tile_.channel_lane_channels()), ceil_div(columns, pixels), 1};
+    seq.dispatch(ctx_.kernel("conv_c4_channel_lanes"),
+                 {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
+                 {tile_.s, pixels, uint32_t(activation_), residual ? 1u : 0u});
+    return;
+  }
   const Groups groups{ceil_div(s.cout, tile_.s * tile_.r), ceil_div(columns, tile_.s * tile_.tn), 1};
   seq.dispatch(ctx_.kernel("conv_c4"),
-               {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output),
-                texels(residual ? *residual : no_residual_, 4)},
-               push, groups, {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u});
+               {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
+               {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u, uint32_t(activation_), residual ? 1u : 0u});
 }
 
 void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {

@@ -23,19 +23,35 @@ class Context;
 class Sequence;
 struct DeviceInfo;
 
-// The register tile of conv_c4: a workgroup is one subgroup of s lanes and
-// computes s*r output channels by s*tn pixels.
+// The register tiles of the two C4 convolution kernels; a workgroup is one
+// subgroup of s lanes.
+// - conv_c4, lanes over pixels: s*r output channels by s*tn pixels.
+// - conv_c4_channel_lanes, lanes over output channel quads: 4*s channels by p
+//   pixels, p free. It takes the pixel counts conv_c4's tiles fit badly (at
+//   batch 1 ResNet's 784, 196 and 49 pixels against tiles of 32).
 struct ConvC4Tile {
+  static constexpr uint32_t kAutoPixels = ~0u;
   uint32_t s = 8, r = 1, tn = 2;
-  // The device's subgroup size, tn = 2, r = 16 / s (bench/README.md); VKMOCAP_CONV_C4=S:R:TN overrides.
+  // Pixels of a conv_c4_channel_lanes tile: kAutoPixels picks per call
+  // (channel_lane_pixels), 0 always runs conv_c4.
+  uint32_t p = kAutoPixels;
+  // The device's subgroup size, tn = 2, r = 16 / s (bench/README.md);
+  // VKMOCAP_CONV_C4=S:R:TN and VKMOCAP_CONV_C4_PIXELS=P override.
   static ConvC4Tile for_device(const DeviceInfo& device);
   static ConvC4Tile parse(const std::string& text);
   std::string describe() const;
+  // conv_c4_channel_lanes' pixels per tile for `columns` output pixels and
+  // `cout` channels, or 0 where conv_c4 computes no more padding.
+  uint32_t channel_lane_pixels(uint64_t columns, uint32_t cout) const;
+  // Output channels a conv_c4_channel_lanes tile covers.
+  uint32_t channel_lane_channels() const { return 4 * s; }
 };
 
 // Weights [cout][cin][kh][kw] -> texels (m/s)*(taps*cin4*s) + q*s + m%s with
-// q = (ky*kw + kx)*cin4 + c/4, component c%4; zero past cin and cout.
-std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& shape, uint32_t s);
+// q = (ky*kw + kx)*cin4 + c/4, component c%4; zero past cin, and past cout up
+// to a multiple of tile_channels (a multiple of s) so whole tiles can be read.
+std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Conv2dShape& shape, uint32_t s,
+                                        uint32_t tile_channels);
 
 class Conv2dC4 {
  public:

@@ -26,6 +26,12 @@ layout(constant_id = 2) const uint TN = 2;
 // convolutions with one or two quads per tap (the 7x7 RGB stem: 10.4 ->
 // 5.9 ms) want it, and the others are faster nested (bench/README.md).
 layout(constant_id = 3) const bool FLAT_TAPS = false;
+// The epilogue's activation and whether it adds a residual are constants of
+// the pipeline: llvmpipe runs both sides of a branch on a push constant under
+// an execution mask, so with them in push constants every output paid for the
+// sigmoid's exp and for the residual fetch.
+layout(constant_id = 4) const uint ACTIVATION = 0;
+layout(constant_id = 5) const bool RESIDUAL = false;
 
 layout(binding = 0) uniform samplerBuffer x4;  // input, C4
 layout(binding = 1) uniform samplerBuffer w4;  // weights, packed as above
@@ -38,7 +44,6 @@ layout(push_constant) uniform Params {
   int ph, pw;
   uint dh, dw;
   uint Ho, Wo, Cout;
-  uint activation, residual;
 } p;
 
 #include "activation.glsl"
@@ -130,9 +135,9 @@ void main() {
       if (n >= columns) continue;
       const uint at = (m / 4u) * columns + n;
       vec4 v = vec4(acc[i][j], acc[i + 1][j], acc[i + 2][j], acc[i + 3][j]) + b;
-      if (p.residual == 1u) v += texelFetch(r4, int(at));
-      y4[at] = vec4(activate(v.x, p.activation), activate(v.y, p.activation), activate(v.z, p.activation),
-                    activate(v.w, p.activation));
+      if (RESIDUAL) v += texelFetch(r4, int(at));
+      y4[at] = vec4(activate(v.x, ACTIVATION), activate(v.y, ACTIVATION), activate(v.z, ACTIVATION),
+                    activate(v.w, ACTIVATION));
     }
   }
 }

@@ -97,12 +97,14 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The implicit-GEMM convolution on channel quads: the input goes through
 // to_c4, the output back through from_c4, against the same CPU reference, for
-// several register tiles (the device's subgroup size, rows R, pixels TN).
+// several register tiles (the device's subgroup size, rows R, pixels TN), and
+// conv_c4_channel_lanes with P pixels per tile (one input fetch per lane) and
+// with 20 (two fetches at 16 lanes, three at 8).
 struct ConvC4Case {
   Conv2dShape shape;
   uint32_t n, h, w;
   Activation act;
-  uint32_t r, tn;
+  uint32_t r, tn, p;
   bool residual;
 };
 
@@ -112,23 +114,11 @@ TEST_P(ConvC4Test, MatchesTheCpuReference) {
   const ConvC4Case c = GetParam();
   const Conv2dShape& s = c.shape;
   if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
-  const ConvC4Tile tile{ctx().device().info().subgroup_size, c.r, c.tn};
   const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), columns = c.n * ho * wo;
   std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.n * c.h * c.w, 31);
   std::vector<float> wt = test::random_floats(std::size_t(s.cout) * s.cin * s.kh * s.kw, 32);
   std::vector<float> b = test::random_floats(s.cout, 33);
   std::vector<float> res = test::random_floats(std::size_t(s.cout) * columns, 34);
-  Conv2dC4 conv(ctx(), s, wt, b, c.act, tile);
-  Tensor tx = Tensor::from<float>(ctx(), x), tres = Tensor::from<float>(ctx(), res);
-  Tensor x4 = Tensor::of<float>(ctx(), std::size_t(conv.input_quads()) * 4 * c.n * c.h * c.w);
-  Tensor res4 = Tensor::of<float>(ctx(), res.size()), y4 = Tensor::of<float>(ctx(), res.size());
-  Tensor ty = Tensor::of<float>(ctx(), res.size());
-  Sequence seq(ctx());
-  record_to_c4(ctx(), seq, tx, x4, s.cin, c.n * c.h * c.w);
-  record_to_c4(ctx(), seq, tres, res4, s.cout, columns);
-  conv.record(seq, x4, y4, c.n, c.h, c.w, c.residual ? &res4 : nullptr);
-  record_from_c4(ctx(), seq, y4, ty, s.cout, columns);
-  seq.submit();
   // The reference adds the residual before the activation, as the epilogue does.
   std::vector<float> want = conv_reference(x, wt, b, s, c.n, c.h, c.w, Activation::none);
   for (std::size_t i = 0; i < want.size(); ++i) {
@@ -137,20 +127,50 @@ TEST_P(ConvC4Test, MatchesTheCpuReference) {
     if (c.act == Activation::relu6) v = std::clamp(v, 0.0, 6.0);
     want[i] = float(v);
   }
-  std::vector<float> got = ty.download<float>();
   const float tol = 1e-5f * std::sqrt(float(s.cin * s.kh * s.kw)) + 1e-6f;
-  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], tol) << i << " tile " << tile.describe();
+  Tensor tx = Tensor::from<float>(ctx(), x), tres = Tensor::from<float>(ctx(), res);
+  for (uint32_t pixels : {0u, c.p, 20u}) {
+    const ConvC4Tile tile{ctx().device().info().subgroup_size, c.r, c.tn, pixels};
+    Conv2dC4 conv(ctx(), s, wt, b, c.act, tile);
+    Tensor x4 = Tensor::of<float>(ctx(), std::size_t(conv.input_quads()) * 4 * c.n * c.h * c.w);
+    Tensor res4 = Tensor::of<float>(ctx(), res.size()), y4 = Tensor::of<float>(ctx(), res.size());
+    Tensor ty = Tensor::of<float>(ctx(), res.size());
+    Sequence seq(ctx());
+    record_to_c4(ctx(), seq, tx, x4, s.cin, c.n * c.h * c.w);
+    record_to_c4(ctx(), seq, tres, res4, s.cout, columns);
+    conv.record(seq, x4, y4, c.n, c.h, c.w, c.residual ? &res4 : nullptr);
+    record_from_c4(ctx(), seq, y4, ty, s.cout, columns);
+    seq.submit();
+    std::vector<float> got = ty.download<float>();
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], tol) << i << " tile " << tile.describe();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     AwkwardShapes, ConvC4Test,
-    ::testing::Values(ConvC4Case{conv(3, 8, 7, 2, 3), 1, 23, 19, Activation::relu, 1, 2, false},  // stem: RGB padded to RGB0
-                      ConvC4Case{conv(8, 12, 1, 1, 0), 3, 9, 5, Activation::none, 1, 2, true},     // pointwise + residual
-                      ConvC4Case{conv(12, 20, 1, 2, 0), 2, 9, 9, Activation::relu, 1, 1, false},   // strided projection
-                      ConvC4Case{conv(16, 8, 3, 2, 1), 2, 13, 11, Activation::relu, 2, 1, false},  // 3x3 stride 2
-                      ConvC4Case{conv(5, 4, 3, 1, 2, 2), 2, 10, 12, Activation::relu6, 1, 3, true}, // dilated, odd cin
-                      ConvC4Case{conv(4, 36, 3, 1, 1), 1, 7, 7, Activation::relu, 2, 2, true},     // rows past cout
-                      ConvC4Case{conv(13, 4, 2, 3, 0), 1, 8, 7, Activation::none, 1, 4, false}));  // even kernel, stride 3
+    ::testing::Values(ConvC4Case{conv(3, 8, 7, 2, 3), 1, 23, 19, Activation::relu, 1, 2, 7, false},  // stem: RGB padded to RGB0
+                      ConvC4Case{conv(8, 12, 1, 1, 0), 3, 9, 5, Activation::none, 1, 2, 13, true},     // pointwise + residual
+                      ConvC4Case{conv(12, 20, 1, 2, 0), 2, 9, 9, Activation::relu, 1, 1, 1, false},    // strided projection
+                      ConvC4Case{conv(16, 8, 3, 2, 1), 2, 13, 11, Activation::relu, 2, 1, 16, false},  // 3x3 stride 2
+                      ConvC4Case{conv(5, 4, 3, 1, 2, 2), 2, 10, 12, Activation::relu6, 1, 3, 5, true}, // dilated, odd cin
+                      ConvC4Case{conv(4, 36, 3, 1, 1), 1, 7, 7, Activation::relu, 2, 2, 12, true},     // rows past cout
+                      ConvC4Case{conv(13, 4, 2, 3, 0), 1, 8, 7, Activation::none, 1, 4, 3, false},     // even kernel, stride 3
+                      ConvC4Case{conv(40, 72, 3, 1, 1), 1, 7, 7, Activation::relu, 1, 2, 13, true}));  // 49 pixels, a partial channel-lane tile
+
+// Which kernel a call takes: conv_c4 where its 32-pixel tiles fit, channel
+// lanes with the tile that pads least otherwise (ResNet-50 at batch 1 and 3).
+TEST(ConvC4TileTest, ChannelLanesTakeThePixelCountsConvC4PadsBadly) {
+  const ConvC4Tile tile{16, 1, 2};
+  EXPECT_EQ(tile.channel_lane_pixels(112 * 112, 64), 0u);
+  EXPECT_EQ(tile.channel_lane_pixels(56 * 56, 256), 0u);
+  EXPECT_EQ(tile.channel_lane_pixels(28 * 28, 512), 16u);
+  EXPECT_EQ(tile.channel_lane_pixels(14 * 14, 1024), 14u);
+  EXPECT_EQ(tile.channel_lane_pixels(7 * 7, 2048), 13u);
+  EXPECT_EQ(tile.channel_lane_pixels(3 * 7 * 7, 512), 15u);
+  EXPECT_EQ(tile.channel_lane_pixels(14 * 14, 16), 0u) << "a 64-channel tile for 16 channels pads more";
+  const ConvC4Tile fixed{16, 1, 2, 9};
+  EXPECT_EQ(fixed.channel_lane_pixels(56 * 56, 256), 9u);
+}
 
 class PoolTest : public test::VulkanTest {};
 
