@@ -5,6 +5,7 @@
 // bench/resnet50_vs_torch.sh runs this next to PyTorch on the CPU.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -81,7 +82,15 @@ void resnet50(benchmark::State& state) {
   Sequence seq(*n.ctx);
   n.resnet->record(seq, input, features, batch, 224, 224, pool);
   seq.submit();  // warm-up
-  for (auto _ : state) seq.submit();
+  // The best forward too, the statistic torch_resnet50.py prints (best of 5):
+  // this machine's speed drifts, and the mean carries its slow phases.
+  double best_ms = 1e30;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    seq.submit();
+    best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  state.counters["best_ms/image"] = best_ms / batch;
   const double flops = 2 * n.resnet->macs(224, 224) * batch;
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["ms/image"] = benchmark::Counter(batch * 1e-3, benchmark::Counter::kIsIterationInvariantRate |

@@ -152,6 +152,8 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
     throw Error("Conv2dC4: input smaller than the kernel");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   const uint64_t columns = uint64_t(n) * ho * wo;
+  // The kernels find a pixel's coordinates with float divisions (shaders/quotient.glsl).
+  if (columns >= (1u << 22)) throw Error("Conv2dC4: more than 2^22 output pixels");
   need(input, uint64_t(input_quads()) * 4 * n * h * w, "Conv2dC4: input");
   need(output, uint64_t(s.cout) * columns, "Conv2dC4: output");
   if (residual) need(*residual, uint64_t(s.cout) * columns, "Conv2dC4: residual");

@@ -47,6 +47,7 @@ layout(push_constant) uniform Params {
 } p;
 
 #include "activation.glsl"
+#include "quotient.glsl"
 
 float acc[R * gl_WorkGroupSize.x][TN];  // acc[i][j]: output channel m0 + i, pixel n0 + j*S
 
@@ -91,7 +92,8 @@ void main() {
   int x_origin[TN], y_origin[TN], image_base[TN];
   for (uint j = 0; j < TN; ++j) {
     const uint column = min(n0 + j * S, columns - 1u);
-    const uint ox = column % p.Wo, oy = (column / p.Wo) % p.Ho, n = column / (p.Wo * p.Ho);
+    const uint row = quotient(column, p.Wo), n = quotient(row, p.Ho);
+    const uint ox = column - row * p.Wo, oy = row - n * p.Ho;
     x_origin[j] = int(ox * p.sw) - p.pw;
     y_origin[j] = int(oy * p.sh) - p.ph;
     image_base[j] = int(n * p.H * p.W);

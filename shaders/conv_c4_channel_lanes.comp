@@ -36,6 +36,7 @@ layout(push_constant) uniform Params {
 } p;
 
 #include "activation.glsl"
+#include "quotient.glsl"
 
 const uint S = gl_WorkGroupSize.x;
 const uint F = (P + S - 1) / S;  // input fetches per quad
@@ -79,7 +80,8 @@ void main() {
   int x_origin[F], y_origin[F], image_base[F];
   for (uint f = 0; f < F; ++f) {
     const uint column = min(n0 + min(lane + f * S, P - 1u), columns - 1u);
-    const uint ox = column % p.Wo, oy = (column / p.Wo) % p.Ho, n = column / (p.Wo * p.Ho);
+    const uint row = quotient(column, p.Wo), n = quotient(row, p.Ho);
+    const uint ox = column - row * p.Wo, oy = row - n * p.Ho;
     x_origin[f] = int(ox * p.sw) - p.pw;
     y_origin[f] = int(oy * p.sh) - p.ph;
     image_base[f] = int(n * p.H * p.W);
