@@ -58,8 +58,9 @@ ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
   }
   if (const char* env = std::getenv("VKMOCAP_CONV_C4_PIXELS")) {
     try {
-      const unsigned long p = std::stoul(env);
-      if (p > 64) throw std::out_of_range("");
+      std::size_t used = 0;
+      const unsigned long p = std::stoul(env, &used);
+      if (p > 64 || env[used] != '\0' || env[0] == '-') throw std::out_of_range("");
       t.p = uint32_t(p);
     } catch (...) {
       throw Error(std::string("bad VKMOCAP_CONV_C4_PIXELS '") + env + "' (want pixels per tile, 0 to 64)");

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "compute/conv2d.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/device.hpp"
+#include "compute/error.hpp"
 #include "compute/sequence.hpp"
 #include "tests/vulkan_test.hpp"
 
@@ -170,6 +172,20 @@ TEST(ConvC4TileTest, ChannelLanesTakeThePixelCountsConvC4PadsBadly) {
   EXPECT_EQ(tile.channel_lane_pixels(14 * 14, 16), 0u) << "a 64-channel tile for 16 channels pads more";
   const ConvC4Tile fixed{16, 1, 2, 9};
   EXPECT_EQ(fixed.channel_lane_pixels(56 * 56, 256), 9u);
+}
+
+TEST(ConvC4TileTest, EnvironmentOverridesAreCheckedAndApplied) {
+  DeviceInfo device;
+  device.subgroup_size = 16;
+  ::setenv("VKMOCAP_CONV_C4_PIXELS", "12", 1);
+  EXPECT_EQ(ConvC4Tile::for_device(device).p, 12u);
+  for (const char* bad : {"x", "65", "-1", "", "12x"}) {
+    ::setenv("VKMOCAP_CONV_C4_PIXELS", bad, 1);
+    EXPECT_THROW(ConvC4Tile::for_device(device), Error) << bad;
+  }
+  ::unsetenv("VKMOCAP_CONV_C4_PIXELS");
+  EXPECT_EQ(ConvC4Tile::for_device(device).p, ConvC4Tile::kAutoPixels);
+  EXPECT_EQ(ConvC4Tile::for_device(device).describe(), "16:1:2");
 }
 
 class PoolTest : public test::VulkanTest {};
