@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "compute/context.hpp"
 #include "compute/sequence.hpp"
@@ -82,15 +83,17 @@ void resnet50(benchmark::State& state) {
   Sequence seq(*n.ctx);
   n.resnet->record(seq, input, features, batch, 224, 224, pool);
   seq.submit();  // warm-up
-  // The best forward too, the statistic torch_resnet50.py prints (best of 5):
-  // this machine's speed drifts, and the mean carries its slow phases.
-  double best_ms = 1e30;
+  // The best and the median forward too, the statistics torch_resnet50.py
+  // prints: this machine's speed drifts, and the mean carries its slow phases.
+  std::vector<double> ms;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     seq.submit();
-    best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
-  state.counters["best_ms/image"] = best_ms / batch;
+  std::sort(ms.begin(), ms.end());
+  state.counters["best_ms/image"] = ms.front() / batch;
+  state.counters["median_ms/image"] = ms[ms.size() / 2] / batch;
   const double flops = 2 * n.resnet->macs(224, 224) * batch;
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["ms/image"] = benchmark::Counter(batch * 1e-3, benchmark::Counter::kIsIterationInvariantRate |
