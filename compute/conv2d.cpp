@@ -42,12 +42,19 @@ void fold_batch_norm(std::vector<float>& weights, std::vector<float>& bias, uint
 }
 
 Conv2d::Conv2d(Context& ctx, const Gemm& gemm, Conv2dShape s, std::span<const float> weights,
-               std::span<const float> bias, Activation activation)
-    : ctx_(ctx), gemm_(gemm), shape_(s), activation_(activation), weights_(ctx, 4), bias_(ctx, 4) {
+               std::span<const float> bias, Activation activation, std::span<const float> prelu_slopes)
+    : ctx_(ctx), gemm_(gemm), shape_(s), activation_(activation), weights_(ctx, 4), bias_(ctx, 4), slopes_(ctx, 4) {
   if (s.groups == 0 || s.cin % s.groups || s.cout % s.groups) throw Error("Conv2d: channels not divisible by groups");
   if (s.kh == 0 || s.kw == 0 || s.sh == 0 || s.sw == 0 || s.dh == 0 || s.dw == 0) throw Error("Conv2d: zero kernel, stride or dilation");
   if (weights.size() != std::size_t(s.cout) * (s.cin / s.groups) * s.kh * s.kw) throw Error("Conv2d: weight count does not match the shape");
   if (!bias.empty() && bias.size() != s.cout) throw Error("Conv2d: bias count does not match the output channels");
+  if (activation == Activation::prelu) {
+    if (s.groups != 1) throw Error("Conv2d: a fused PReLU needs the GEMM path (groups = 1); record_prelu runs it alone");
+    if (prelu_slopes.size() != s.cout) throw Error("Conv2d: PReLU needs one slope per output channel");
+    slopes_ = Tensor::from<float>(ctx, prelu_slopes);
+  } else if (!prelu_slopes.empty()) {
+    throw Error("Conv2d: PReLU slopes given for another activation");
+  }
   weights_ = Tensor::from<float>(ctx, weights);
   std::vector<float> b(bias.begin(), bias.end());
   if (b.empty()) b.assign(s.cout, 0.f);
@@ -99,7 +106,8 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
     seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, columns));
     b = scratch;
   }
-  gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_, residual);
+  gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_, residual,
+               activation_ == Activation::prelu ? &slopes_ : nullptr);
 }
 
 void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,

@@ -37,9 +37,11 @@ void fold_batch_norm(std::vector<float>& weights, std::vector<float>& bias, uint
 
 class Conv2d {
  public:
-  // weights [cout][cin/groups][kh][kw]; bias [cout] or empty.
+  // weights [cout][cin/groups][kh][kw]; bias [cout] or empty. Activation::prelu
+  // takes prelu_slopes [cout] and runs in the GEMM's epilogue (groups = 1).
   Conv2d(Context& context, const Gemm& gemm, Conv2dShape shape, std::span<const float> weights,
-         std::span<const float> bias, Activation activation = Activation::none);
+         std::span<const float> bias, Activation activation = Activation::none,
+         std::span<const float> prelu_slopes = {});
 
   const Conv2dShape& shape() const { return shape_; }
   // Floats of scratch space record() needs for this input size (0: none).
@@ -56,7 +58,7 @@ class Conv2d {
   const Gemm& gemm_;
   Conv2dShape shape_;
   Activation activation_;
-  Tensor weights_, bias_;
+  Tensor weights_, bias_, slopes_;
 };
 
 enum class PoolMode : uint32_t { max = 0, average = 1, average_valid = 2 };

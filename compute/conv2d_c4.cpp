@@ -130,6 +130,7 @@ Conv2dC4::Conv2dC4(Context& ctx, Conv2dShape s, std::span<const float> weights, 
     : ctx_(ctx), shape_(s), activation_(activation), tile_(tile), weights_(ctx, 4), bias_(ctx, 4),
       no_residual_(ctx, 16) {
   if (s.groups != 1) throw Error("Conv2dC4: grouped convolutions are not supported");
+  if (activation == Activation::prelu) throw Error("Conv2dC4: PReLU is not among its epilogues (Conv2d's GEMM path has it)");
   if (s.cout % 4 != 0) throw Error("Conv2dC4: output channels must be a multiple of 4");
   if (s.kh == 0 || s.kw == 0 || s.sh == 0 || s.sw == 0 || s.dh == 0 || s.dw == 0)
     throw Error("Conv2dC4: zero kernel, stride or dilation");

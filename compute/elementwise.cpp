@@ -16,6 +16,7 @@ enum Op : uint32_t { kCopy = 0, kAdd = 1, kMul = 2 };
 void record_eltwise(Context& ctx, Sequence& seq, Op op, const Tensor& a, const Tensor& b, const Tensor& out,
                     uint32_t n, Activation activation) {
   if (n == 0) return;
+  if (activation == Activation::prelu) throw Error("element-wise kernel: PReLU needs slopes (record_prelu)");
   uint64_t bytes = uint64_t(n) * 4;
   if (a.bytes() < bytes || out.bytes() < bytes || (op != kCopy && b.bytes() < bytes))
     throw Error("element-wise kernel: a tensor is smaller than the element count");

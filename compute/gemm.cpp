@@ -113,7 +113,7 @@ std::string GemmVariant::describe() const {
 Gemm::Gemm(Context& context, std::optional<GemmVariant> variant)
     : context_(context),
       variant_(variant ? *variant : GemmVariant::for_device(context.device().info())),
-      no_bias_(context, 4) {
+      no_bias_(context, 16) {
   const DeviceInfo& info = context.device().info();
   uint32_t invocations = variant_.kind != GemmVariant::Kind::tiled ? variant_.wg : variant_.wx * variant_.wy;
   if (invocations > info.max_workgroup_invocations)
@@ -126,7 +126,8 @@ Gemm::Gemm(Context& context, std::optional<GemmVariant> variant)
 }
 
 void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor* bias, const Tensor& c,
-                  GemmShape s, BiasMode bias_mode, Activation activation, const Tensor* residual) const {
+                  GemmShape s, BiasMode bias_mode, Activation activation, const Tensor* residual,
+                  const Tensor* prelu_slopes) const {
   if (s.lda == 0) s.lda = s.K;
   if (s.ldb == 0) s.ldb = s.N;
   if (s.ldc == 0) s.ldc = s.N;
@@ -144,35 +145,41 @@ void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor*
   if (!bias) bias_mode = BiasMode::none;
   if (bias_mode == BiasMode::per_row) need(*bias, s.M, "bias");
   if (bias_mode == BiasMode::per_column) need(*bias, s.N, "bias");
+  const bool prelu = activation == Activation::prelu;
+  if (prelu && !prelu_slopes) throw Error("GEMM: PReLU needs its slopes");
+  if (prelu) need(*prelu_slopes, s.M, "of PReLU slopes");
 
   GemmPush push{s.M, s.N, s.K, s.lda, s.ldb, s.ldc, static_cast<uint32_t>(bias_mode),
                 static_cast<uint32_t>(activation), s.b_panel, residual ? 1u : 0u};
   const Tensor& bias_tensor = bias ? *bias : no_bias_;
   const Tensor& residual_tensor = residual ? *residual : no_bias_;
+  const Tensor& slopes = prelu ? *prelu_slopes : no_bias_;
+  const uint32_t prelu_spec = prelu ? 1u : 0u;
   const GemmVariant& v = variant_;
   // quads fetches rows of A, B and C in texels of 4 floats, A's last quad
   // reaching into the row's padding.
   const bool quads_fit = s.N % 4 == 0 && s.lda % 4 == 0 && s.ldb % 4 == 0 && s.ldc % 4 == 0 && s.K > 0 &&
-                         s.b_panel == 0 && !residual && bias_mode != BiasMode::per_column &&
+                         s.b_panel == 0 && bias_mode != BiasMode::per_column &&
                          a.bytes() >= (uint64_t(s.M - 1) * s.lda + (s.K + 3) / 4 * 4) * 4;
   if (v.kind == GemmVariant::Kind::quads && quads_fit) {
     QuadsPush qp{s.M, s.N, s.K, s.lda, s.ldb, s.ldc, static_cast<uint32_t>(bias_mode), static_cast<uint32_t>(activation)};
     Groups groups{ceil_div(s.M, v.tm), ceil_div(s.N, 4 * v.wg), 1};
-    seq.dispatch(context_.kernel("gemm_quads"), {texels(a, 4), texels(b, 4), texels(bias_tensor), out(c)}, qp, groups,
-                 {v.wg, v.tm});
+    seq.dispatch(context_.kernel("gemm_quads"),
+                 {texels(a, 4), texels(b, 4), texels(bias_tensor), out(c), texels(slopes), texels(residual_tensor, 4)}, qp,
+                 groups, {v.wg, v.tm, prelu_spec, residual ? 1u : 0u});
   } else if (v.kind == GemmVariant::Kind::bcast || v.kind == GemmVariant::Kind::quads) {
     const uint32_t rows_per_lane = v.kind == GemmVariant::Kind::quads ? v.tn : v.tm;  // quads falls back to R = TN
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.wg * rows_per_lane), 1};
-    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
-                 {v.wg, rows_per_lane, v.tn});
+    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+                 push, groups, {v.wg, rows_per_lane, v.tn, prelu_spec});
   } else if (v.kind == GemmVariant::Kind::lanes) {
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.tm), 1};
-    seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
-                 {v.wg, v.tm, v.tn});
+    seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+                 push, groups, {v.wg, v.tm, v.tn, prelu_spec});
   } else {
     Groups groups{ceil_div(s.N, v.wx * v.t), ceil_div(s.M, v.wy * v.t), 1};
-    seq.dispatch(context_.kernel("gemm_tiled"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor)}, push, groups,
-                 {v.wx, v.wy, v.t, v.bk});
+    seq.dispatch(context_.kernel("gemm_tiled"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+                 push, groups, {v.wx, v.wy, v.t, v.bk, prelu_spec});
   }
 }
 

@@ -62,9 +62,10 @@ class Gemm {
 
   // bias may be null (then bias_mode is ignored); residual (M x N, leading
   // dimension ldc) is added before the activation when given.
+  // Activation::prelu needs prelu_slopes, one per row of C.
   void record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor* bias, const Tensor& c,
               GemmShape shape, BiasMode bias_mode = BiasMode::none, Activation activation = Activation::none,
-              const Tensor* residual = nullptr) const;
+              const Tensor* residual = nullptr, const Tensor* prelu_slopes = nullptr) const;
 
  private:
   Context& context_;

@@ -38,6 +38,7 @@ Gemv::Gemv(Context& ctx, uint32_t M, uint32_t K, std::span<const float> weights,
 
 void Gemv::record(Sequence& seq, const Tensor& x, const Tensor& y, uint32_t N, Activation activation) const {
   if (N == 0) return;
+  if (activation == Activation::prelu) throw Error("Gemv: PReLU is fused in the GEMM only");
   if (x.bytes() < uint64_t(K_) * N * 4) throw Error("Gemv: input smaller than K x N");
   if (y.bytes() < uint64_t(M_) * N * 4) throw Error("Gemv: output smaller than M x N");
   const uint32_t groups = (M_ + subgroup_ * kRowsPerLane - 1) / (subgroup_ * kRowsPerLane);

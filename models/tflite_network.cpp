@@ -88,6 +88,7 @@ TfliteNetwork::TfliteNetwork(Context& ctx, const Gemm& gemm, tflite::Model model
     values_[std::size_t(t)] = owned_.back().get();
     inputs_.push_back(owned_.back().get());
   }
+  find_fusions();
   record();
   for (int32_t t : model_.outputs) {
     if (!values_[std::size_t(t)]) throw io::FormatError(model_.path + ": output '" + model_.tensor(t).name + "' is never computed");
@@ -137,10 +138,58 @@ const Tensor& TfliteNetwork::nhwc(int32_t t, std::vector<const Tensor*>& tempora
   return out;
 }
 
+void TfliteNetwork::find_fusions() {
+  const std::size_t ops = model_.operators.size(), tensors = model_.tensors.size();
+  add_of_.assign(ops, -1);
+  prelu_of_.assign(ops, -1);
+  fused_away_.assign(ops, false);
+  std::vector<int> readers(tensors, 0), reader(tensors, -1), producer(tensors, -1);
+  for (std::size_t k = 0; k < ops; ++k) {
+    for (int32_t t : model_.operators[k].inputs)
+      if (t >= 0) ++readers[std::size_t(t)], reader[std::size_t(t)] = int(k);
+    for (int32_t t : model_.operators[k].outputs)
+      if (t >= 0) producer[std::size_t(t)] = int(k);
+  }
+  // The operator that alone reads tensor t, if it is of this kind (else -1).
+  auto sole_reader = [&](int32_t t, OpCode code) {
+    if (t < 0 || is_output_[std::size_t(t)] || readers[std::size_t(t)] != 1) return -1;
+    const int j = reader[std::size_t(t)];
+    return model_.operators[std::size_t(j)].code == code ? j : -1;
+  };
+  for (std::size_t k = 0; k < ops; ++k) {
+    const tflite::Operator& conv = model_.operators[k];
+    if (conv.code != OpCode::conv_2d || conv.options.activation != tflite::Fused::none || conv.outputs.empty()) continue;
+    int32_t t = conv.outputs[0];
+    if (t < 0 || !is_chw(model_.tensor(t))) continue;
+    // y = conv(x) + s: s must be computed before the convolution runs.
+    if (const int j = sole_reader(t, OpCode::add); j >= 0) {
+      const tflite::Operator& add = model_.operators[std::size_t(j)];
+      const int32_t other = add.inputs.size() == 2 ? (add.inputs[0] == t ? add.inputs[1] : add.inputs[0]) : -1;
+      const bool ready = other >= 0 && other != t && !model_.tensor(other).constant && producer[std::size_t(other)] < int(k);
+      if (ready && model_.tensor(other).shape == model_.tensor(t).shape &&
+          model_.tensor(add.outputs[0]).shape == model_.tensor(t).shape) {
+        add_of_[k] = j;
+        fused_away_[std::size_t(j)] = true;
+        if (add.options.activation != tflite::Fused::none) continue;  // ReLU/ReLU6 taken, no PReLU after it
+        t = add.outputs[0];
+      }
+    }
+    if (const int j = sole_reader(t, OpCode::prelu); j >= 0) {
+      const tflite::Operator& prelu = model_.operators[std::size_t(j)];
+      // Per-channel slopes only (TFLite shapes them [1, 1, C] for an NHWC input).
+      if (prelu.inputs.size() < 2 || prelu.inputs[0] != t || prelu.inputs[1] < 0) continue;
+      const TensorInfo& alpha = model_.tensor(prelu.inputs[1]);
+      if (!alpha.constant || alpha.values.size() != chw_of(model_.tensor(t)).c) continue;
+      prelu_of_[k] = j;
+      fused_away_[std::size_t(j)] = true;
+    }
+  }
+}
+
 void TfliteNetwork::record() {
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
     seq_.set_label(std::string(tflite::op_name(int32_t(model_.operators[k].code))) + " " + std::to_string(k));
-    record_op(k);
+    if (!fused_away_[k]) record_op(k);
     // Hand back what no later operator reads.
     for (int32_t t : model_.operators[k].inputs) {
       if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
@@ -204,14 +253,23 @@ void TfliteNetwork::record_op(std::size_t k) {
       Conv2dShape s{is.c, cout, kh, kw, uint32_t(o.stride_h), uint32_t(o.stride_w), py.before, px.before,
                     uint32_t(o.dilation_h), uint32_t(o.dilation_w), depthwise ? is.c : 1u};
       s.pb = int32_t(py.after), s.pr = int32_t(px.after);
-      convs_.push_back(std::make_unique<Conv2d>(ctx_, gemm_, s, w, bias, fused(model_, k, o.activation)));
+      // With an ADD and/or a PRELU fused in (find_fusions) the convolution
+      // adds the ADD's other operand and writes the last fused operator's output.
+      const tflite::Operator* add = add_of_[k] >= 0 ? &model_.operators[std::size_t(add_of_[k])] : nullptr;
+      const tflite::Operator* prelu = prelu_of_[k] >= 0 ? &model_.operators[std::size_t(prelu_of_[k])] : nullptr;
+      const int32_t output = prelu ? prelu->outputs[0] : add ? add->outputs[0] : op.outputs[0];
+      Activation act = fused(model_, k, add ? add->options.activation : o.activation);
+      std::vector<float> slopes;
+      if (prelu) act = Activation::prelu, slopes = model_.tensor(prelu->inputs[1]).values;
+      convs_.push_back(std::make_unique<Conv2d>(ctx_, gemm_, s, w, bias, act, slopes));
       const Conv2d& conv = *convs_.back();
       macs_ += double(cout) * os.h * os.w * cin_per_group * kh * kw;
       const Tensor& x = value(op.inputs[0]);
-      const Tensor& y = define(op.outputs[0]);
+      const Tensor* residual = add ? &value(add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : nullptr;
+      const Tensor& y = define(output);
       const std::size_t scratch_floats = conv.scratch_floats(1, is.h, is.w);
       const Tensor* scratch = scratch_floats ? &pool_.acquire(scratch_floats) : nullptr;
-      conv.record(seq_, x, y, 1, is.h, is.w, scratch);
+      conv.record(seq_, x, y, 1, is.h, is.w, scratch, residual);
       if (scratch) pool_.release(*scratch);
       break;
     }

@@ -32,6 +32,7 @@ class TfliteNetwork {
   const Sequence& sequence() const { return seq_; }
 
  private:
+  void find_fusions();
   void record();
   void record_op(std::size_t index);
   const Tensor& value(int32_t tensor);                 // device tensor holding tensor's value
@@ -46,6 +47,12 @@ class TfliteNetwork {
   TensorPool pool_;
   std::vector<const Tensor*> values_;           // per model tensor, once computed
   std::vector<int> last_use_;                   // per model tensor: index of the last operator reading it
+  // Epilogue fusions (find_fusions): a CONV_2D whose output only an ADD reads
+  // takes the ADD's other operand as its GEMM's residual (add_of_[conv] = the
+  // ADD), and one whose output (or whose ADD's) only a per-channel PRELU reads
+  // takes PReLU (prelu_of_[conv]); the fused operators are skipped.
+  std::vector<int> add_of_, prelu_of_;
+  std::vector<bool> fused_away_;
   std::vector<bool> is_output_;
   std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_
   std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants

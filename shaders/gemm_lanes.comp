@@ -10,6 +10,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint TM = 4;
 layout(constant_id = 2) const uint TN = 2;
+layout(constant_id = 3) const bool PRELU = false;  // gemm_params.glsl
 
 #include "gemm_params.glsl"
 

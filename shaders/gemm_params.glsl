@@ -11,6 +11,10 @@ layout(std430, binding = 3) writeonly buffer MatC { float c[]; };
 // residual: 1 = add R[m][n] (leading dimension ldc) before the activation —
 // a ResNet block's shortcut fused into its last convolution.
 layout(std430, binding = 4) readonly buffer MatR { float r[]; };
+// PReLU's slopes, one per row (an output channel of a convolution), read
+// when the including shader's specialization constant PRELU is true (a
+// constant: llvmpipe would pay for the load on every output otherwise).
+layout(std430, binding = 5) readonly buffer Slopes { float slope[]; };
 layout(push_constant) uniform Params {
   uint M, N, K, lda, ldb, ldc, bias_mode, activation, b_panel, residual;
 } p;
@@ -28,5 +32,5 @@ void store_c(uint m, uint n, float value) {
   if (p.bias_mode == 1u) value += bias[m];
   else if (p.bias_mode == 2u) value += bias[n];
   if (p.residual == 1u) value += r[m * p.ldc + n];
-  c[m * p.ldc + n] = activate(value, p.activation);
+  c[m * p.ldc + n] = PRELU ? prelu(value, slope[m]) : activate(value, p.activation);
 }

@@ -3,7 +3,7 @@
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
 // GEMM for lavapipe with both operands fetched as RGBA texels:
-// C[M,N] = act(A[M,K] B[K,N] + bias[m]), row-major, every leading dimension a
+// C[M,N] = act(A[M,K] B[K,N] + bias[m] [+ R]), row-major, every leading dimension a
 // multiple of 4 and N too. On lavapipe a storage-buffer load is a loop over
 // the lanes, and an RGBA32F texel fetch costs about one 1-float gather while
 // bringing four floats (compute/README.md).
@@ -14,11 +14,15 @@
 // other lanes by subgroup shuffles. Per 4 k: 1 + 4 fetches for 16*RB FMAs per lane.
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint RB = 8;  // rows per workgroup, at most S
+layout(constant_id = 2) const bool PRELU = false;  // PReLU with slope[m] (gemm_params.glsl says why a constant)
+layout(constant_id = 3) const bool RESIDUAL = false;  // add R[m][n] (leading dimension ldc) before the activation
 
 layout(binding = 0) uniform samplerBuffer a4;    // texel (m*lda + k)/4, k a multiple of 4
 layout(binding = 1) uniform samplerBuffer b4;    // texel (k*ldb + n)/4, n a multiple of 4
 layout(binding = 2) uniform samplerBuffer bias;  // bias[m] (bias_mode 1) or unused
 layout(std430, binding = 3) writeonly buffer MatC { vec4 c4[]; };  // texel (m*ldc + n)/4
+layout(binding = 4) uniform samplerBuffer slopes;  // PReLU's slope[m], or unused
+layout(binding = 5) uniform samplerBuffer r4;      // residual, texel (m*ldc + n)/4, or unused
 layout(push_constant) uniform Params { uint M, N, K, lda, ldb, ldc, bias_mode, activation; } p;
 
 #include "activation.glsl"
@@ -53,8 +57,14 @@ void main() {
   for (uint i = 0; i < RB; ++i) {
     const uint m = m0 + i;
     if (m >= p.M) break;
-    const vec4 v = acc[i] + (p.bias_mode == 1u ? vec4(texelFetch(bias, int(m)).x) : vec4(0.0));
-    c4[(m * p.ldc + n) / 4u] = vec4(activate(v.x, p.activation), activate(v.y, p.activation),
-                                    activate(v.z, p.activation), activate(v.w, p.activation));
+    vec4 v = acc[i] + (p.bias_mode == 1u ? vec4(texelFetch(bias, int(m)).x) : vec4(0.0));
+    if (RESIDUAL) v += texelFetch(r4, int((m * p.ldc + n) / 4u));
+    if (PRELU) {
+      const float s = texelFetch(slopes, int(m)).x;
+      c4[(m * p.ldc + n) / 4u] = vec4(prelu(v.x, s), prelu(v.y, s), prelu(v.z, s), prelu(v.w, s));
+    } else {
+      c4[(m * p.ldc + n) / 4u] = vec4(activate(v.x, p.activation), activate(v.y, p.activation),
+                                      activate(v.z, p.activation), activate(v.w, p.activation));
+    }
   }
 }

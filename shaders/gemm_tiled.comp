@@ -6,6 +6,7 @@
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const uint T = 4;
 layout(constant_id = 3) const uint BK = 16;
+layout(constant_id = 4) const bool PRELU = false;  // gemm_params.glsl
 
 #include "gemm_params.glsl"
 

@@ -49,6 +49,7 @@ struct ConvCase {
 };
 
 class ConvTest : public test::VulkanTest, public ::testing::WithParamInterface<ConvCase> {};
+class ConvPReluTest : public test::VulkanTest {};
 
 TEST_P(ConvTest, MatchesTheCpuReference) {
   const ConvCase c = GetParam();
@@ -96,6 +97,38 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{conv(5, 5, 3, 1, 1, 1, 5), 2, 9, 19, Activation::relu},     // depthwise stride 1, runs of 8
                       ConvCase{conv(4, 8, 3, 1, 2, 2, 4), 1, 11, 13, Activation::none},    // depthwise x2, dilated
                       ConvCase{conv(3, 3, 7, 3, 3, 1, 3), 1, 17, 23, Activation::relu6}));  // depthwise 7x7 stride 3
+
+// PReLU fused into the GEMM path's epilogue (im2col and pointwise), one slope
+// per output channel; the paths without it refuse it.
+TEST_F(ConvPReluTest, SlopesApplyPerOutputChannel) {
+  Gemm gemm(ctx());
+  for (const Conv2dShape s : {conv(5, 7, 3, 2, 1), conv(6, 9, 1, 1, 0)}) {
+    const uint32_t n = 2, h = 11, w = 9;
+    std::vector<float> x = test::random_floats(std::size_t(s.cin) * n * h * w, 51);
+    std::vector<float> wt = test::random_floats(std::size_t(s.cout) * s.cin * s.kh * s.kw, 52);
+    std::vector<float> b = test::random_floats(s.cout, 53), slopes = test::random_floats(s.cout, 54);
+    Conv2d c(ctx(), gemm, s, wt, b, Activation::prelu, slopes);
+    Tensor tx = Tensor::from<float>(ctx(), x);
+    const uint32_t ho = s.out_h(h), wo = s.out_w(w);
+    Tensor ty = Tensor::of<float>(ctx(), std::size_t(s.cout) * n * ho * wo);
+    Tensor scratch = Tensor::of<float>(ctx(), std::max<std::size_t>(c.scratch_floats(n, h, w), 1));
+    Sequence seq(ctx());
+    c.record(seq, tx, ty, n, h, w, &scratch);
+    seq.submit();
+    std::vector<float> got = ty.download<float>(), want = conv_reference(x, wt, b, s, n, h, w, Activation::none);
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      const uint32_t channel = uint32_t(i / (std::size_t(n) * ho * wo));
+      const float e = want[i] < 0 ? want[i] * slopes[channel] : want[i];
+      ASSERT_NEAR(got[i], e, 1e-5f * std::sqrt(float(s.cin * s.kh * s.kw)) + 1e-6f) << i;
+    }
+  }
+  const std::vector<float> w6(6 * 9), b6(6), slopes6(6);
+  EXPECT_THROW(Conv2d(ctx(), gemm, conv(6, 6, 3, 1, 1, 1, 6), w6, b6, Activation::prelu, slopes6), Error)
+      << "depthwise has no PReLU epilogue";
+  const std::vector<float> w66(6 * 6 * 9);
+  EXPECT_THROW(Conv2d(ctx(), gemm, conv(6, 6, 3, 1, 1), w66, b6, Activation::prelu), Error) << "no slopes";
+  EXPECT_THROW(Conv2d(ctx(), gemm, conv(6, 6, 3, 1, 1), w66, b6, Activation::relu, slopes6), Error) << "slopes for ReLU";
+}
 
 // The implicit-GEMM convolution on channel quads: the input goes through
 // to_c4, the output back through from_c4, against the same CPU reference, for

@@ -2,6 +2,8 @@
 // sizes, with both bias modes, activations and leading dimensions.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <Eigen/Dense>
 
 #include "compute/device.hpp"
@@ -144,25 +146,67 @@ TEST_F(GemmLayoutTest, LeadingDimensionsSelectSubmatrices) {
 }
 
 TEST_F(GemmLayoutTest, ResidualIsAddedBeforeTheActivation) {
-  const uint32_t M = 37, N = 29, K = 13;
-  std::vector<float> a = test::random_floats(M * K, 31), b = test::random_floats(K * N, 32),
-                     r = test::random_floats(M * N, 33), bias = test::random_floats(M, 34);
-  Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b), tr = Tensor::from<float>(ctx(), r);
-  Tensor tbias = Tensor::from<float>(ctx(), bias);
-  for (const GemmVariant& variant : variants_for(ctx().device().info())) {
-    Gemm gemm(ctx(), variant);
-    Tensor tc = Tensor::of<float>(ctx(), M * N);
-    Sequence seq(ctx());
-    gemm.record(seq, ta, tb, &tbias, tc, {M, N, K}, BiasMode::per_row, Activation::relu, &tr);
-    seq.submit();
-    std::vector<float> c = tc.download<float>();
-    for (uint32_t m = 0; m < M; ++m)
-      for (uint32_t n = 0; n < N; ++n) {
-        double e = bias[m] + r[m * N + n];
-        for (uint32_t k = 0; k < K; ++k) e += double(a[m * K + k]) * b[k * N + n];
-        ASSERT_NEAR(c[m * N + n], std::max(e, 0.0), 1e-5) << variant.describe();
+  // N = 29 goes to bcast/lanes/tiled only, N = 36 (multiples of 4) to quads too.
+  for (const auto [M, N, K] : {std::array<uint32_t, 3>{37, 29, 13}, std::array<uint32_t, 3>{21, 36, 12}}) {
+    std::vector<float> a = test::random_floats(M * K, 31), b = test::random_floats(K * N, 32),
+                       r = test::random_floats(M * N, 33), bias = test::random_floats(M, 34);
+    Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b), tr = Tensor::from<float>(ctx(), r);
+    Tensor tbias = Tensor::from<float>(ctx(), bias);
+    for (const GemmVariant& variant : variants_for(ctx().device().info())) {
+      Gemm gemm(ctx(), variant);
+      Tensor tc = Tensor::of<float>(ctx(), M * N);
+      Sequence seq(ctx());
+      gemm.record(seq, ta, tb, &tbias, tc, {M, N, K}, BiasMode::per_row, Activation::relu, &tr);
+      seq.submit();
+      std::vector<float> c = tc.download<float>();
+      for (uint32_t m = 0; m < M; ++m)
+        for (uint32_t n = 0; n < N; ++n) {
+          double e = bias[m] + r[m * N + n];
+          for (uint32_t k = 0; k < K; ++k) e += double(a[m * K + k]) * b[k * N + n];
+          ASSERT_NEAR(c[m * N + n], std::max(e, 0.0), 1e-5) << variant.describe() << " N " << N;
+        }
+    }
+  }
+}
+
+// PReLU in the epilogue, one slope per row, after bias and residual; shapes
+// the quads kernel takes (N % 4 == 0) and shapes only the others take.
+TEST_F(GemmLayoutTest, PReluUsesOneSlopePerRow) {
+  for (const auto [M, N, K] : {std::array<uint32_t, 3>{37, 29, 13}, std::array<uint32_t, 3>{19, 36, 20}}) {
+    std::vector<float> a = test::random_floats(M * K, 41), b = test::random_floats(K * N, 42),
+                       r = test::random_floats(M * N, 43), bias = test::random_floats(M, 44),
+                       slopes = test::random_floats(M, 45);
+    Tensor ta = Tensor::from<float>(ctx(), a), tb = Tensor::from<float>(ctx(), b), tr = Tensor::from<float>(ctx(), r);
+    Tensor tbias = Tensor::from<float>(ctx(), bias), tslopes = Tensor::from<float>(ctx(), slopes);
+    for (const GemmVariant& variant : variants_for(ctx().device().info()))
+      for (bool residual : {false, true}) {
+        Gemm gemm(ctx(), variant);
+        Tensor tc = Tensor::of<float>(ctx(), M * N);
+        Sequence seq(ctx());
+        gemm.record(seq, ta, tb, &tbias, tc, {M, N, K}, BiasMode::per_row, Activation::prelu, residual ? &tr : nullptr,
+                    &tslopes);
+        seq.submit();
+        std::vector<float> c = tc.download<float>();
+        int negative = 0;
+        for (uint32_t m = 0; m < M; ++m)
+          for (uint32_t n = 0; n < N; ++n) {
+            double e = bias[m] + (residual ? r[m * N + n] : 0.f);
+            for (uint32_t k = 0; k < K; ++k) e += double(a[m * K + k]) * b[k * N + n];
+            negative += e < 0;
+            if (e < 0) e *= slopes[m];
+            ASSERT_NEAR(c[m * N + n], e, 1e-5) << variant.describe() << " M " << M << " N " << N;
+          }
+        EXPECT_GT(negative, int(M * N / 4)) << "the case exercises the negative side";
       }
   }
+}
+
+TEST_F(GemmLayoutTest, PReluWithoutSlopesIsRefused) {
+  Tensor t = Tensor::of<float>(ctx(), 64), few = Tensor::of<float>(ctx(), 2);
+  Gemm gemm(ctx());
+  Sequence seq(ctx());
+  EXPECT_THROW(gemm.record(seq, t, t, nullptr, t, {4, 4, 4}, BiasMode::none, Activation::prelu), Error);
+  EXPECT_THROW(gemm.record(seq, t, t, nullptr, t, {4, 4, 4}, BiasMode::none, Activation::prelu, nullptr, &few), Error);
 }
 
 TEST_F(GemmLayoutTest, TooSmallTensorsAreRefused) {

@@ -262,7 +262,157 @@ std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std:
   return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
 }
 
+// A graph of float tensors (constant ones carry data) and operators, each
+// with an optional options table of int8 fields (the fused activation) —
+// enough for CONV_2D, ADD and PRELU.
+struct GraphTensor {
+  std::vector<int32_t> shape;
+  std::vector<float> data;  // empty: computed
+};
+struct GraphOp {
+  int32_t code;
+  std::vector<int32_t> inputs, outputs;
+  int8_t activation_slot = -1, activation = 0;  // options field holding the fused activation
+};
+
+std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vector<GraphOp>& ops, int32_t input,
+                        int32_t output) {
+  flatbuffers::FlatBufferBuilder b;
+  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
+  std::vector<flatbuffers::Offset<void>> buffers, tensor_tables, op_tables, code_tables;
+  buffers.push_back(flatbuffers::Offset<void>(b.EndTable(b.StartTable())));
+  for (std::size_t i = 0; i < tensors.size(); ++i) {
+    uint32_t buffer = 0;
+    if (!tensors[i].data.empty()) {
+      auto data = b.CreateVector(reinterpret_cast<const uint8_t*>(tensors[i].data.data()), tensors[i].data.size() * 4);
+      auto start = b.StartTable();
+      b.AddOffset(slot(0), data);
+      buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+      buffer = uint32_t(buffers.size() - 1);
+    }
+    auto shape = b.CreateVector(tensors[i].shape);
+    auto name = b.CreateString("t" + std::to_string(i));
+    auto start = b.StartTable();
+    b.AddOffset(slot(0), shape);
+    b.AddElement<uint32_t>(slot(2), buffer, 0);
+    b.AddOffset(slot(3), name);
+    tensor_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+  }
+  for (std::size_t k = 0; k < ops.size(); ++k) {
+    auto in = b.CreateVector(ops[k].inputs), out = b.CreateVector(ops[k].outputs);
+    flatbuffers::Offset<void> options;
+    if (ops[k].activation_slot >= 0) {
+      auto start = b.StartTable();
+      b.AddElement<int8_t>(slot(ops[k].activation_slot), ops[k].activation, 0);
+      options = flatbuffers::Offset<void>(b.EndTable(start));
+    }
+    auto start = b.StartTable();
+    b.AddElement<uint32_t>(slot(0), uint32_t(k), 0);
+    b.AddOffset(slot(1), in);
+    b.AddOffset(slot(2), out);
+    if (ops[k].activation_slot >= 0) b.AddOffset(slot(4), options);
+    op_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+    auto code_start = b.StartTable();
+    b.AddElement<int8_t>(slot(0), int8_t(std::min(ops[k].code, 127)), 0);
+    b.AddElement<int32_t>(slot(3), ops[k].code, 0);
+    code_tables.push_back(flatbuffers::Offset<void>(b.EndTable(code_start)));
+  }
+  auto tensor_vec = b.CreateVector(tensor_tables), op_vec = b.CreateVector(op_tables);
+  auto g_in = b.CreateVector(std::vector<int32_t>{input}), g_out = b.CreateVector(std::vector<int32_t>{output});
+  auto g_start = b.StartTable();
+  b.AddOffset(slot(0), tensor_vec);
+  b.AddOffset(slot(1), g_in);
+  b.AddOffset(slot(2), g_out);
+  b.AddOffset(slot(3), op_vec);
+  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
+  auto codes = b.CreateVector(code_tables);
+  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
+  auto buffer_vec = b.CreateVector(buffers);
+  auto m_start = b.StartTable();
+  b.AddElement<uint32_t>(slot(0), 3, 0);
+  b.AddOffset(slot(1), codes);
+  b.AddOffset(slot(2), graphs);
+  b.AddOffset(slot(4), buffer_vec);
+  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
+  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+}
+
 class TfliteEngine : public test::VulkanTest {};
+
+// conv A -> conv B -> ADD(B, A) -> PRELU: B's GEMM takes A as its residual
+// and the PReLU in its epilogue. When the ADD's other operand is computed
+// after B (by conv C), C takes the ADD instead; when B's output is read twice
+// (ADD(B, B)) nothing is fused. All three match a CPU reference on NHWC.
+TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
+  constexpr int32_t kAdd = 0, kConv = 3, kPrelu = 54;
+  const int32_t H = 4, W = 5, C = 3, D = 8;
+  std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 61);
+  std::vector<float> wa = test::random_floats(std::size_t(D) * C, 62), ba = test::random_floats(D, 63);
+  std::vector<float> wb = test::random_floats(std::size_t(D) * D, 64), bb = test::random_floats(D, 65);
+  std::vector<float> wc = test::random_floats(std::size_t(D) * D, 66), bc = test::random_floats(D, 67);
+  std::vector<float> alpha = test::random_floats(D, 68);
+  // 1x1 convolution on NHWC: y[p][o] = b[o] + sum_c w[o][c] x[p][c].
+  auto conv1x1 = [&](const std::vector<float>& in, int32_t cin, const std::vector<float>& w, const std::vector<float>& bias) {
+    std::vector<float> y(std::size_t(H) * W * D);
+    for (int32_t p = 0; p < H * W; ++p)
+      for (int32_t o = 0; o < D; ++o) {
+        double v = bias[o];
+        for (int32_t c = 0; c < cin; ++c) v += double(w[o * cin + c]) * in[p * cin + c];
+        y[p * D + o] = float(v);
+      }
+    return y;
+  };
+  const std::vector<int32_t> image = {1, H, W, D};
+  auto prelu_ref = [&](std::vector<float> v) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] < 0) v[i] *= alpha[i % D];
+    return v;
+  };
+  Gemm gemm(ctx());
+  auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, int32_t out, std::size_t& dispatches) {
+    TfliteNetwork net(ctx(), gemm, tflite::parse_tflite(graph_model(t, ops, 0, out), "fusion.tflite"));
+    std::vector<float> y = net.run({x})[0];
+    dispatches = net.sequence().dispatch_count();
+    return y;
+  };
+  const std::vector<float> a = conv1x1(x, C, wa, ba), bconv = conv1x1(a, D, wb, bb);
+  // Tensors: 0 x, 1-2 conv A weights/bias, 3 a, 4-5 conv B, 6 b, 7 c = b + a, 8 alpha, 9 y.
+  std::vector<GraphTensor> t = {{{1, H, W, C}, {}}, {{D, 1, 1, C}, wa}, {{D}, ba}, {image, {}},
+                                {{D, 1, 1, D}, wb}, {{D}, bb},        {image, {}}, {image, {}},
+                                {{1, 1, D}, alpha}, {image, {}}};
+  std::vector<GraphOp> fused_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
+                                    {kAdd, {6, 3}, {7}, 0, 0}, {kPrelu, {7, 8}, {9}}};
+  std::size_t fused_dispatches = 0, plain_dispatches = 0;
+  std::vector<float> got = run(t, fused_ops, 9, fused_dispatches);
+  std::vector<float> want(a.size());
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + a[i];
+  want = prelu_ref(want);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(fused_dispatches, 2u) << "conv A, and conv B with the ADD and the PRELU";
+  // c = b + d with d = conv C(a) recorded after B: C takes the ADD (b is ready by then).
+  t.push_back({{D, 1, 1, D}, wc});  // 10
+  t.push_back({{D}, bc});           // 11
+  t.push_back({image, {}});         // 12: d
+  std::vector<GraphOp> later_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
+                                    {kConv, {3, 10, 11}, {12}, 3, 0}, {kAdd, {6, 12}, {7}, 0, 0},
+                                    {kPrelu, {7, 8}, {9}}};
+  std::size_t later_dispatches = 0;
+  got = run(t, later_ops, 9, later_dispatches);
+  const std::vector<float> d = conv1x1(a, D, wc, bc);
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + d[i];
+  want = prelu_ref(want);
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(later_dispatches, 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
+  // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
+  std::vector<GraphOp> plain_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
+                                    {kAdd, {6, 6}, {7}, 0, 0}, {kPrelu, {7, 8}, {9}}};
+  got = run(t, plain_ops, 9, plain_dispatches);
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
+  want = prelu_ref(want);
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(plain_dispatches, 4u) << "nothing fused";
+}
 
 TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
   Gemm gemm(ctx());
