@@ -139,161 +139,50 @@ TEST(TfliteReader, CorruptedBytesNeverCrash) {
   EXPECT_GT(rejected, 30);
 }
 
-// A minimal model built with libflatbuffers: one operator `code` from a
-// [1,4] float input to a [1,4] output.
-std::string one_operator_model(int32_t code) {
-  flatbuffers::FlatBufferBuilder b;
-  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
-  auto tensor = [&](const char* name, uint32_t buffer) {
-    auto shape = b.CreateVector(std::vector<int32_t>{1, 4});
-    auto n = b.CreateString(name);
-    auto start = b.StartTable();
-    b.AddOffset(slot(0), shape);
-    b.AddElement<uint32_t>(slot(2), buffer, 0);
-    b.AddOffset(slot(3), n);
-    return flatbuffers::Offset<void>(b.EndTable(start));
-  };
-  std::vector<flatbuffers::Offset<void>> tensors = {tensor("x", 0), tensor("y", 0)};
-  auto tensor_vec = b.CreateVector(tensors);
-  auto op_in = b.CreateVector(std::vector<int32_t>{0}), op_out = b.CreateVector(std::vector<int32_t>{1});
-  auto op_start = b.StartTable();
-  b.AddOffset(slot(1), op_in);
-  b.AddOffset(slot(2), op_out);
-  auto op = flatbuffers::Offset<void>(b.EndTable(op_start));
-  auto ops = b.CreateVector(std::vector<flatbuffers::Offset<void>>{op});
-  auto g_in = b.CreateVector(std::vector<int32_t>{0}), g_out = b.CreateVector(std::vector<int32_t>{1});
-  auto g_start = b.StartTable();
-  b.AddOffset(slot(0), tensor_vec);
-  b.AddOffset(slot(1), g_in);
-  b.AddOffset(slot(2), g_out);
-  b.AddOffset(slot(3), ops);
-  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
-  auto code_start = b.StartTable();
-  b.AddElement<int8_t>(slot(0), int8_t(std::min(code, 127)), 0);
-  b.AddElement<int32_t>(slot(3), code, 0);
-  auto opcode = flatbuffers::Offset<void>(b.EndTable(code_start));
-  auto buf_start = b.StartTable();
-  auto empty_buffer = flatbuffers::Offset<void>(b.EndTable(buf_start));
-  auto codes = b.CreateVector(std::vector<flatbuffers::Offset<void>>{opcode});
-  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
-  auto buffers = b.CreateVector(std::vector<flatbuffers::Offset<void>>{empty_buffer});
-  auto m_start = b.StartTable();
-  b.AddElement<uint32_t>(slot(0), 3, 0);
-  b.AddOffset(slot(1), codes);
-  b.AddOffset(slot(2), graphs);
-  b.AddOffset(slot(4), buffers);
-  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
-  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
-}
-
-TEST(TfliteReader, UnsupportedOperatorIsNamed) {
-  try {
-    tflite::parse_tflite(one_operator_model(25), "softmax.tflite");
-    ADD_FAILURE() << "SOFTMAX was accepted";
-  } catch (const io::FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("SOFTMAX"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("softmax.tflite"), std::string::npos) << e.what();
-  }
-}
-
-// A STRIDED_SLICE model: input x (float, `in_shape`), constant int32 begin,
-// end and strides, output y (`out_shape`), with the given masks.
-std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std::vector<int32_t>& out_shape,
-                                const std::vector<int32_t>& begin, const std::vector<int32_t>& end,
-                                const std::vector<int32_t>& strides, int begin_mask, int end_mask, int shrink_mask) {
-  flatbuffers::FlatBufferBuilder b;
-  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
-  auto tensor = [&](const char* name, const std::vector<int32_t>& shape, int8_t type, uint32_t buffer) {
-    auto sh = b.CreateVector(shape);
-    auto n = b.CreateString(name);
-    auto start = b.StartTable();
-    b.AddOffset(slot(0), sh);
-    b.AddElement<int8_t>(slot(1), type, 0);
-    b.AddElement<uint32_t>(slot(2), buffer, 0);
-    b.AddOffset(slot(3), n);
-    return flatbuffers::Offset<void>(b.EndTable(start));
-  };
-  const int32_t rank = int32_t(in_shape.size());
-  std::vector<flatbuffers::Offset<void>> tensors = {tensor("x", in_shape, 0, 0), tensor("begin", {rank}, 2, 1),
-                                                    tensor("end", {rank}, 2, 2), tensor("strides", {rank}, 2, 3),
-                                                    tensor("y", out_shape, 0, 0)};
-  auto tensor_vec = b.CreateVector(tensors);
-  auto opt_start = b.StartTable();
-  b.AddElement<int32_t>(slot(0), begin_mask, 0);
-  b.AddElement<int32_t>(slot(1), end_mask, 0);
-  b.AddElement<int32_t>(slot(4), shrink_mask, 0);
-  auto options = flatbuffers::Offset<void>(b.EndTable(opt_start));
-  auto op_in = b.CreateVector(std::vector<int32_t>{0, 1, 2, 3}), op_out = b.CreateVector(std::vector<int32_t>{4});
-  auto op_start = b.StartTable();
-  b.AddOffset(slot(1), op_in);
-  b.AddOffset(slot(2), op_out);
-  b.AddElement<uint8_t>(slot(3), 32, 0);  // StridedSliceOptions in the BuiltinOptions union
-  b.AddOffset(slot(4), options);
-  auto op = flatbuffers::Offset<void>(b.EndTable(op_start));
-  auto ops = b.CreateVector(std::vector<flatbuffers::Offset<void>>{op});
-  auto g_in = b.CreateVector(std::vector<int32_t>{0}), g_out = b.CreateVector(std::vector<int32_t>{4});
-  auto g_start = b.StartTable();
-  b.AddOffset(slot(0), tensor_vec);
-  b.AddOffset(slot(1), g_in);
-  b.AddOffset(slot(2), g_out);
-  b.AddOffset(slot(3), ops);
-  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
-  auto code_start = b.StartTable();
-  b.AddElement<int8_t>(slot(0), 45, 0);
-  b.AddElement<int32_t>(slot(3), 45, 0);
-  auto opcode = flatbuffers::Offset<void>(b.EndTable(code_start));
-  std::vector<flatbuffers::Offset<void>> buffers;
-  buffers.push_back(flatbuffers::Offset<void>(b.EndTable(b.StartTable())));
-  for (const auto* v : {&begin, &end, &strides}) {
-    auto data = b.CreateVector(reinterpret_cast<const uint8_t*>(v->data()), v->size() * 4);
-    auto start = b.StartTable();
-    b.AddOffset(slot(0), data);
-    buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
-  }
-  auto codes = b.CreateVector(std::vector<flatbuffers::Offset<void>>{opcode});
-  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
-  auto buffer_vec = b.CreateVector(buffers);
-  auto m_start = b.StartTable();
-  b.AddElement<uint32_t>(slot(0), 3, 0);
-  b.AddOffset(slot(1), codes);
-  b.AddOffset(slot(2), graphs);
-  b.AddOffset(slot(4), buffer_vec);
-  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
-  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
-}
-
-// A graph of float tensors (constant ones carry data) and operators, each
-// with an optional options table of int8 fields (the fused activation) —
-// enough for CONV_2D, ADD and PRELU.
+// A graph built as a .tflite with libflatbuffers: tensors (constant ones
+// carry float or int32 data) and operators, each with an optional options
+// table of scalar fields — enough for the operators these tests build.
 struct GraphTensor {
   std::vector<int32_t> shape;
-  std::vector<float> data;  // empty: computed
+  std::vector<float> floats;  // constant float data; empty and no ints: computed
+  std::vector<int32_t> ints;  // constant int32 data (the tensor is INT32)
+};
+struct OptionField {
+  int slot;
+  int32_t value;
+  bool int8 = false;  // an int8 field (a fused activation), else int32
 };
 struct GraphOp {
   int32_t code;
   std::vector<int32_t> inputs, outputs;
-  int8_t activation_slot = -1, activation = 0;  // options field holding the fused activation
+  std::vector<OptionField> options;
+  uint8_t options_type = 0;  // the BuiltinOptions union tag, where the reader needs none it may stay 0
 };
 
-std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vector<GraphOp>& ops, int32_t input,
-                        int32_t output) {
+std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vector<GraphOp>& ops,
+                        const std::vector<int32_t>& inputs, const std::vector<int32_t>& outputs) {
   flatbuffers::FlatBufferBuilder b;
   auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
   std::vector<flatbuffers::Offset<void>> buffers, tensor_tables, op_tables, code_tables;
   buffers.push_back(flatbuffers::Offset<void>(b.EndTable(b.StartTable())));
   for (std::size_t i = 0; i < tensors.size(); ++i) {
+    const GraphTensor& t = tensors[i];
     uint32_t buffer = 0;
-    if (!tensors[i].data.empty()) {
-      auto data = b.CreateVector(reinterpret_cast<const uint8_t*>(tensors[i].data.data()), tensors[i].data.size() * 4);
+    if (!t.floats.empty() || !t.ints.empty()) {
+      const auto* bytes = t.ints.empty() ? reinterpret_cast<const uint8_t*>(t.floats.data())
+                                         : reinterpret_cast<const uint8_t*>(t.ints.data());
+      auto data = b.CreateVector(bytes, (t.ints.empty() ? t.floats.size() : t.ints.size()) * 4);
       auto start = b.StartTable();
       b.AddOffset(slot(0), data);
       buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
       buffer = uint32_t(buffers.size() - 1);
     }
-    auto shape = b.CreateVector(tensors[i].shape);
-    auto name = b.CreateString("t" + std::to_string(i));
+    auto shape = b.CreateVector(t.shape);
+    // (not "t" + std::to_string(i): GCC 12 reports a false -Wrestrict on it)
+    auto name = b.CreateString(std::to_string(i).insert(0, 1, 't'));
     auto start = b.StartTable();
     b.AddOffset(slot(0), shape);
+    b.AddElement<int8_t>(slot(1), t.ints.empty() ? 0 : 2, 0);  // FLOAT32 or INT32
     b.AddElement<uint32_t>(slot(2), buffer, 0);
     b.AddOffset(slot(3), name);
     tensor_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
@@ -301,16 +190,20 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
   for (std::size_t k = 0; k < ops.size(); ++k) {
     auto in = b.CreateVector(ops[k].inputs), out = b.CreateVector(ops[k].outputs);
     flatbuffers::Offset<void> options;
-    if (ops[k].activation_slot >= 0) {
+    if (!ops[k].options.empty()) {
       auto start = b.StartTable();
-      b.AddElement<int8_t>(slot(ops[k].activation_slot), ops[k].activation, 0);
+      for (const OptionField& f : ops[k].options) {
+        if (f.int8) b.AddElement<int8_t>(slot(f.slot), int8_t(f.value), 0);
+        else b.AddElement<int32_t>(slot(f.slot), f.value, 0);
+      }
       options = flatbuffers::Offset<void>(b.EndTable(start));
     }
     auto start = b.StartTable();
     b.AddElement<uint32_t>(slot(0), uint32_t(k), 0);
     b.AddOffset(slot(1), in);
     b.AddOffset(slot(2), out);
-    if (ops[k].activation_slot >= 0) b.AddOffset(slot(4), options);
+    b.AddElement<uint8_t>(slot(3), ops[k].options_type, 0);
+    if (!ops[k].options.empty()) b.AddOffset(slot(4), options);
     op_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
     auto code_start = b.StartTable();
     b.AddElement<int8_t>(slot(0), int8_t(std::min(ops[k].code, 127)), 0);
@@ -318,7 +211,7 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
     code_tables.push_back(flatbuffers::Offset<void>(b.EndTable(code_start)));
   }
   auto tensor_vec = b.CreateVector(tensor_tables), op_vec = b.CreateVector(op_tables);
-  auto g_in = b.CreateVector(std::vector<int32_t>{input}), g_out = b.CreateVector(std::vector<int32_t>{output});
+  auto g_in = b.CreateVector(inputs), g_out = b.CreateVector(outputs);
   auto g_start = b.StartTable();
   b.AddOffset(slot(0), tensor_vec);
   b.AddOffset(slot(1), g_in);
@@ -335,6 +228,33 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
   b.AddOffset(slot(4), buffer_vec);
   b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
   return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+}
+
+// One operator `code` from a [1,4] float input to a [1,4] output.
+std::string one_operator_model(int32_t code) {
+  return graph_model({{{1, 4}}, {{1, 4}}}, {{code, {0}, {1}}}, {0}, {1});
+}
+
+TEST(TfliteReader, UnsupportedOperatorIsNamed) {
+  try {
+    tflite::parse_tflite(one_operator_model(25), "softmax.tflite");
+    ADD_FAILURE() << "SOFTMAX was accepted";
+  } catch (const io::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("SOFTMAX"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("softmax.tflite"), std::string::npos) << e.what();
+  }
+}
+// A STRIDED_SLICE model: input x (float, `in_shape`), constant int32 begin,
+// end and strides, output y (`out_shape`), with the given masks.
+std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std::vector<int32_t>& out_shape,
+                                const std::vector<int32_t>& begin, const std::vector<int32_t>& end,
+                                const std::vector<int32_t>& strides, int begin_mask, int end_mask, int shrink_mask) {
+  const int32_t rank = int32_t(in_shape.size());
+  const std::vector<GraphTensor> tensors = {
+      {in_shape}, {{rank}, {}, begin}, {{rank}, {}, end}, {{rank}, {}, strides}, {out_shape}};
+  // StridedSliceOptions (union tag 32): begin_mask, end_mask, shrink_axis_mask in fields 0, 1 and 4.
+  const GraphOp slice{45, {0, 1, 2, 3}, {4}, {{0, begin_mask}, {1, end_mask}, {4, shrink_mask}}, 32};
+  return graph_model(tensors, {slice}, {0}, {4});
 }
 
 class TfliteEngine : public test::VulkanTest {};
@@ -370,7 +290,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
   };
   Gemm gemm(ctx());
   auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, int32_t out, std::size_t& dispatches) {
-    TfliteNetwork net(ctx(), gemm, tflite::parse_tflite(graph_model(t, ops, 0, out), "fusion.tflite"));
+    TfliteNetwork net(ctx(), gemm, tflite::parse_tflite(graph_model(t, ops, {0}, {out}), "fusion.tflite"));
     std::vector<float> y = net.run({x})[0];
     dispatches = net.sequence().dispatch_count();
     return y;
@@ -380,8 +300,11 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
   std::vector<GraphTensor> t = {{{1, H, W, C}, {}}, {{D, 1, 1, C}, wa}, {{D}, ba}, {image, {}},
                                 {{D, 1, 1, D}, wb}, {{D}, bb},        {image, {}}, {image, {}},
                                 {{1, 1, D}, alpha}, {image, {}}};
-  std::vector<GraphOp> fused_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
-                                    {kAdd, {6, 3}, {7}, 0, 0}, {kPrelu, {7, 8}, {9}}};
+  // Each CONV_2D and ADD with its options table (fused activation: none).
+  auto conv = [](std::vector<int32_t> in, int32_t out) { return GraphOp{kConv, in, {out}, {{3, 0, true}}}; };
+  auto add = [](int32_t a, int32_t b, int32_t out) { return GraphOp{kAdd, {a, b}, {out}, {{0, 0, true}}}; };
+  const GraphOp prelu{kPrelu, {7, 8}, {9}};
+  std::vector<GraphOp> fused_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 3, 7), prelu};
   std::size_t fused_dispatches = 0, plain_dispatches = 0;
   std::vector<float> got = run(t, fused_ops, 9, fused_dispatches);
   std::vector<float> want(a.size());
@@ -394,9 +317,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
   t.push_back({{D, 1, 1, D}, wc});  // 10
   t.push_back({{D}, bc});           // 11
   t.push_back({image, {}});         // 12: d
-  std::vector<GraphOp> later_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
-                                    {kConv, {3, 10, 11}, {12}, 3, 0}, {kAdd, {6, 12}, {7}, 0, 0},
-                                    {kPrelu, {7, 8}, {9}}};
+  std::vector<GraphOp> later_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), conv({3, 10, 11}, 12), add(6, 12, 7), prelu};
   std::size_t later_dispatches = 0;
   got = run(t, later_ops, 9, later_dispatches);
   const std::vector<float> d = conv1x1(a, D, wc, bc);
@@ -405,8 +326,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
   for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
   EXPECT_EQ(later_dispatches, 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
   // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
-  std::vector<GraphOp> plain_ops = {{kConv, {0, 1, 2}, {3}, 3, 0}, {kConv, {3, 4, 5}, {6}, 3, 0},
-                                    {kAdd, {6, 6}, {7}, 0, 0}, {kPrelu, {7, 8}, {9}}};
+  std::vector<GraphOp> plain_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 6, 7), prelu};
   got = run(t, plain_ops, 9, plain_dispatches);
   for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
   want = prelu_ref(want);
