@@ -47,20 +47,10 @@ layout(push_constant) uniform Params {
 } p;
 
 #include "activation.glsl"
-#include "quotient.glsl"
+#define LANE_PIXELS TN
+#include "c4_receptive_field.glsl"
 
 float acc[R * gl_WorkGroupSize.x][TN];  // acc[i][j]: output channel m0 + i, pixel n0 + j*S
-
-// Tap (ky, kx)'s input texel per pixel of the lane, and 0 for pixels in the padding.
-void tap_texels(uint ky, uint kx, int x_origin[TN], int y_origin[TN], int image_base[TN], out int texel[TN],
-                out float inside[TN]) {
-  for (uint j = 0; j < TN; ++j) {
-    const int iy = y_origin[j] + int(ky * p.dh), ix = x_origin[j] + int(kx * p.dw);
-    const bool ok = iy >= 0 && iy < int(p.H) && ix >= 0 && ix < int(p.W);
-    texel[j] = ok ? image_base[j] + iy * int(p.W) + ix : 0;
-    inside[j] = ok ? 1.0 : 0.0;
-  }
-}
 
 // acc += W[rows][quad q] x X[channel quad c4][the lane's pixels at this tap]
 // (a macro: written as a function with array parameters it ran slower).
@@ -90,14 +80,8 @@ void main() {
   // Where each of the lane's pixels reads its receptive field (columns past
   // the end are clamped and their results dropped).
   int x_origin[TN], y_origin[TN], image_base[TN];
-  for (uint j = 0; j < TN; ++j) {
-    const uint column = min(n0 + j * S, columns - 1u);
-    const uint row = quotient(column, p.Wo), n = quotient(row, p.Ho);
-    const uint ox = column - row * p.Wo, oy = row - n * p.Ho;
-    x_origin[j] = int(ox * p.sw) - p.pw;
-    y_origin[j] = int(oy * p.sh) - p.ph;
-    image_base[j] = int(n * p.H * p.W);
-  }
+  for (uint j = 0; j < TN; ++j)
+    pixel_origin(min(n0 + j * S, columns - 1u), x_origin[j], y_origin[j], image_base[j]);
   int w_row[R];  // texel of W[m0 + r*S + lane][q = 0]
   for (uint r = 0; r < R; ++r) w_row[r] = int((gl_WorkGroupID.x * R + r) * quads * S + lane);
   for (uint i = 0; i < R * S; ++i)

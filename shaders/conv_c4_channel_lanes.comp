@@ -36,22 +36,13 @@ layout(push_constant) uniform Params {
 } p;
 
 #include "activation.glsl"
-#include "quotient.glsl"
 
 const uint S = gl_WorkGroupSize.x;
 const uint F = (P + S - 1) / S;  // input fetches per quad
 float acc[4][P];                 // acc[c][i]: output channel m0 + 4*lane + c, pixel n0 + i
 
-// Tap (ky, kx)'s input texel for each pixel the lane fetches, and 0 in the padding.
-void tap_texels(uint ky, uint kx, int x_origin[F], int y_origin[F], int image_base[F], out int texel[F],
-                out float inside[F]) {
-  for (uint f = 0; f < F; ++f) {
-    const int iy = y_origin[f] + int(ky * p.dh), ix = x_origin[f] + int(kx * p.dw);
-    const bool ok = iy >= 0 && iy < int(p.H) && ix >= 0 && ix < int(p.W);
-    texel[f] = ok ? image_base[f] + iy * int(p.W) + ix : 0;
-    inside[f] = ok ? 1.0 : 0.0;
-  }
-}
+#define LANE_PIXELS F
+#include "c4_receptive_field.glsl"
 
 // acc += W[the lane's four channels][quad q] x X[channel quad c4][the tile's pixels at this tap].
 #define ACCUMULATE_QUAD(q, c4)                                                                     \
@@ -78,14 +69,8 @@ void main() {
   // Where each pixel the lane fetches reads its receptive field (pixels past
   // the tile or the end are clamped; their products are never stored).
   int x_origin[F], y_origin[F], image_base[F];
-  for (uint f = 0; f < F; ++f) {
-    const uint column = min(n0 + min(lane + f * S, P - 1u), columns - 1u);
-    const uint row = quotient(column, p.Wo), n = quotient(row, p.Ho);
-    const uint ox = column - row * p.Wo, oy = row - n * p.Ho;
-    x_origin[f] = int(ox * p.sw) - p.pw;
-    y_origin[f] = int(oy * p.sh) - p.ph;
-    image_base[f] = int(n * p.H * p.W);
-  }
+  for (uint f = 0; f < F; ++f)
+    pixel_origin(min(n0 + min(lane + f * S, P - 1u), columns - 1u), x_origin[f], y_origin[f], image_base[f]);
   // Texel of W[m][q = 0] for the lane's channels m = m0 + 4*lane + c (blocks of S channels).
   int w_texel[4];
   for (uint c = 0; c < 4; ++c) {
