@@ -5,11 +5,11 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
-#include <random>
 
 #include "compute/context.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/sequence.hpp"
+#include "bench/random_floats.hpp"
 
 namespace {
 
@@ -20,13 +20,7 @@ Context& context() {
   return ctx;
 }
 
-std::vector<float> random_floats(std::size_t n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> d(0, 0.05f);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+using bench::random_floats;
 
 // args: cin, cout, kernel, stride, input size, residual
 void conv_c4(benchmark::State& state) {

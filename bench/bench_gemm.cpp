@@ -6,7 +6,6 @@
 
 #include <Eigen/Dense>
 #include <memory>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,7 @@
 #include "compute/gemm.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
+#include "bench/random_floats.hpp"
 
 namespace {
 
@@ -29,13 +29,7 @@ struct Shape {
   uint32_t M, N, K;
 };
 
-std::vector<float> random_floats(std::size_t n) {
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<float> d(-1.f, 1.f);
-  std::vector<float> v(n);
-  for (float& x : v) x = d(rng);
-  return v;
-}
+std::vector<float> random_floats(std::size_t n) { return vkm::bench::random_floats(n, 42); }
 
 void set_flops(benchmark::State& state, const Shape& s) {
   state.counters["GFLOP/s"] =
