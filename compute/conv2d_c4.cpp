@@ -1,8 +1,10 @@
 #include "compute/conv2d_c4.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "compute/context.hpp"
@@ -36,6 +38,19 @@ struct LayoutPush {
 
 uint32_t ceil_div(uint64_t a, uint64_t b) { return uint32_t((a + b - 1) / b); }
 
+// A whole number in [lo, hi] written alone (no sign, no trailing text), or nothing.
+std::optional<uint32_t> whole_number(const std::string& text, uint32_t lo, uint32_t hi) {
+  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const unsigned long x = std::stoul(text, &used);
+    if (used != text.size() || x < lo || x > hi) return std::nullopt;
+    return uint32_t(x);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
 Groups grid(Context& ctx, uint64_t invocations) { return spread_groups(ctx.device().info(), invocations); }
 
 void need(const Tensor& t, uint64_t floats, const std::string& what) {
@@ -57,14 +72,9 @@ ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
     t.r = std::max(1u, 16u / t.s);
   }
   if (const char* env = std::getenv("VKMOCAP_CONV_C4_PIXELS")) {
-    try {
-      std::size_t used = 0;
-      const unsigned long p = std::stoul(env, &used);
-      if (p > 64 || env[used] != '\0' || env[0] == '-') throw std::out_of_range("");
-      t.p = uint32_t(p);
-    } catch (...) {
-      throw Error(std::string("bad VKMOCAP_CONV_C4_PIXELS '") + env + "' (want pixels per tile, 0 to 64)");
-    }
+    const std::optional<uint32_t> pixels = whole_number(env, 0, 64);
+    if (!pixels) throw Error(std::string("bad VKMOCAP_CONV_C4_PIXELS '") + env + "' (want pixels per tile, 0 to 64)");
+    t.p = *pixels;
   }
   return t;
 }
@@ -75,7 +85,7 @@ uint32_t ConvC4Tile::channel_lane_pixels(uint64_t columns, uint32_t cout) const 
   // of 12 to 16 pixels: one input fetch per lane at 16 lanes, at most 64
   // accumulators, and below 12 the weight fetches (four per lane and quad)
   // dominate (49 pixels as 7 tiles of 7 measured slower than conv_c4).
-  auto padded = [](uint64_t n, uint64_t tile) { return (n + tile - 1) / tile * tile; };
+  auto padded = [](uint64_t n, uint64_t tile) { return uint64_t(ceil_div(n, tile)) * tile; };
   const uint64_t conv_c4_work = padded(cout, s * r) * padded(columns, s * tn);
   uint32_t best = 0;
   uint64_t best_work = conv_c4_work;
@@ -90,14 +100,12 @@ ConvC4Tile ConvC4Tile::parse(const std::string& text) {
   std::vector<uint32_t> v;
   std::stringstream ss(text);
   for (std::string part; std::getline(ss, part, ':');) {
-    try {
-      const unsigned long x = std::stoul(part);
-      if (x == 0 || x > 64) throw std::out_of_range("");
-      v.push_back(uint32_t(x));
-    } catch (...) {
+    const std::optional<uint32_t> x = whole_number(part, 1, 64);
+    if (!x) {
       v.clear();
       break;
     }
+    v.push_back(*x);
   }
   if (v.size() != 3 || v[0] % 4 != 0) throw Error("bad C4 convolution tile '" + text + "' (want S:R:TN, S a multiple of 4)");
   return {v[0], v[1], v[2]};

@@ -219,6 +219,8 @@ TEST(ConvC4TileTest, EnvironmentOverridesAreCheckedAndApplied) {
   ::unsetenv("VKMOCAP_CONV_C4_PIXELS");
   EXPECT_EQ(ConvC4Tile::for_device(device).p, ConvC4Tile::kAutoPixels);
   EXPECT_EQ(ConvC4Tile::for_device(device).describe(), "16:1:2");
+  EXPECT_EQ(ConvC4Tile::parse("8:2:2").describe(), "8:2:2");
+  for (const char* bad : {"8x:1:2", "16:1", "6:1:2", "16:0:2", "16:1:-2"}) EXPECT_THROW(ConvC4Tile::parse(bad), Error) << bad;
 }
 
 class PoolTest : public test::VulkanTest {};
