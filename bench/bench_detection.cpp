@@ -12,10 +12,10 @@
 
 #include "compute/context.hpp"
 #include "compute/gemm.hpp"
-#include "host/body_fitter.hpp"
-#include "host/holistic_detector.hpp"
-#include "models/npz.hpp"
-#include "models/tflite_network.hpp"
+#include "host/fit/body_fitter.hpp"
+#include "host/detect/holistic_detector.hpp"
+#include "models/formats/npz.hpp"
+#include "models/tflite/network.hpp"
 #include "smplx/model.hpp"
 
 namespace {
@@ -32,9 +32,9 @@ Gemm& gemm() {
 }
 
 void model_latency(benchmark::State& state, const std::string& name) {
-  models::TfliteNetwork net(context(), gemm(), tflite::read_tflite(VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite"));
-  const io::NpzFile golden = io::read_npz(VKMOCAP_SOURCE_DIR "/../shared/golden/mediapipe/" + name + "__messi5.npz");
-  const io::NpyArray& input = golden.at(net.model().tensor(net.model().inputs[0]).name);
+  models::tflite::Network net(context(), gemm(), formats::tflite::read_tflite(VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite"));
+  const formats::NpzFile golden = formats::read_npz(VKMOCAP_SOURCE_DIR "/../shared/golden/mediapipe/" + name + "__messi5.npz");
+  const formats::NpyArray& input = golden.at(net.model().tensor(net.model().inputs[0]).name);
   const std::vector<float> x(input.values.begin(), input.values.end());
   net.run({x});  // pipelines built
   for (auto _ : state) benchmark::DoNotOptimize(net.run({x}));
@@ -43,7 +43,7 @@ void model_latency(benchmark::State& state, const std::string& name) {
 }
 
 void detect_frame(benchmark::State& state, const std::string& file, bool video) {
-  host::HolisticDetector detector(context(), gemm(), {VKMOCAP_SOURCE_DIR "/data/mediapipe"});
+  host::detect::HolisticDetector detector(context(), gemm(), {VKMOCAP_SOURCE_DIR "/data/mediapipe"});
   cv::Mat frame;
   if (video) cv::VideoCapture("/usr/share/doc/opencv-doc/examples/data/" + file).read(frame);
   else frame = cv::imread("/usr/share/doc/opencv-doc/examples/data/" + file);
@@ -54,19 +54,19 @@ void detect_frame(benchmark::State& state, const std::string& file, bool video) 
 
 void fit_person(benchmark::State& state) {
   static const smplx::Model model = smplx::load_model(VKMOCAP_SOURCE_DIR "/data/smplx_default.npz");
-  host::BodyFitter fitter(model);
-  host::CopyPasteResult truth{};
+  host::fit::BodyFitter fitter(model);
+  host::BodyParams truth{};
   truth.global_orient = {3.1f, 0.2f, 0};
   truth.body_pose.setZero(), truth.left_hand_pose.setZero(), truth.right_hand_pose.setZero(), truth.betas.setZero();
   truth.body_pose.segment<3>(15 * 3) = Eigen::Vector3f(0, 0, -0.7f);  // left shoulder down
   truth.body_pose.segment<3>(16 * 3) = Eigen::Vector3f(0, 0, 0.7f);
   truth.body_pose.segment<3>(17 * 3) = Eigen::Vector3f(0, -0.5f, 0);
   const auto points = fitter.project(truth, {300, 250, 250});
-  host::FitInput in;
+  host::fit::FitInput in;
   in.keypoints.resize(host::kOpenPoseKeypoints);
   for (int k = 0; k < points.rows(); ++k)
-    in.keypoints[host::BodyFitter::keypoint_index(k)] = {float(points(k, 0)), float(points(k, 1)), 0.9f};
-  host::FitResult r;
+    in.keypoints[host::fit::BodyFitter::keypoint_index(k)] = {float(points(k, 0)), float(points(k, 1)), 0.9f};
+  host::fit::FitResult r;
   for (auto _ : state) r = fitter.fit(in);
   state.counters["iterations"] = r.iterations;
   state.counters["error_px"] = r.stage2_error_px;

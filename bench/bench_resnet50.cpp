@@ -24,12 +24,12 @@ namespace {
 using namespace vkm;
 
 // Random weights in the torchvision layout (batch-norm statistics near identity).
-io::StateDict random_weights() {
-  io::StateDict sd;
+formats::StateDict random_weights() {
+  formats::StateDict sd;
   std::mt19937 rng(5);
   std::normal_distribution<float> d(0, 0.02f);
   auto conv = [&](const std::string& name, int64_t cout, int64_t cin, int64_t k) {
-    io::TensorData t{"float32", {cout, cin, k, k}, std::vector<float>(std::size_t(cout * cin * k * k))};
+    formats::TensorData t{"float32", {cout, cin, k, k}, std::vector<float>(std::size_t(cout * cin * k * k))};
     for (float& v : t.values) v = d(rng);
     sd[name + ".weight"] = t;
   };

@@ -6,6 +6,7 @@
 #include "compute/context.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -88,14 +89,14 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
     const uint32_t max_z = ctx_.device().info().max_workgroup_count[2];
     const uint64_t runs = uint64_t((wo + run - 1) / run) * ho;
     if (uint64_t(s.cout) * n <= max_z && s.sw <= 4 && s.dw <= 4 && s.kw <= 7) {
-      seq.dispatch(ctx_.kernel("conv_depthwise"), {in(input), in(weights_), in(bias_), out(output)}, push,
+      seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise), {in(input), in(weights_), in(bias_), out(output)}, push,
                    {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, run, s.sw, s.dw});
       return;
     }
   }
   if (direct()) {
     if (residual) throw Error("Conv2d: a fused residual needs the GEMM path (groups = 1)");
-    seq.dispatch(ctx_.kernel("conv_direct"), {in(input), in(weights_), in(bias_), out(output)}, push,
+    seq.dispatch(ctx_.kernel(shaders::id::conv_direct), {in(input), in(weights_), in(bias_), out(output)}, push,
                  grid(ctx_, uint64_t(s.cout) * n * ho * wo));
     return;
   }
@@ -103,7 +104,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
   const Tensor* b = &input;
   if (!pointwise()) {
     if (!scratch || scratch->bytes() < scratch_floats(n, h, w) * 4) throw Error("Conv2d: scratch tensor too small");
-    seq.dispatch(ctx_.kernel("im2col"), {in(input), out(*scratch)}, push, grid(ctx_, columns));
+    seq.dispatch(ctx_.kernel(shaders::id::im2col), {in(input), out(*scratch)}, push, grid(ctx_, columns));
     b = scratch;
   }
   gemm_.record(seq, weights_, *b, &bias_, output, {s.cout, columns, K}, BiasMode::per_row, activation_, residual,
@@ -117,7 +118,7 @@ void record_pool2d(Context& ctx, Sequence& seq, const Tensor& input, const Tenso
   if (input.bytes() < std::size_t(c) * n * h * w * 4 || output.bytes() < std::size_t(c) * n * ho * wo * 4)
     throw Error("pooling: tensor smaller than the activation");
   ConvPush push{c, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), 1, 1, ho, wo, 0, c, c, 0, 0, 1};
-  seq.dispatch(ctx.kernel("pool2d"), {in(input), out(output)}, push, grid(ctx, uint64_t(c) * n * ho * wo),
+  seq.dispatch(ctx.kernel(shaders::id::pool2d), {in(input), out(output)}, push, grid(ctx, uint64_t(c) * n * ho * wo),
                {uint32_t(s.mode)});
 }
 

@@ -11,6 +11,7 @@
 #include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -172,13 +173,13 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   const Tensor& res = residual ? *residual : no_residual_;
   if (const uint32_t pixels = tile_.channel_lane_pixels(columns, s.cout)) {
     const Groups groups{ceil_div(s.cout, tile_.channel_lane_channels()), ceil_div(columns, pixels), 1};
-    seq.dispatch(ctx_.kernel("conv_c4_channel_lanes"),
+    seq.dispatch(ctx_.kernel(shaders::id::conv_c4_channel_lanes),
                  {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
                  {tile_.s, pixels, uint32_t(activation_), residual ? 1u : 0u});
     return;
   }
   const Groups groups{ceil_div(s.cout, tile_.s * tile_.r), ceil_div(columns, tile_.s * tile_.tn), 1};
-  seq.dispatch(ctx_.kernel("conv_c4"),
+  seq.dispatch(ctx_.kernel(shaders::id::conv_c4),
                {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
                {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u, uint32_t(activation_), residual ? 1u : 0u});
 }
@@ -186,7 +187,7 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
 void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
   need(in, uint64_t(c) * columns, "to_c4: input");
   need(out, uint64_t(c + 3) / 4 * 4 * columns, "to_c4: output");
-  seq.dispatch(ctx.kernel("to_c4"), {vkm::in(in), vkm::out(out)}, LayoutPush{c, columns},
+  seq.dispatch(ctx.kernel(shaders::id::to_c4), {vkm::in(in), vkm::out(out)}, LayoutPush{c, columns},
                grid(ctx, uint64_t(c + 3) / 4 * columns));
 }
 
@@ -194,7 +195,7 @@ void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor&
   if (c % 4 != 0) throw Error("from_c4: channels must be a multiple of 4");
   need(in, uint64_t(c) * columns, "from_c4: input");
   need(out, uint64_t(c) * columns, "from_c4: output");
-  seq.dispatch(ctx.kernel("from_c4"), {texels(in, 4), vkm::out(out)}, LayoutPush{c, columns},
+  seq.dispatch(ctx.kernel(shaders::id::from_c4), {texels(in, 4), vkm::out(out)}, LayoutPush{c, columns},
                grid(ctx, uint64_t(c / 4) * columns));
 }
 
@@ -207,7 +208,7 @@ void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Te
   need(input, uint64_t(c) * n * h * w, "pooling (C4): input");
   need(output, uint64_t(c) * n * ho * wo, "pooling (C4): output");
   PoolC4Push push{c / 4, n, h, w, s.kh, s.kw, s.sh, s.sw, int32_t(s.ph), int32_t(s.pw), ho, wo, plain_output ? 1u : 0u};
-  seq.dispatch(ctx.kernel("pool2d_c4"), {texels(input, 4), out(output), out(output)}, push,
+  seq.dispatch(ctx.kernel(shaders::id::pool2d_c4), {texels(input, 4), out(output), out(output)}, push,
                grid(ctx, uint64_t(c / 4) * n * ho * wo), {uint32_t(s.mode)});
 }
 

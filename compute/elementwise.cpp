@@ -6,6 +6,7 @@
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -27,7 +28,7 @@ void record_eltwise(Context& ctx, Sequence& seq, Op op, const Tensor& a, const T
   // `out` may alias an input: bind it read-write then, so the barrier logic sees one buffer.
   bool aliased = out.buffer() == a.buffer() || out.buffer() == b.buffer();
   Binding result = aliased ? inout(out) : vkm::out(out);
-  seq.dispatch(ctx.kernel("eltwise"), {in(a), in(b), result}, push, groups, {kWorkgroup});
+  seq.dispatch(ctx.kernel(shaders::id::eltwise), {in(a), in(b), result}, push, groups, {kWorkgroup});
 }
 
 }  // namespace

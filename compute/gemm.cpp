@@ -9,6 +9,7 @@
 #include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -164,21 +165,21 @@ void Gemm::record(Sequence& seq, const Tensor& a, const Tensor& b, const Tensor*
   if (v.kind == GemmVariant::Kind::quads && quads_fit) {
     QuadsPush qp{s.M, s.N, s.K, s.lda, s.ldb, s.ldc, static_cast<uint32_t>(bias_mode), static_cast<uint32_t>(activation)};
     Groups groups{ceil_div(s.M, v.tm), ceil_div(s.N, 4 * v.wg), 1};
-    seq.dispatch(context_.kernel("gemm_quads"),
+    seq.dispatch(context_.kernel(shaders::id::gemm_quads),
                  {texels(a, 4), texels(b, 4), texels(bias_tensor), out(c), texels(slopes), texels(residual_tensor, 4)}, qp,
                  groups, {v.wg, v.tm, prelu_spec, residual ? 1u : 0u});
   } else if (v.kind == GemmVariant::Kind::bcast || v.kind == GemmVariant::Kind::quads) {
     const uint32_t rows_per_lane = v.kind == GemmVariant::Kind::quads ? v.tn : v.tm;  // quads falls back to R = TN
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.wg * rows_per_lane), 1};
-    seq.dispatch(context_.kernel("gemm_bcast"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+    seq.dispatch(context_.kernel(shaders::id::gemm_bcast), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
                  push, groups, {v.wg, rows_per_lane, v.tn, prelu_spec});
   } else if (v.kind == GemmVariant::Kind::lanes) {
     Groups groups{ceil_div(s.N, v.wg * v.tn), ceil_div(s.M, v.tm), 1};
-    seq.dispatch(context_.kernel("gemm_lanes"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+    seq.dispatch(context_.kernel(shaders::id::gemm_lanes), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
                  push, groups, {v.wg, v.tm, v.tn, prelu_spec});
   } else {
     Groups groups{ceil_div(s.N, v.wx * v.t), ceil_div(s.M, v.wy * v.t), 1};
-    seq.dispatch(context_.kernel("gemm_tiled"), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
+    seq.dispatch(context_.kernel(shaders::id::gemm_tiled), {in(a), in(b), in(bias_tensor), out(c), in(residual_tensor), in(slopes)},
                  push, groups, {v.wx, v.wy, v.t, v.bk, prelu_spec});
   }
 }

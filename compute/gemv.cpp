@@ -6,6 +6,7 @@
 #include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -44,7 +45,7 @@ void Gemv::record(Sequence& seq, const Tensor& x, const Tensor& y, uint32_t N, A
   const uint32_t groups = (M_ + subgroup_ * kRowsPerLane - 1) / (subgroup_ * kRowsPerLane);
   for (uint32_t n0 = 0; n0 < N; n0 += kMaxColumnsPerDispatch) {
     const uint32_t columns = std::min(kMaxColumnsPerDispatch, N - n0);
-    seq.dispatch(ctx_.kernel("gemv"), {texels(weights_, 4), texels(x), texels(bias_), out(y)},
+    seq.dispatch(ctx_.kernel(shaders::id::gemv), {texels(weights_, 4), texels(x), texels(bias_), out(y)},
                  GemvPush{M_, K_, Kq_, N, N, n0, uint32_t(activation)}, {groups, 1, 1},
                  {subgroup_, kRowsPerLane, columns});
   }

@@ -6,6 +6,7 @@
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm {
 namespace {
@@ -41,7 +42,7 @@ void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Ten
   need(in, is.size(), "pad"), need(out, os.size(), "pad");
   LayoutPush p = push_for(is, os);
   p.c0 = int32_t(c0), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
-  seq.dispatch(ctx.kernel("pad"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+  seq.dispatch(ctx.kernel(shaders::id::pad), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
 }
 
 void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
@@ -50,7 +51,7 @@ void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is
   need(in, is.size(), "depth_to_space"), need(out, os.size(), "depth_to_space");
   LayoutPush p = push_for(is, os);
   p.block = b;
-  seq.dispatch(ctx.kernel("depth_to_space"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+  seq.dispatch(ctx.kernel(shaders::id::depth_to_space), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
 }
 
 void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
@@ -65,21 +66,21 @@ void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw i
   };
   p.scale_y = scale(is.h, oh), p.scale_x = scale(is.w, ow);
   p.half_pixel = half_pixel ? 1 : 0;
-  seq.dispatch(ctx.kernel("resize_bilinear"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
 }
 
 void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
   need(in, s.size(), "chw_to_hwc"), need(out, s.size(), "chw_to_hwc");
   LayoutPush p = push_for(s, s);
   p.to_hwc = 1;
-  seq.dispatch(ctx.kernel("chw_hwc"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
+  seq.dispatch(ctx.kernel(shaders::id::chw_hwc), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
 }
 
 void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
   need(in, s.size(), "hwc_to_chw"), need(out, s.size(), "hwc_to_chw");
   LayoutPush p = push_for(s, s);
   p.to_hwc = 0;
-  seq.dispatch(ctx.kernel("chw_hwc"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
+  seq.dispatch(ctx.kernel(shaders::id::chw_hwc), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
 }
 
 void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t outer,
@@ -90,7 +91,7 @@ void record_copy_block(Context& ctx, Sequence& seq, const Tensor& in, const Tens
   LayoutPush p{};
   p.outer = outer, p.axis_in = axis_in, p.axis_out = axis_out, p.axis_offset = axis_offset, p.inner = inner;
   // The output is written in parts by several dispatches: read-write keeps them ordered.
-  seq.dispatch(ctx.kernel("copy_block"), {vkm::in(in), vkm::inout(out)}, p, grid(ctx, n));
+  seq.dispatch(ctx.kernel(shaders::id::copy_block), {vkm::in(in), vkm::inout(out)}, p, grid(ctx, n));
 }
 
 void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, const GatherShape& g) {
@@ -111,7 +112,7 @@ void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const 
   } p{};
   for (int a = 0; a < 4; ++a) p.size[a] = g.size[a], p.stride[a] = g.stride[a];
   p.base = g.base, p.total = uint32_t(n);
-  seq.dispatch(ctx.kernel("strided_gather"), {vkm::in(in), vkm::out(out)}, p, grid(ctx, n));
+  seq.dispatch(ctx.kernel(shaders::id::strided_gather), {vkm::in(in), vkm::out(out)}, p, grid(ctx, n));
 }
 
 void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& alpha, bool per_channel,
@@ -121,7 +122,7 @@ void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Te
   struct {
     uint32_t n, plane;
   } p{uint32_t(s.size()), s.h * s.w};
-  seq.dispatch(ctx.kernel("prelu"), {vkm::in(in), vkm::in(alpha), vkm::out(out)}, p, grid(ctx, s.size()),
+  seq.dispatch(ctx.kernel(shaders::id::prelu), {vkm::in(in), vkm::in(alpha), vkm::out(out)}, p, grid(ctx, s.size()),
                {per_channel ? 1u : 0u});
 }
 

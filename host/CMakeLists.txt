@@ -1,12 +1,24 @@
-# The application: pipeline, integration, I/O and the `vkmocap` CLI.
+# The application: the pipeline's stages, one folder each (namespace = folder),
+# composed by the `vkmocap` CLI.
 find_package(OpenCV REQUIRED core imgproc imgcodecs videoio)
 find_package(Ceres REQUIRED)
 
-# The pipeline's pieces, shared by the CLI and the tests.
-add_library(vkmocap_host STATIC crops.cpp copy_paste.cpp weak_perspective.cpp frame_source.cpp detections_json.cpp pipeline.cpp overlay.cpp output_writer.cpp mesh_renderer.cpp device_crops.cpp image_roi.cpp ssd_decoder.cpp holistic_detector.cpp landmark_rois.cpp openpose_keypoints.cpp skeleton_overlay.cpp body_fitter.cpp overlay_sink.cpp)
+add_library(vkmocap_host STATIC
+  person.cpp pipeline.cpp
+  detect/holistic_detector.cpp detect/ssd_decoder.cpp detect/image_roi.cpp detect/landmark_rois.cpp
+  detect/openpose_keypoints.cpp
+  regress/crops.cpp regress/device_crops.cpp regress/weak_perspective.cpp regress/regression.cpp
+  integrate/integrator.cpp integrate/copy_paste.cpp integrate/copy_paste_integrator.cpp
+  integrate/optimize_integrator.cpp
+  fit/body_fitter.cpp fit/rig.cpp
+  render/mesh_renderer.cpp render/overlay.cpp render/skeleton_overlay.cpp render/mesh_preview.cpp
+  io/frame_source.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
+  io/overlay_writer.cpp)
 target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
-add_executable(vkmocap main.cpp command_devices.cpp command_selfcheck.cpp command_smplx.cpp command_regress.cpp command_infer.cpp command_detect.cpp command_run.cpp mesh_preview.cpp)
+
+add_executable(vkmocap cli/main.cpp cli/command_devices.cpp cli/command_selfcheck.cpp cli/command_smplx.cpp
+  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp)
 target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(vkmocap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,4 +1,12 @@
-# Weight and array readers (and, later, network definitions).
-add_library(vkmocap_models STATIC npz.cpp tflite_model.cpp tflite_network.cpp pickle.cpp checkpoint.cpp rotations.cpp heads.cpp resnet50.cpp regressors.cpp)
-target_include_directories(vkmocap_models PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${FLATBUFFERS_INCLUDE_DIR})
-target_link_libraries(vkmocap_models PUBLIC PkgConfig::LIBZIP Eigen3::Eigen vkmocap_compute)
+# File readers (formats/: npy/npz, pickle, PyTorch checkpoints, TFLite): plain
+# C++ over bytes, no device. smplx/ links this library alone.
+add_library(vkmocap_formats STATIC formats/npz.cpp formats/pickle.cpp formats/checkpoint.cpp formats/tflite_model.cpp)
+target_include_directories(vkmocap_formats PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${FLATBUFFERS_INCLUDE_DIR})
+target_link_libraries(vkmocap_formats PUBLIC PkgConfig::LIBZIP Eigen3::Eigen)
+
+# The networks on the Vulkan engine: ResNet-50 and FrankMocap's heads, TFLite graphs.
+add_library(vkmocap_models STATIC rotations.cpp heads.cpp resnet50.cpp regressors.cpp
+  tflite/network.cpp tflite/layout.cpp tflite/operator_table.cpp tflite/ops_convolution.cpp tflite/ops_elementwise.cpp
+  tflite/ops_pooling.cpp tflite/ops_shape.cpp)
+target_include_directories(vkmocap_models PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vkmocap_models PUBLIC vkmocap_formats Eigen3::Eigen vkmocap_compute)

@@ -5,14 +5,14 @@
 namespace vkm::models {
 namespace {
 
-const io::TensorData& tensor(const io::StateDict& sd, const std::string& name, std::vector<int64_t> shape) {
+const formats::TensorData& tensor(const formats::StateDict& sd, const std::string& name, std::vector<int64_t> shape) {
   auto it = sd.find(name);
-  if (it == sd.end()) throw io::FormatError("checkpoint: missing tensor '" + name + "'");
+  if (it == sd.end()) throw formats::FormatError("checkpoint: missing tensor '" + name + "'");
   if (it->second.shape != shape) {
     std::string got, want;
     for (auto d : it->second.shape) got += std::to_string(d) + " ";
     for (auto d : shape) want += std::to_string(d) + " ";
-    throw io::FormatError("checkpoint: tensor '" + name + "' has shape (" + got + "), expected (" + want + ")");
+    throw formats::FormatError("checkpoint: tensor '" + name + "' has shape (" + got + "), expected (" + want + ")");
   }
   return it->second;
 }
@@ -33,7 +33,7 @@ RowMatrixF concat(const std::vector<const RowMatrixF*>& parts) {
 
 }  // namespace
 
-Linear Linear::from(const io::StateDict& sd, const std::string& name, int in, int out) {
+Linear Linear::from(const formats::StateDict& sd, const std::string& name, int in, int out) {
   Linear l;
   const auto& w = tensor(sd, name + ".weight", {out, in});
   const auto& b = tensor(sd, name + ".bias", {out});
@@ -48,7 +48,7 @@ RowMatrixF Linear::operator()(const RowMatrixF& x) const {
   return y;
 }
 
-HandHead HandHead::from(const io::StateDict& sd) {
+HandHead HandHead::from(const formats::StateDict& sd) {
   return {Linear::from(sd, "main_encoder.fc1", 2048, 1024), Linear::from(sd, "feat_encoder.1", 1024, 1024),
           Linear::from(sd, "regressor.0", 1024 + kHandParams, kHandParams)};
 }
@@ -66,7 +66,7 @@ HandHeadOutput HandHead::operator()(const RowMatrixF& feature, const RowMatrixF&
 }
 
 RowMatrixF hand_mean_params(const std::vector<float>& mean_pose48, int batch) {
-  if (mean_pose48.size() != 48) throw io::FormatError("hand mean pose: expected 48 values");
+  if (mean_pose48.size() != 48) throw formats::FormatError("hand mean pose: expected 48 values");
   RowMatrixF m = RowMatrixF::Zero(batch, kHandParams);
   for (int b = 0; b < batch; ++b) {
     m(b, 0) = 5.0f;
@@ -76,15 +76,15 @@ RowMatrixF hand_mean_params(const std::vector<float>& mean_pose48, int batch) {
 }
 
 std::vector<float> read_hand_mean_pose(const std::string& path) {
-  io::PickleRef root = io::load_pickle_file(path);
-  io::PickleRef mean = io::dict_get(root, "mean_pose");
-  if (!mean) throw io::FormatError(path + ": no 'mean_pose' entry");
-  io::NpyArray a = io::numpy_array(mean, path + ": mean_pose");
-  if (a.values.size() != 48) throw io::FormatError(path + ": 'mean_pose' must hold 48 values");
+  formats::PickleRef root = formats::load_pickle_file(path);
+  formats::PickleRef mean = formats::dict_get(root, "mean_pose");
+  if (!mean) throw formats::FormatError(path + ": no 'mean_pose' entry");
+  formats::NpyArray a = formats::numpy_array(mean, path + ": mean_pose");
+  if (a.values.size() != 48) throw formats::FormatError(path + ": 'mean_pose' must hold 48 values");
   return std::vector<float>(a.values.begin(), a.values.end());
 }
 
-BodyHead BodyHead::from(const io::StateDict& sd) {
+BodyHead BodyHead::from(const formats::StateDict& sd) {
   BodyHead h{Linear::from(sd, "fc1", 2048 + kBodyPose6d + 13, 1024), Linear::from(sd, "fc2", 1024, 1024),
              Linear::from(sd, "decpose", 1024, kBodyPose6d), Linear::from(sd, "decshape", 1024, 10),
              Linear::from(sd, "deccam", 1024, 3), {}, {}, {}};
@@ -109,9 +109,9 @@ BodyHeadOutput BodyHead::operator()(const RowMatrixF& x) const {
   out.axis_angle_72.resize(B, 72);
   for (Eigen::Index b = 0; b < B; ++b)
     for (int j = 0; j < 24; ++j) {
-      Eigen::Matrix3f R = rotations::rot6d_to_matrix(pose.row(b).data() + 6 * j);
+      Eigen::Matrix3f R = rot6d_to_matrix(pose.row(b).data() + 6 * j);
       out.rotmat.push_back(R);
-      out.axis_angle_72.block<1, 3>(b, 3 * j) = rotations::matrix_to_axis_angle(R).transpose();
+      out.axis_angle_72.block<1, 3>(b, 3 * j) = matrix_to_axis_angle(R).transpose();
     }
   // SMPL-X: global orient = joint 0, body pose = joints 1..21 (SMPL's 22, 23 are dropped).
   out.smplx_global_orient = out.axis_angle_72.leftCols(3);

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "models/checkpoint.hpp"
+#include "models/formats/checkpoint.hpp"
 
 namespace vkm::models {
 
@@ -19,7 +19,7 @@ constexpr int kBodyPose6d = 24 * 6;
 struct Linear {
   RowMatrixF weight;
   Eigen::VectorXf bias;
-  static Linear from(const io::StateDict& sd, const std::string& name, int in, int out);
+  static Linear from(const formats::StateDict& sd, const std::string& name, int in, int out);
   RowMatrixF operator()(const RowMatrixF& x) const;  // rows are batch elements
 };
 
@@ -31,7 +31,7 @@ struct HandHeadOutput {
 
 struct HandHead {
   Linear fc1, feat, regressor;
-  static HandHead from(const io::StateDict& sd);
+  static HandHead from(const formats::StateDict& sd);
   HandHeadOutput operator()(const RowMatrixF& feature_2048, const RowMatrixF& mean_params) const;
 };
 
@@ -52,7 +52,7 @@ struct BodyHeadOutput {
 struct BodyHead {
   Linear fc1, fc2, decpose, decshape, deccam;
   Eigen::RowVectorXf init_pose, init_shape, init_cam;
-  static BodyHead from(const io::StateDict& sd);
+  static BodyHead from(const formats::StateDict& sd);
   BodyHeadOutput operator()(const RowMatrixF& feature_2048) const;
 };
 

@@ -3,6 +3,7 @@
 #include "compute/device.hpp"
 #include "compute/elementwise.hpp"
 #include "compute/error.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm::models {
 namespace {
@@ -45,7 +46,7 @@ void record_rotations(Context& ctx, Sequence& seq, uint32_t mode, const Tensor& 
   struct Push {
     uint32_t joints, batch;
   } push{joints, batch};
-  seq.dispatch(ctx.kernel("rotations"), {in(src, 0, src_bytes), out(dst)}, push, {(joints * batch + 63) / 64, 1, 1},
+  seq.dispatch(ctx.kernel(shaders::id::rotations), {in(src, 0, src_bytes), out(dst)}, push, {(joints * batch + 63) / 64, 1, 1},
                {mode});
 }
 
@@ -83,7 +84,7 @@ void FullyConnected::record(Sequence& seq, const Tensor& x, const Tensor& y, uin
 
 // ---- Body ----
 
-BodyRegressor::BodyRegressor(Context& ctx, const io::StateDict& sd)
+BodyRegressor::BodyRegressor(Context& ctx, const formats::StateDict& sd)
     : ctx_(ctx), gemm_(ctx), backbone_(ctx, gemm_, sd, ""),
       fc1_(ctx, gemm_, Linear::from(sd, "fc1", kBodyZ, 1024)),
       fc2_(ctx, gemm_, Linear::from(sd, "fc2", 1024, 1024)),
@@ -160,7 +161,7 @@ BodyOutput BodyRegressor::run_on_input(uint32_t B) {
 
 // ---- Hand ----
 
-HandRegressor::HandRegressor(Context& ctx, const io::StateDict& sd, std::vector<float> mean_pose48)
+HandRegressor::HandRegressor(Context& ctx, const formats::StateDict& sd, std::vector<float> mean_pose48)
     : ctx_(ctx), gemm_(ctx), backbone_(ctx, gemm_, sd, "main_encoder."),
       fc1_(ctx, gemm_, Linear::from(sd, "main_encoder.fc1", 2048, 1024)),
       feat_(ctx, gemm_, Linear::from(sd, "feat_encoder.1", 1024, 1024)),

@@ -42,7 +42,7 @@ struct BodyOutput {
 
 class BodyRegressor {
  public:
-  BodyRegressor(Context& ctx, const io::StateDict& checkpoint);
+  BodyRegressor(Context& ctx, const formats::StateDict& checkpoint);
   // images: (B, 3, 224, 224) NCHW, normalised as the reference crops are.
   BodyOutput run(const std::vector<float>& images, uint32_t batch);
   // The device input of a batch ([3][B][224][224]) for crops made on the device, then run on it.
@@ -71,7 +71,7 @@ struct HandOutput {
 class HandRegressor {
  public:
   // mean_pose48: FrankMocap's mean_mano_params.pkl `mean_pose`.
-  HandRegressor(Context& ctx, const io::StateDict& checkpoint, std::vector<float> mean_pose48);
+  HandRegressor(Context& ctx, const formats::StateDict& checkpoint, std::vector<float> mean_pose48);
   HandOutput run(const std::vector<float>& images, uint32_t batch);
   Tensor& input(uint32_t batch);
   HandOutput run_on_input(uint32_t batch);

@@ -10,16 +10,16 @@
 namespace vkm::models {
 namespace {
 
-const io::TensorData& get(const io::StateDict& sd, const std::string& name, std::size_t numel) {
+const formats::TensorData& get(const formats::StateDict& sd, const std::string& name, std::size_t numel) {
   auto it = sd.find(name);
-  if (it == sd.end()) throw io::FormatError("checkpoint: missing tensor '" + name + "' (ResNet-50)");
+  if (it == sd.end()) throw formats::FormatError("checkpoint: missing tensor '" + name + "' (ResNet-50)");
   if (std::size_t(it->second.numel()) != numel)
-    throw io::FormatError("checkpoint: tensor '" + name + "' has " + std::to_string(it->second.numel()) +
+    throw formats::FormatError("checkpoint: tensor '" + name + "' has " + std::to_string(it->second.numel()) +
                           " values, expected " + std::to_string(numel));
   return it->second;
 }
 
-std::span<const float> values(const io::TensorData& t) { return t.values; }
+std::span<const float> values(const formats::TensorData& t) { return t.values; }
 
 }  // namespace
 
@@ -33,7 +33,7 @@ ResNet50::Layout ResNet50::layout_for(const DeviceInfo& device) {
   return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels() ? Layout::c4 : Layout::plain;
 }
 
-ResNet50::Conv ResNet50::conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn,
+ResNet50::Conv ResNet50::conv_bn(const formats::StateDict& sd, const std::string& conv, const std::string& bn,
                                  Conv2dShape s, Activation act) {
   std::vector<float> w = get(sd, prefix_ + conv + ".weight", std::size_t(s.cout) * s.cin * s.kh * s.kw).values;
   std::vector<float> b;
@@ -48,7 +48,7 @@ ResNet50::Conv ResNet50::conv_bn(const io::StateDict& sd, const std::string& con
   return c;
 }
 
-ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const io::StateDict& sd, const std::string& prefix)
+ResNet50::ResNet50(Context& ctx, const Gemm& gemm, const formats::StateDict& sd, const std::string& prefix)
     : ctx_(ctx), gemm_(gemm), prefix_(prefix), layout_(layout_for(ctx.device().info())) {
   stem_ = conv_bn(sd, "conv1", "bn1", {3, 64, 7, 7, 2, 2, 3, 3}, Activation::relu);
   const uint32_t blocks[4] = {3, 4, 6, 3}, planes[4] = {64, 128, 256, 512};

@@ -17,7 +17,7 @@
 #include "compute/conv2d.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/tensor_pool.hpp"
-#include "models/checkpoint.hpp"
+#include "models/formats/checkpoint.hpp"
 
 namespace vkm::models {
 
@@ -27,7 +27,7 @@ class ResNet50 {
   // The layout for this device: c4 on CPU devices with subgroup shuffles.
   static Layout layout_for(const DeviceInfo& device);
 
-  ResNet50(Context& context, const Gemm& gemm, const io::StateDict& weights, const std::string& prefix = "");
+  ResNet50(Context& context, const Gemm& gemm, const formats::StateDict& weights, const std::string& prefix = "");
 
   // input [3][N][H][W] -> features [2048][N]; intermediates come from `pool`.
   void record(Sequence& seq, const Tensor& input, const Tensor& features, uint32_t n, uint32_t h, uint32_t w,
@@ -48,7 +48,7 @@ class ResNet50 {
   struct Block {
     Conv conv1, conv2, conv3, downsample;
   };
-  Conv conv_bn(const io::StateDict& sd, const std::string& conv, const std::string& bn, Conv2dShape shape,
+  Conv conv_bn(const formats::StateDict& sd, const std::string& conv, const std::string& bn, Conv2dShape shape,
                Activation act);
   // Records conv (with its im2col scratch from the pool in the plain layout); returns the output tensor.
   const Tensor& run(Sequence& seq, const Conv& conv, const Tensor& x, uint32_t n, uint32_t& h, uint32_t& w,

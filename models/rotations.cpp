@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace vkm::rotations {
+namespace vkm::models {
 
 Eigen::Matrix3f rot6d_to_matrix(const float* v) {
   Eigen::Vector3f a1(v[0], v[2], v[4]), a2(v[1], v[3], v[5]);
@@ -60,4 +60,4 @@ Eigen::Matrix3f axis_angle_to_matrix(const Eigen::Vector3f& r) {
   return R;
 }
 
-}  // namespace vkm::rotations
+}  // namespace vkm::models

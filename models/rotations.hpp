@@ -3,7 +3,7 @@
 // code computes them (see ../shared/golden/frankmocap/README.md).
 #include <Eigen/Dense>
 
-namespace vkm::rotations {
+namespace vkm::models {
 
 // 6 values read as a 3x2 row-major matrix: columns a1 = (v0, v2, v4), a2 = (v1, v3, v5);
 // Gram-Schmidt (normalising by max(|v|, 1e-12)) and b3 = b1 x b2.
@@ -15,4 +15,4 @@ Eigen::Vector3f matrix_to_axis_angle(const Eigen::Matrix3f& R);
 // FrankMocap's Rodrigues: theta^2 > 1e-6 divides by (theta + 1e-6), else I + [r]x.
 Eigen::Matrix3f axis_angle_to_matrix(const Eigen::Vector3f& r);
 
-}  // namespace vkm::rotations
+}  // namespace vkm::models

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "models/npz.hpp"
+#include "models/formats/npz.hpp"
 
 namespace vkm::smplx {
 
@@ -11,11 +11,11 @@ const std::array<int, 21> kExtraJointVertices = {9120, 9929, 9448, 616,  6,    5
 
 namespace {
 
-using io::FormatError;
-using io::NpyArray;
+using formats::FormatError;
+using formats::NpyArray;
 
 struct Reader {
-  const io::NpzFile& file;
+  const formats::NpzFile& file;
   const std::string& path;
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -60,7 +60,7 @@ Model::Sparse to_sparse(const Model::Matrix& dense) {
 }  // namespace
 
 Model load_model(const std::string& path, const ModelOptions& options) {
-  io::NpzFile file = io::read_npz(path);
+  formats::NpzFile file = formats::read_npz(path);
   Reader r{file, path};
   Model m;
 

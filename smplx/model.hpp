@@ -68,7 +68,7 @@ struct ModelData {
 
 using Model = ModelData<double>;
 
-// Loads an SMPL-X .npz. Throws io::FormatError naming the file, key and problem.
+// Loads an SMPL-X .npz. Throws formats::FormatError naming the file, key and problem.
 Model load_model(const std::string& path, const ModelOptions& options = {});
 
 template <class S>

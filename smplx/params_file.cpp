@@ -4,7 +4,7 @@
 
 namespace vkm::smplx {
 
-CaseFile case_from_npz(const io::NpzFile& file, const std::string& path) {
+CaseFile case_from_npz(const formats::NpzFile& file, const std::string& path) {
   CaseFile c;
   auto opt = file.find("options");
   if (opt != file.end()) {
@@ -14,7 +14,7 @@ CaseFile case_from_npz(const io::NpzFile& file, const std::string& path) {
     try {
       j = nlohmann::json::parse(text);
     } catch (const std::exception& e) {
-      throw io::FormatError(path + ": key 'options': not valid JSON (" + e.what() + ")");
+      throw formats::FormatError(path + ": key 'options': not valid JSON (" + e.what() + ")");
     }
     c.options.use_pca = j.value("use_pca", true);
     c.options.num_pca_comps = j.value("num_pca_comps", 6);
@@ -30,9 +30,9 @@ CaseFile case_from_npz(const io::NpzFile& file, const std::string& path) {
   auto take = [&](const char* key, RowMatrix<double>& target) {
     auto it = file.find(key);
     if (it == file.end()) return;
-    const io::NpyArray& a = it->second;
+    const formats::NpyArray& a = it->second;
     if (a.values.size() != std::size_t(target.size()))
-      throw io::FormatError(path + ": key '" + key + "': has " + std::to_string(a.values.size()) +
+      throw formats::FormatError(path + ": key '" + key + "': has " + std::to_string(a.values.size()) +
                             " values, expected " + std::to_string(target.rows()) + " x " +
                             std::to_string(target.cols()));
     target = Eigen::Map<const RowMatrix<double>>(a.values.data(), target.rows(), target.cols());
@@ -50,6 +50,6 @@ CaseFile case_from_npz(const io::NpzFile& file, const std::string& path) {
   return c;
 }
 
-CaseFile read_case_file(const std::string& path) { return case_from_npz(io::read_npz(path), path); }
+CaseFile read_case_file(const std::string& path) { return case_from_npz(formats::read_npz(path), path); }
 
 }  // namespace vkm::smplx

@@ -3,7 +3,7 @@
 // forward() argument names, options as a JSON byte string (`options`).
 #include <string>
 
-#include "models/npz.hpp"
+#include "models/formats/npz.hpp"
 #include "smplx/forward.hpp"
 
 namespace vkm::smplx {
@@ -14,8 +14,8 @@ struct CaseFile {
   int num_betas = 10, num_expression = 10;
 };
 
-// Reads a case file; missing inputs are zeros. Throws io::FormatError.
+// Reads a case file; missing inputs are zeros. Throws formats::FormatError.
 CaseFile read_case_file(const std::string& path);
-CaseFile case_from_npz(const io::NpzFile& file, const std::string& path);
+CaseFile case_from_npz(const formats::NpzFile& file, const std::string& path);
 
 }  // namespace vkm::smplx

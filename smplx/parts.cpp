@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "models/npz.hpp"
+#include "models/formats/npz.hpp"
 
 namespace vkm::smplx {
 namespace {
@@ -42,13 +42,13 @@ HandPart hand_part(const Model& m, Side side, const std::string& vertex_ids) {
   const int wrist = left ? kLeftWrist : kRightWrist, first = left ? kLeftHandFirst : kRightHandFirst;
   std::vector<int> ids;
   if (!vertex_ids.empty()) {
-    io::NpzFile file = io::read_npz(vertex_ids);
+    formats::NpzFile file = formats::read_npz(vertex_ids);
     const std::string key = left ? "left_hand" : "right_hand";
     auto it = file.find(key);
-    if (it == file.end()) throw io::FormatError(vertex_ids + ": missing key '" + key + "'");
+    if (it == file.end()) throw formats::FormatError(vertex_ids + ": missing key '" + key + "'");
     for (double v : it->second.values) {
       if (v < 0 || v >= m.num_vertices || v != double(int(v)))
-        throw io::FormatError(vertex_ids + ": key '" + key + "': vertex index out of range");
+        throw formats::FormatError(vertex_ids + ": key '" + key + "': vertex index out of range");
       ids.push_back(int(v));
     }
   } else {

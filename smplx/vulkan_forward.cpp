@@ -1,6 +1,7 @@
 #include "smplx/vulkan_forward.hpp"
 
 #include "compute/sequence.hpp"
+#include "shaders/shader_ids.hpp"
 
 namespace vkm::smplx {
 namespace {
@@ -115,12 +116,12 @@ void VulkanForward::record(int batch) {
   struct JointsPush {
     uint32_t batch, num_joints;
   } jp{B, kJoints};
-  seq.dispatch(ctx_.kernel("smplx_joints"), {in(jreg_ptr_), in(jreg_cols_), in(jreg_vals_), in(*shaped_), out(*rest_)},
+  seq.dispatch(ctx_.kernel(shaders::id::smplx_joints), {in(jreg_ptr_), in(jreg_cols_), in(jreg_vals_), in(*shaped_), out(*rest_)},
                jp, {groups_for(uint64_t(B) * kJoints * 3, 64), 1, 1});
   struct KinPush {
     uint32_t batch;
   } kp{B};
-  seq.dispatch(ctx_.kernel("smplx_kinematics"),
+  seq.dispatch(ctx_.kernel(shaders::id::smplx_kinematics),
                {in(*poses_), in(*rest_), in(parents_), out(*features_), inout(*transforms_), out(*posed_),
                 out(*contour_)},
                kp, {B, 1, 1});
@@ -131,7 +132,7 @@ void VulkanForward::record(int batch) {
   struct SkinPush {
     uint32_t batch, num_vertices;
   } sp{B, V};
-  seq.dispatch(ctx_.kernel("smplx_skin"),
+  seq.dispatch(ctx_.kernel(shaders::id::smplx_skin),
                {in(*shaped_), in(*corrective_), in(corrective_index_), in(w_ptr_), in(w_cols_), in(w_vals_),
                 in(*transforms_), in(*transl_), out(*vertices_)},
                sp, body_major ? Groups{V, groups_for(B, 64), 1} : Groups{groups_for(uint64_t(B) * V, 64), 1, 1},
@@ -139,7 +140,7 @@ void VulkanForward::record(int batch) {
   struct LmkPush {
     uint32_t batch, num_vertices, rows;
   } lp{B, V, uint32_t(rows_)};
-  seq.dispatch(ctx_.kernel("smplx_landmarks"),
+  seq.dispatch(ctx_.kernel(shaders::id::smplx_landmarks),
                {in(*vertices_), in(*posed_), in(*transl_), in(faces_), in(extra_), in(lmk_faces_), in(lmk_bary_),
                 in(*contour_), out(*joints_)},
                lp, {groups_for(uint64_t(B) * rows_, 64), 1, 1});

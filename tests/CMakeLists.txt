@@ -2,12 +2,14 @@
 # required (any message fails), and the kernel tests again with llvmpipe's
 # subgroup size forced to 4, 8 and 16 so that no kernel assumes a subgroup size
 # (vkmocap itself asks for 16 lanes on CPUs with AVX-512, 8 elsewhere).
+
 add_executable(vkmocap_tests
-  vulkan_test.cpp test_device.cpp test_runtime.cpp test_gemm.cpp test_elementwise.cpp test_conv.cpp test_layout_ops.cpp)
+  vulkan_test.cpp compute/test_device.cpp compute/test_runtime.cpp compute/test_gemm.cpp compute/test_elementwise.cpp
+  compute/test_conv.cpp compute/test_layout_ops.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
-add_executable(vkmocap_smplx_tests test_smplx_cpu.cpp test_smplx_files.cpp test_default_model.cpp vulkan_test.cpp)
+add_executable(vkmocap_smplx_tests smplx/test_smplx_cpu.cpp smplx/test_smplx_files.cpp smplx/test_default_model.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_smplx_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_smplx_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>")
 add_dependencies(vkmocap_smplx_tests vkmocap)
@@ -22,14 +24,14 @@ foreach(width 128 256 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_model_tests test_checkpoint.cpp)
+add_executable(vkmocap_model_tests models/test_checkpoint.cpp)
 target_include_directories(vkmocap_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_model_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_model_tests PRIVATE vkmocap_models GTest::gtest_main)
 add_test(NAME models COMMAND vkmocap_model_tests)
 
 # Regressors against PyTorch: the references are made at test time with Debian's python3-torch.
-add_executable(vkmocap_regressor_tests test_regressors.cpp vulkan_test.cpp)
+add_executable(vkmocap_regressor_tests models/test_regressors.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_regressor_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_regressor_tests PRIVATE vkmocap_models GTest::gtest_main)
 target_compile_definitions(vkmocap_regressor_tests PRIVATE VKMOCAP_BINARY="$<TARGET_FILE:vkmocap>"
@@ -53,7 +55,8 @@ foreach(width 128 256 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_pipeline_tests test_crops.cpp test_integration.cpp test_renderer.cpp test_detection.cpp test_fitting.cpp vulkan_test.cpp)
+add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/integrate/test_integration.cpp host/render/test_renderer.cpp
+  host/detect/test_detection.cpp host/fit/test_fitting.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_pipeline_tests PRIVATE vkmocap_host GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -82,7 +85,7 @@ add_test(NAME cli_bad_usage COMMAND vkmocap no-such-command)
 set_tests_properties(cli_bad_usage PROPERTIES WILL_FAIL TRUE)
 
 # MediaPipe's TFLite models against a real TFLite runtime (models fetched by setup).
-add_executable(vkmocap_tflite_tests test_tflite.cpp vulkan_test.cpp)
+add_executable(vkmocap_tflite_tests models/test_tflite.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_tflite_tests PRIVATE ${PROJECT_SOURCE_DIR} ${FLATBUFFERS_INCLUDE_DIR})
 target_compile_definitions(vkmocap_tflite_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_tflite_tests PRIVATE vkmocap_models GTest::gtest_main nlohmann_json::nlohmann_json)

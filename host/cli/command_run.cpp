@@ -1,0 +1,176 @@
+// `vkmocap run`: the whole-body pipeline (FM-CP) over an image, a folder, a
+// video or a webcam, with boxes or OpenPose keypoints from JSON, writing
+// per-frame JSON/NPZ, overlays (PNG per frame, MP4 per video) and meshes.
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "compute/context.hpp"
+#include "compute/error.hpp"
+#include "host/cli/commands.hpp"
+#include "host/cli/context_options.hpp"
+#include "host/detect/holistic_detector.hpp"
+#include "host/detect/openpose_keypoints.hpp"
+#include "host/io/detections_json.hpp"
+#include "host/io/frame_source.hpp"
+#include "host/io/keypoints_writer.hpp"
+#include "host/io/mesh_writer.hpp"
+#include "host/io/overlay_writer.hpp"
+#include "host/io/params_writers.hpp"
+#include "host/pipeline.hpp"
+#include "host/render/mesh_renderer.hpp"
+#include "host/render/overlay.hpp"
+
+namespace vkm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string input, out = "out", boxes, keypoints, integration = "copy-paste";
+  host::detect::DetectorOptions detector;
+  host::PipelineFiles files;
+  int start_frame = 0, end_frame = -1;
+  bool save_mesh = false, profile = false, no_overlay = false;
+  host::PipelineOptions options;
+};
+
+// The JSON for a frame: FILE itself, or DIR/<name>.json (also <name>_bbox.json, <name>_keypoints.json).
+std::optional<std::string> json_for(const std::string& where, const std::string& name, const char* suffix) {
+  if (where.empty()) return std::nullopt;
+  if (fs::is_regular_file(where)) return where;
+  for (std::string candidate : {name + ".json", name + suffix})
+    if (fs::is_regular_file(fs::path(where) / candidate)) return (fs::path(where) / candidate).string();
+  return std::nullopt;
+}
+
+void progress(int done, int total, double seconds) {
+  const double fps = seconds > 0 ? done / seconds : 0;
+  if (total > 0) {
+    const int width = 30, filled = std::min(width, done * width / std::max(total, 1));
+    std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done << "/" << total;
+  } else {
+    std::cerr << "\r" << done << " frames";
+  }
+  std::cerr << ", " << std::fixed << std::setprecision(2) << fps << " frames/s" << std::flush;
+}
+
+int run(const GlobalOptions& global, const RunArgs& a) {
+  host::io::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
+  Context ctx(context_options(global));
+  host::PipelineOptions options = a.options;
+  options.integration = a.integration;
+  host::Pipeline pipeline(ctx, a.files, options);
+  // Without boxes or keypoints from JSON: built-in detection (MediaPipe's models).
+  std::unique_ptr<Gemm> gemm;
+  std::unique_ptr<host::detect::HolisticDetector> detector;
+  if (a.boxes.empty() && a.keypoints.empty()) {
+    gemm = std::make_unique<Gemm>(ctx);
+    detector = std::make_unique<host::detect::HolisticDetector>(ctx, *gemm, a.detector);
+  }
+  host::StageTimer timer;
+  // The outputs, in the order they are written for each frame.
+  std::vector<std::unique_ptr<host::io::FrameWriter>> writers;
+  if (detector) writers.push_back(std::make_unique<host::io::KeypointsWriter>(a.out));
+  writers.push_back(std::make_unique<host::io::ParamsJsonWriter>(a.out));
+  writers.push_back(std::make_unique<host::io::ParamsNpzWriter>(a.out));
+  if (a.save_mesh) writers.push_back(std::make_unique<host::io::MeshWriter>(a.out, pipeline.model().faces));
+  std::unique_ptr<host::io::OverlayWriter> overlay;
+  std::unique_ptr<host::render::MeshRenderer> renderer;  // off-screen Vulkan rendering, one per frame size
+  if (!a.no_overlay)
+    overlay = std::make_unique<host::io::OverlayWriter>(a.out, source, [&](const host::FrameResult& f) {
+      if (!renderer || renderer->width() != f.image.cols || renderer->height() != f.image.rows)
+        renderer = std::make_unique<host::render::MeshRenderer>(ctx, f.image.cols, f.image.rows);
+      return host::render::render_overlay(f.image, f.people, pipeline.model().faces, *renderer);
+    });
+  fs::create_directories(a.out);
+  const auto start = std::chrono::steady_clock::now();
+  int frames = 0;
+  const bool show_progress = source.is_video() || source.frame_count() > 1;
+  while (true) {
+    std::optional<host::io::Frame> frame;
+    {
+      host::ScopedStage s(timer, "decode");
+      frame = source.next();
+    }
+    if (!frame) break;
+    host::FrameResult result;
+    result.index = frame->index;
+    result.name = frame->name;
+    result.image = frame->image;
+    if (detector) {
+      host::ScopedStage s(timer, "detect");
+      result.detections = host::detect::person_detections(detector->detect(frame->image, source.is_video()));
+    } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
+      result.detections = host::io::read_openpose_json(*j);
+    } else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) {
+      result.detections = host::io::read_bbox_json(*b);
+    }
+    result.people = pipeline.process(frame->image, result.detections, timer);
+    if (overlay) {
+      host::ScopedStage s(timer, "render");
+      overlay->write(result);
+    }
+    {
+      host::ScopedStage s(timer, "write");
+      for (const auto& w : writers) w->write(result);
+    }
+    ++frames;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (show_progress) progress(frames, source.frame_count(), seconds);
+    if (a.profile) {
+      std::cerr << (show_progress ? "\n" : "") << std::fixed << std::setprecision(1) << "frame " << frame->name << " ("
+                << result.people.size() << " people):";
+      for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
+      for (const host::PersonResult& r : result.people)
+        if (r.fit_error_px >= 0) std::cerr << "; fit: mean keypoint error " << r.fit_error_px << " px";
+      std::cerr << "\n";
+    }
+  }
+  if (overlay) overlay->finish();
+  for (const auto& w : writers) w->finish();
+  if (show_progress) std::cerr << "\n";
+  if (a.profile && frames > 0) {
+    std::cerr << std::fixed << std::setprecision(1) << "mean over " << frames << " frame(s):";
+    for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
+    std::cerr << "\n";
+  }
+  if (source.skipped()) std::cerr << "vkmocap: " << source.skipped() << " frame(s) could not be decoded and were skipped\n";
+  std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
+  return kOk;
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* sub = app.add_subcommand("run", "whole-body capture (FM-CP) of images, a folder, a video or a webcam");
+  auto a = std::make_shared<RunArgs>();
+  sub->add_option("--input", a->input, "image, folder of images, video file, or webcam[:N]")->required();
+  sub->add_option("--out", a->out, "output folder (default: out)");
+  sub->add_option("--boxes", a->boxes, "FrankMocap bbox JSON: a file, or a folder with <frame>.json "
+                                      "(without --boxes and --keypoints: built-in detection)");
+  sub->add_option("--keypoints", a->keypoints, "OpenPose JSON: a file, or a folder with <frame>_keypoints.json");
+  sub->add_option("--smplx", a->files.smplx_model, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
+  sub->add_option("--body-checkpoint", a->files.body_checkpoint, "FrankMocap body module checkpoint");
+  sub->add_option("--hand-checkpoint", a->files.hand_checkpoint, "FrankMocap hand module checkpoint");
+  sub->add_option("--hand-mean", a->files.hand_mean, "FrankMocap's mean_mano_params.pkl");
+  sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
+  sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
+  std::string modes;
+  std::vector<std::string> names;
+  for (const host::integrate::IntegrationMode& m : host::integrate::integration_modes())
+    modes += "\n  " + m.name + ": " + m.description, names.push_back(m.name);
+  sub->add_option("--integration", a->integration, "how body and hands become one SMPL-X body:" + modes)
+      ->check(CLI::IsMember(names));
+  sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
+      ->default_val("data/mediapipe");
+  sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
+  sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
+  sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");
+  sub->add_flag("--no-overlay", a->no_overlay, "skip the rendered overlays");
+  return {sub, [&global, a]() { return run(global, *a); }};
+}
+
+}  // namespace vkm::cli

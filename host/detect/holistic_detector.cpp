@@ -1,0 +1,219 @@
+#include "host/detect/holistic_detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "compute/error.hpp"
+#include "host/detect/landmark_rois.hpp"
+
+namespace vkm::host::detect {
+namespace {
+
+float sigmoid(float x) { return 1.f / (1.f + std::exp(-x)); }
+cv::Point2d xy(const Landmark& l) { return {l.x, l.y}; }
+
+// Whether two pose crops hold the same person: their centres (the hips) are
+// within a tenth of the crop's side. Crops of people standing side by side
+// overlap a lot, so box overlap would merge them.
+bool same_person(const Roi& a, const Roi& b) {
+  return std::hypot(a.cx - b.cx, a.cy - b.cy) < 0.1 * std::min(a.w, b.w);
+}
+
+}  // namespace
+
+// One model with its input conventions (golden README: size, value range, border, letterbox).
+struct HolisticDetector::Net {
+  models::tflite::Network network;
+  int size;
+  float lo, hi;
+  Border border;
+  bool keep_aspect;
+
+  std::vector<std::vector<float>> run(const cv::Mat& rgb, const Roi& roi, TensorCrop& crop) {
+    crop = crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi);
+    return network.run({crop.nhwc});
+  }
+};
+
+HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
+  auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect) {
+    const std::string path = (std::filesystem::path(options_.model_dir) / (name + ".tflite")).string();
+    if (!std::filesystem::exists(path))
+      throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");
+    formats::tflite::Model model = formats::tflite::read_tflite(path);
+    if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
+      throw Error(path + ": expected one image input");
+    const int size = model.tensor(model.inputs[0]).shape[1];
+    return std::unique_ptr<Net>(new Net{models::tflite::Network(ctx, gemm, std::move(model)), size, lo, 1.f, border, keep_aspect});
+  };
+  pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
+  pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true);
+  palm_detector_ = load("palm_detection_full", 0.f, Border::zero, true);
+  hand_landmarks_ = load("hand_landmark_full", 0.f, Border::replicate, true);
+  face_detector_ = load("face_detection_short_range", -1.f, Border::zero, true);
+  face_mesh_ = load("face_landmark", 0.f, Border::replicate, false);
+  pose_anchors_ = ssd_anchors(224, {8, 16, 32, 32, 32});
+  palm_anchors_ = ssd_anchors(192, {8, 16, 16, 16});
+  face_anchors_ = ssd_anchors(128, {8, 16, 16, 16});
+}
+
+HolisticDetector::~HolisticDetector() = default;
+
+std::vector<Detection> HolisticDetector::run_detector(Net& net, const cv::Mat& rgb, const Roi& roi,
+                                                      const std::vector<Anchor>& anchors, int keypoints, float min_score) {
+  TensorCrop crop;
+  std::vector<std::vector<float>> out = net.run(rgb, roi, crop);
+  return decode_detections(out[0], out[1], anchors, {net.size, keypoints, min_score}, crop);
+}
+
+std::vector<Detection> HolisticDetector::detect_people(const cv::Mat& rgb) {
+  const double W = rgb.cols, H = rgb.rows;
+  std::vector<Detection> all = run_detector(*pose_detector_, rgb, {W / 2, H / 2, W, H, 0}, pose_anchors_, 4, options_.detection_score);
+  if (options_.tiles) {
+    // Overlapping square tiles (a quarter of their side overlaps), so that a
+    // person a fraction of the frame tall fills the detector's input there.
+    // Tiles are never smaller than that input: the second scale goes up to
+    // the image's own resolution, not beyond (small photos get fewer tiles).
+    const double tile = std::min(std::min(W, H), std::max<double>(options_.tile_fraction * std::min(W, H), pose_detector_->size));
+    const double step = tile * 0.75;
+    const int nx = std::max(1, int(std::ceil((W - tile) / step)) + 1), ny = std::max(1, int(std::ceil((H - tile) / step)) + 1);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double cx = nx == 1 ? W / 2 : tile / 2 + i * (W - tile) / (nx - 1);
+        const double cy = ny == 1 ? H / 2 : tile / 2 + j * (H - tile) / (ny - 1);
+        std::vector<Detection> d = run_detector(*pose_detector_, rgb, {cx, cy, tile, tile, 0}, pose_anchors_, 4, options_.detection_score);
+        all.insert(all.end(), d.begin(), d.end());
+      }
+  }
+  return weighted_nms(std::move(all), 0.3);
+}
+
+bool HolisticDetector::landmarks(const cv::Mat& rgb, const Roi& roi, PersonLandmarks& p) {
+  TensorCrop crop;
+  std::vector<std::vector<float>> out = pose_landmarks_->run(rgb, roi, crop);
+  p.roi = crop.roi;
+  p.presence = out[1][0];
+  if (p.presence < options_.presence) return false;
+  const double z_scale = 1.0 / crop.tensor_px_per_image_px();
+  p.body.clear();
+  for (int k = 0; k < 39; ++k) {
+    const float* v = &out[0][std::size_t(k) * 5];
+    const cv::Point2d image = crop.to_image({v[0], v[1]});
+    p.body.push_back({image.x, image.y, v[2] * z_scale, sigmoid(v[3])});
+  }
+  p.world.clear();
+  for (int k = 0; k < 33; ++k) p.world.emplace_back(out[4][k * 3], out[4][k * 3 + 1], out[4][k * 3 + 2]);
+  return true;
+}
+
+bool HolisticDetector::hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& h) {
+  TensorCrop crop;
+  std::vector<std::vector<float>> out = hand_landmarks_->run(rgb, roi, crop);
+  h.roi = crop.roi;
+  h.presence = out[1][0];
+  h.handedness = out[2][0];
+  h.found = h.presence >= options_.presence;
+  const double z_scale = 1.0 / crop.tensor_px_per_image_px();
+  h.points.clear(), h.world.clear();
+  for (int k = 0; k < 21; ++k) {
+    const cv::Point2d image = crop.to_image({out[0][k * 3], out[0][k * 3 + 1]});
+    h.points.push_back({image.x, image.y, out[0][k * 3 + 2] * z_scale, h.presence});
+    h.world.emplace_back(out[3][k * 3], out[3][k * 3 + 1], out[3][k * 3 + 2]);
+  }
+  return h.found;
+}
+
+void HolisticDetector::hands(const cv::Mat& rgb, PersonLandmarks& p, std::vector<Detection>* palms, bool& palms_ran) {
+  // BlazePose: 15/16 wrists, 17/18 pinkies, 19/20 index fingers (left, right).
+  for (int side = 0; side < 2; ++side) {
+    HandLandmarks& h = side == 0 ? p.left_hand : p.right_hand;
+    const cv::Point2d wrist = xy(p.body[15 + side]), pinky = xy(p.body[17 + side]), index = xy(p.body[19 + side]);
+    const Roi roi = hand_roi_from_pose(wrist, index, pinky);
+    if (roi.w < options_.min_part_px || p.body[15 + side].visibility < 0.3f) continue;
+    if (options_.hands_from_pose && hand(rgb, roi, h)) continue;
+    // The pose's crop missed the hand: a palm detection near this wrist.
+    if (!palms_ran) {
+      const double W = rgb.cols, H = rgb.rows;
+      *palms = weighted_nms(run_detector(*palm_detector_, rgb, {W / 2, H / 2, W, H, 0}, palm_anchors_, 7, options_.part_detection_score), 0.3);
+      palms_ran = true;
+    }
+    const Detection* best = nullptr;
+    double best_distance = roi.w;
+    for (const Detection& d : *palms) {
+      const double distance = cv::norm(d.keypoints[0] - wrist);
+      if (distance < best_distance) best = &d, best_distance = distance;
+    }
+    if (!best) continue;
+    const Roi palm_roi = hand_roi_from_palm(*best);
+    HandLandmarks from_palm;
+    if (hand(rgb, palm_roi, from_palm)) {
+      from_palm.from_palm_detector = true;
+      h = std::move(from_palm);
+    }
+  }
+}
+
+void HolisticDetector::face(const cv::Mat& rgb, PersonLandmarks& p) {
+  std::vector<cv::Point2d> face_points;
+  for (int k = 0; k <= 10; ++k) face_points.push_back(xy(p.body[k]));
+  const Roi pose_face = face_roi_from_pose(face_points);
+  if (pose_face.w < options_.min_part_px || p.body[0].visibility < 0.5f) return;
+  std::vector<Detection> faces = weighted_nms(run_detector(*face_detector_, rgb, pose_face, face_anchors_, 6, options_.part_detection_score), 0.3);
+  Roi roi;
+  if (!faces.empty()) {
+    roi = face_roi_from_detection(faces.front());
+  } else {
+    roi = transform_roi(pose_face, 0.6);  // no detection: the pose's crop, tightened to the face
+  }
+  TensorCrop crop;
+  std::vector<std::vector<float>> out = face_mesh_->run(rgb, roi, crop);
+  FaceLandmarks& f = p.face;
+  f.roi = crop.roi;
+  f.presence = sigmoid(out[1][0]);
+  f.found = f.presence >= options_.presence;
+  const double z_scale = 1.0 / crop.tensor_px_per_image_px();
+  f.points.clear();
+  for (int k = 0; k < 468; ++k) {
+    const cv::Point2d image = crop.to_image({out[0][k * 3], out[0][k * 3 + 1]});
+    f.points.push_back({image.x, image.y, out[0][k * 3 + 2] * z_scale, f.presence});
+  }
+}
+
+std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool video) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  std::vector<Roi> rois = video ? tracks_ : std::vector<Roi>{};
+  std::vector<float> scores(rois.size(), 1.f);
+  if (!video || tracks_.empty() || ++frames_since_detection_ >= options_.redetect_every) {
+    frames_since_detection_ = 0;
+    for (const Detection& d : detect_people(rgb)) {
+      const Roi roi = pose_roi(d.keypoints[0], d.keypoints[1]);
+      // A detection of someone already tracked keeps the track.
+      const bool tracked = std::any_of(rois.begin(), rois.end(), [&](const Roi& t) { return same_person(t, roi); });
+      if (!tracked && int(rois.size()) < options_.max_people) rois.push_back(roi), scores.push_back(d.score);
+    }
+  }
+  std::vector<PersonLandmarks> people;
+  std::vector<Detection> palms;
+  bool palms_ran = false;
+  tracks_.clear();
+  for (std::size_t i = 0; i < rois.size(); ++i) {
+    PersonLandmarks p;
+    p.detection_score = scores[i];
+    if (!landmarks(rgb, rois[i], p)) continue;
+    // Two tracks that converged on one person: keep the first.
+    const Roi next = pose_roi(xy(p.body[33]), xy(p.body[34]));
+    if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return same_person(t, next); })) continue;
+    tracks_.push_back(next);
+    hands(rgb, p, &palms, palms_ran);
+    face(rgb, p);
+    p.body.resize(33);  // the auxiliary alignment points have served
+    people.push_back(std::move(p));
+  }
+  return people;
+}
+
+}  // namespace vkm::host::detect

@@ -1,0 +1,103 @@
+#pragma once
+// Built-in detection with MediaPipe's pretrained models, run on the Vulkan
+// engine: the pose detector (on the whole frame, and on overlapping tiles at
+// a second scale to find small people) -> BlazePose landmarks per person ->
+// hand landmarks from the pose's wrist, index and pinky points (the palm
+// detector when the pose's hand crop holds no hand) -> face detector on a
+// crop from the pose's face points -> the 468-point face mesh.
+// For video, each person's landmarks give the next frame's crop (tracking);
+// detection runs again when a track is lost and every few frames for people
+// who walk in.
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compute/gemm.hpp"
+#include "host/detect/image_roi.hpp"
+#include "host/detect/ssd_decoder.hpp"
+#include "models/tflite/network.hpp"
+
+namespace vkm::host::detect {
+
+struct Landmark {
+  double x = 0, y = 0, z = 0;  // image pixels; z on the scale of x (relative depth)
+  float visibility = 1;        // probability that the point is visible
+};
+
+struct HandLandmarks {
+  bool found = false;
+  bool from_palm_detector = false;
+  Roi roi;
+  float presence = 0;
+  // The model's handedness score: the probability that this is a right hand
+  // in a mirrored (selfie) image, i.e. a left hand in an unmirrored one.
+  float handedness = 0;
+  std::vector<Landmark> points;     // 21, MediaPipe (= OpenPose) hand order
+  std::vector<cv::Point3d> world;   // 21, metres
+};
+
+struct FaceLandmarks {
+  bool found = false;
+  Roi roi;
+  float presence = 0;
+  std::vector<Landmark> points;  // 468 face-mesh points
+};
+
+struct PersonLandmarks {
+  float detection_score = 0;
+  float presence = 0;
+  Roi roi;                          // the crop the landmarks came from
+  std::vector<Landmark> body;       // 33 BlazePose points
+  std::vector<cv::Point3d> world;   // 33 world landmarks, metres, hip-centred
+  HandLandmarks left_hand, right_hand;  // the person's left and right
+  FaceLandmarks face;
+};
+
+struct DetectorOptions {
+  std::string model_dir = "data/mediapipe";
+  std::string pose_model = "pose_landmark_full";  // or _lite, _heavy
+  float detection_score = 0.7f;  // people: above MediaPipe's 0.5, as the tiles see more clutter
+  float part_detection_score = 0.5f;  // palms and faces (MediaPipe's threshold)
+  // Hands from the pose's wrist, index and pinky points first (holistic), the
+  // palm detector where that crop holds no hand; false: from the palm
+  // detector only, as MediaPipe Hands does.
+  bool hands_from_pose = true;
+  float presence = 0.5f;
+  bool tiles = true;        // second-scale tiles for small people
+  double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side (at least the detector's input)
+  int redetect_every = 10;  // video: frames between detector runs while tracking
+  int max_people = 16;
+  double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
+};
+
+class HolisticDetector {
+ public:
+  HolisticDetector(Context& context, const Gemm& gemm, DetectorOptions options = {});
+  ~HolisticDetector();
+
+  // One frame (BGR, 8-bit). With `video`, the previous frame's tracks are used.
+  std::vector<PersonLandmarks> detect(const cv::Mat& bgr, bool video);
+  void reset_tracking() { tracks_.clear(); frames_since_detection_ = 0; }
+
+  // Pose detections on one frame (whole frame and tiles), merged.
+  std::vector<Detection> detect_people(const cv::Mat& rgb);
+
+ private:
+  struct Net;
+  bool landmarks(const cv::Mat& rgb, const Roi& roi, PersonLandmarks& person);
+  void hands(const cv::Mat& rgb, PersonLandmarks& person, std::vector<Detection>* palms, bool& palms_ran);
+  bool hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& out);
+  void face(const cv::Mat& rgb, PersonLandmarks& person);
+  std::vector<Detection> run_detector(Net& net, const cv::Mat& rgb, const Roi& roi, const std::vector<Anchor>& anchors,
+                                      int keypoints, float min_score);
+
+  DetectorOptions options_;
+  std::unique_ptr<Net> pose_detector_, pose_landmarks_, palm_detector_, hand_landmarks_, face_detector_, face_mesh_;
+  std::vector<Anchor> pose_anchors_, palm_anchors_, face_anchors_;
+  std::vector<Roi> tracks_;
+  int frames_since_detection_ = 0;
+};
+
+}  // namespace vkm::host::detect

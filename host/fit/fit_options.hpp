@@ -1,0 +1,27 @@
+#pragma once
+// The optimiser's weights and budget (FM-OPT); the terms they weigh are
+// described in fit/body_fitter.hpp and written in fit/costs.hpp.
+namespace vkm::host::fit {
+
+struct FitWeights {
+  double keypoints = 1.0;      // F_2d, per pixel of robust error
+  double sigma_px = 40;        // Geman-McClure scale
+  double face = 0.3;           // face points count less than body and hands
+  double mesh = 2000;          // F_mesh, per metre
+  double shape = 5;            // ||beta||
+  double pose = 10;            // deviation from the initial (regressed or mean) body pose, per radian
+  double hand_pose = 1;        // deviation of the fingers from the initial hand pose
+  double bend_limit = 1000;     // elbows and knees bending backwards
+  double hinge = 300;          // elbows and knees turning about their other two axes
+  double joints_3d = 300;      // F_3d in stage 2, per metre
+  double world = 3000;         // the detector's 3D body points (BlazePose world landmarks), per metre
+  double world_sigma_m = 0.1;  // Geman-McClure scale of that term
+};
+
+struct FitOptions {
+  int stage1_iterations = 30, stage2_iterations = 15;
+  double time_budget_s = 2.0;  // for both stages together
+  FitWeights weights;
+};
+
+}  // namespace vkm::host::fit

@@ -1,0 +1,38 @@
+#include "host/integrate/optimize_integrator.hpp"
+
+#include "host/integrate/copy_paste.hpp"
+#include "host/regress/weak_perspective.hpp"
+
+namespace vkm::host::integrate {
+
+OptimizeIntegrator::OptimizeIntegrator(const smplx::Model& model, const fit::FitOptions& options)
+    : fitter_(model), options_(options) {}
+
+void OptimizeIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
+  {
+    ScopedStage s(timer, "integration");  // the start: copy-paste's body where the regression ran
+    for (PersonResult& p : people)
+      if (p.estimates) p.params = copy_paste(*p.estimates);
+  }
+  ScopedStage s(timer, "optimisation");
+  for (PersonResult& r : people) {
+    fit::FitInput in;
+    in.keypoints = r.detection.keypoints;
+    in.world = r.detection.world;
+    if (in.keypoints.empty()) continue;  // boxes only: nothing to fit to
+    const double ratio = r.body_crop.scale_ratio;
+    const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
+    if (r.estimates) {
+      in.regressed = r.params;
+      in.camera = regress::body_camera_in_image(r.body_camera, ratio, tl);
+      in.left_hand_regressed = r.detection.left_hand.has_value();
+      in.right_hand_regressed = r.detection.right_hand.has_value();
+    }
+    const fit::FitResult fit = fitter_.fit(in, options_);
+    r.params = fit.params;
+    r.fit_error_px = fit.stage2_error_px;
+    r.body_camera = regress::body_camera_from_image(fit.camera, ratio, tl);
+  }
+}
+
+}  // namespace vkm::host::integrate

@@ -1,0 +1,89 @@
+#include "host/io/frame_source.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <stdexcept>
+
+namespace vkm::host::io {
+namespace {
+
+bool is_image(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
+         ext == ".webp";
+}
+
+}  // namespace
+
+FrameSource::FrameSource(const std::string& input, int start_frame, int end_frame)
+    : start_(std::max(start_frame, 0)), end_(end_frame) {
+  namespace fs = std::filesystem;
+  if (input.rfind("webcam", 0) == 0) {
+    int device = 0;
+    if (input.size() > 7 && input[6] == ':') device = std::stoi(input.substr(7));
+    if (!capture_.open(device)) throw std::runtime_error(input + ": cannot open the webcam");
+    stem_ = "webcam" + std::to_string(device);
+  } else if (fs::is_directory(input)) {
+    for (const auto& e : fs::directory_iterator(input))
+      if (e.is_regular_file() && is_image(e.path())) images_.push_back(e.path());
+    std::sort(images_.begin(), images_.end());
+    if (images_.empty()) throw std::runtime_error(input + ": no images in this folder");
+    stem_ = fs::path(input).filename().string();
+  } else if (fs::is_regular_file(input)) {
+    if (is_image(input)) {
+      images_.push_back(input);
+    } else if (!capture_.open(input)) {
+      throw std::runtime_error(input + ": cannot open as an image or a video");
+    }
+    stem_ = fs::path(input).stem().string();
+  } else {
+    throw std::runtime_error(input + ": no such file, folder or webcam");
+  }
+  if (capture_.isOpened() && start_ > 0) capture_.set(cv::CAP_PROP_POS_FRAMES, start_);
+  next_ = start_;
+}
+
+std::optional<Frame> FrameSource::next() {
+  while (true) {
+    if (end_ >= 0 && next_ > end_) return std::nullopt;
+    Frame f;
+    f.index = next_++;
+    if (capture_.isOpened()) {
+      if (!capture_.read(f.image)) return std::nullopt;
+      char name[32];
+      std::snprintf(name, sizeof name, "_%06d", f.index);
+      f.name = stem_ + name;
+    } else {
+      if (std::size_t(f.index) >= images_.size()) return std::nullopt;
+      f.image = cv::imread(images_[f.index].string(), cv::IMREAD_COLOR);
+      f.name = images_[f.index].stem().string();
+      if (f.image.empty()) {
+        std::cerr << "vkmocap: skipping " << images_[f.index] << ": cannot decode the image\n";
+        ++skipped_;
+        continue;
+      }
+    }
+    return f;
+  }
+}
+
+int FrameSource::frame_count() const {
+  if (capture_.isOpened()) {
+    int n = int(capture_.get(cv::CAP_PROP_FRAME_COUNT));
+    if (n <= 0) return -1;
+    int last = end_ >= 0 ? std::min(end_ + 1, n) : n;
+    return std::max(last - start_, 0);
+  }
+  int last = end_ >= 0 ? std::min<int>(end_ + 1, int(images_.size())) : int(images_.size());
+  return std::max(last - start_, 0);
+}
+
+double FrameSource::fps() const {
+  double f = capture_.isOpened() ? capture_.get(cv::CAP_PROP_FPS) : 0;
+  return f > 0 ? f : 25.0;
+}
+
+}  // namespace vkm::host::io

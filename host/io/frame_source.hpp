@@ -1,0 +1,41 @@
+#pragma once
+// Where frames come from: an image file, a folder of images (sorted by name),
+// a video file or a webcam ("webcam" or "webcam:N"). Frames that fail to
+// decode are reported and skipped; the run goes on.
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vkm::host::io {
+
+struct Frame {
+  int index = 0;       // frame number in the source
+  std::string name;    // output file stem: image stem, or "<video stem>_<index>"
+  cv::Mat image;       // BGR, 8-bit
+};
+
+class FrameSource {
+ public:
+  // Throws std::runtime_error with the path when the input cannot be opened.
+  FrameSource(const std::string& input, int start_frame = 0, int end_frame = -1);
+
+  // The next decodable frame, or nothing at the end.
+  std::optional<Frame> next();
+  bool is_video() const { return capture_.isOpened(); }
+  int frame_count() const;  // -1 when unknown (webcam)
+  double fps() const;
+  const std::string& stem() const { return stem_; }
+  int skipped() const { return skipped_; }
+
+ private:
+  std::vector<std::filesystem::path> images_;
+  cv::VideoCapture capture_;
+  std::string stem_;
+  int next_ = 0, start_ = 0, end_ = -1, skipped_ = 0;
+};
+
+}  // namespace vkm::host::io

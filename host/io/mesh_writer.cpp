@@ -1,0 +1,43 @@
+#include "host/io/mesh_writer.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace vkm::host::io {
+
+void write_obj(const std::string& path, const MeshVertices& v, const MeshFaces& faces, const std::string& comment) {
+  std::ofstream obj(path);
+  if (!obj) throw std::runtime_error(path + ": cannot write");
+  obj << "# " << comment << "\n";
+  for (Eigen::Index k = 0; k < v.rows(); ++k) obj << "v " << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
+  for (Eigen::Index f = 0; f < faces.rows(); ++f)
+    obj << "f " << faces(f, 0) + 1 << " " << faces(f, 1) + 1 << " " << faces(f, 2) + 1 << "\n";
+  if (!obj.flush()) throw std::runtime_error(path + ": cannot write");
+}
+
+void write_ply(const std::string& path, const MeshVertices& v, const MeshFaces& faces) {
+  std::ofstream ply(path);
+  if (!ply) throw std::runtime_error(path + ": cannot write");
+  ply << "ply\nformat ascii 1.0\nelement vertex " << v.rows() << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element face " << faces.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index k = 0; k < v.rows(); ++k) ply << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) ply << "3 " << faces(f, 0) << " " << faces(f, 1) << " " << faces(f, 2) << "\n";
+  if (!ply.flush()) throw std::runtime_error(path + ": cannot write");
+}
+
+MeshWriter::MeshWriter(const std::string& out_dir, MeshFaces faces)
+    : dir_((std::filesystem::path(out_dir) / "mesh").string()), faces_(std::move(faces)) {
+  std::filesystem::create_directories(dir_);
+}
+
+void MeshWriter::write(const FrameResult& frame) {
+  for (std::size_t i = 0; i < frame.people.size(); ++i) {
+    const MeshVertices v = frame.people[i].vertices.cast<double>();
+    const std::string base = (std::filesystem::path(dir_) / (frame.name + "_person" + std::to_string(i))).string();
+    write_obj(base + ".obj", v, faces_, "SMPL-X mesh from vkmocap, image coordinates (x, y pixels, z relative depth)");
+    write_ply(base + ".ply", v, faces_);
+  }
+}
+
+}  // namespace vkm::host::io

@@ -1,0 +1,105 @@
+#include "host/io/params_writers.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "models/formats/npz.hpp"
+
+namespace vkm::host::io {
+namespace {
+
+template <class V>
+nlohmann::json list(const V& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+nlohmann::json rows(const smplx::RowMatrix<float>& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    a.push_back(row);
+  }
+  return a;
+}
+
+nlohmann::json box(const std::optional<Box>& b) {
+  if (!b) return nullptr;
+  return {b->x, b->y, b->w, b->h};
+}
+
+}  // namespace
+
+void ParamsJsonWriter::write(const FrameResult& frame) {
+  const std::string path = (std::filesystem::path(dir_) / (frame.name + ".json")).string();
+  const std::vector<PersonResult>& people = frame.people;
+  nlohmann::json j;
+  j["frame"] = frame.name;
+  j["image_size"] = {frame.image.cols, frame.image.rows};
+  j["joint_order"] = "OpenPose BODY_25, left hand 21, right hand 21, face 51 (SMPL-X landmarks)";
+  j["people"] = nlohmann::json::array();
+  for (const PersonResult& p : people) {
+    nlohmann::json person;
+    const BodyParams& c = p.params;
+    person["smplx"] = {{"global_orient", list(c.global_orient)},
+                       {"body_pose", list(c.body_pose)},
+                       {"left_hand_pose", list(c.left_hand_pose)},
+                       {"right_hand_pose", list(c.right_hand_pose)},
+                       {"jaw_pose", list(c.jaw_pose)},
+                       {"betas", list(c.betas)},
+                       {"expression", list(c.expression)}};
+    person["body_box"] = box(p.detection.body);
+    person["left_hand_box"] = box(p.detection.left_hand);
+    person["right_hand_box"] = box(p.detection.right_hand);
+    person["camera"] = {{"crop", list(p.body_camera)},
+                        {"bbox_scale_ratio", p.body_crop.scale_ratio},
+                        {"bbox_top_left", {p.body_crop.top_left.x, p.body_crop.top_left.y}},
+                        {"image_scale", p.image_scale},
+                        {"image_translation", {p.image_translation.x(), p.image_translation.y()}}};
+    person["joints_3d"] = rows(p.joints_3d);
+    person["joints_2d"] = rows(p.joints_2d);
+    if (!p.detection.keypoints.empty()) {
+      nlohmann::json k = nlohmann::json::array();
+      for (const Keypoint& q : p.detection.keypoints) k.push_back({q.x, q.y, q.confidence});
+      person["keypoints_2d"] = k;
+    }
+    j["people"].push_back(person);
+  }
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << j.dump(1) << "\n";
+}
+
+void ParamsNpzWriter::write(const FrameResult& frame) {
+  const std::string path = (std::filesystem::path(dir_) / (frame.name + ".npz")).string();
+  const std::vector<PersonResult>& people = frame.people;
+  const std::size_t P = people.size();
+  std::map<std::string, formats::NpzEntry> a;
+  auto add = [&](const std::string& key, std::vector<std::size_t> shape, auto get) {
+    formats::NpzEntry e{shape, {}, true};
+    for (const PersonResult& p : people) {
+      auto v = get(p);
+      for (Eigen::Index i = 0; i < v.size(); ++i) e.values.push_back(double(v.data()[i]));
+    }
+    a[key] = std::move(e);
+  };
+  add("global_orient", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.global_orient); });
+  add("body_pose", {P, 63}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); });
+  add("left_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); });
+  add("right_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.right_hand_pose); });
+  add("jaw_pose", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.jaw_pose); });
+  add("betas", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.betas); });
+  add("expression", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.expression); });
+  add("camera_crop", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.body_camera); });
+  const std::size_t J = P ? std::size_t(people[0].joints_3d.rows()) : 118;
+  add("joints_3d", {P, J, 3}, [](const PersonResult& p) { return p.joints_3d; });
+  add("joints_2d", {P, J, 2}, [](const PersonResult& p) { return p.joints_2d; });
+  formats::write_npz(path, a);
+}
+
+}  // namespace vkm::host::io

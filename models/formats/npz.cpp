@@ -1,0 +1,212 @@
+#include "models/formats/npz.hpp"
+
+#include <zip.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <regex>
+
+namespace vkm::formats {
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) { throw FormatError(where + ": " + what); }
+
+struct DTypeInfo {
+  DType type;
+  std::size_t bytes;
+};
+
+DTypeInfo parse_descr(const std::string& descr, const std::string& where, std::size_t& item_bytes) {
+  if (descr == "|O" || descr == "O") return {DType::object, 8};
+  if (descr.size() < 3) fail(where, "unsupported dtype '" + descr + "'");
+  char order = descr[0], kind = descr[1];
+  std::size_t bytes = std::stoul(descr.substr(2));
+  if (order == '>') fail(where, "big-endian arrays are not supported (dtype '" + descr + "')");
+  if (order != '<' && order != '|' && order != '=') fail(where, "bad dtype '" + descr + "'");
+  item_bytes = bytes;
+  if (kind == 'S') return {DType::str, bytes};
+  static const std::map<std::string, DType> types = {
+      {"f4", DType::f4}, {"f8", DType::f8}, {"i1", DType::i1}, {"i2", DType::i2}, {"i4", DType::i4},
+      {"i8", DType::i8}, {"u1", DType::u1}, {"u2", DType::u2}, {"u4", DType::u4}, {"u8", DType::u8},
+      {"b1", DType::b1}};
+  auto it = types.find(descr.substr(1));
+  if (it == types.end()) fail(where, "unsupported dtype '" + descr + "'");
+  return {it->second, bytes};
+}
+
+template <class T>
+double load_as_double(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return static_cast<double>(v);
+}
+
+double element(DType t, const char* p) {
+  switch (t) {
+    case DType::f4: return load_as_double<float>(p);
+    case DType::f8: return load_as_double<double>(p);
+    case DType::i1: return load_as_double<int8_t>(p);
+    case DType::i2: return load_as_double<int16_t>(p);
+    case DType::i4: return load_as_double<int32_t>(p);
+    case DType::i8: return load_as_double<int64_t>(p);
+    case DType::u1: case DType::b1: return load_as_double<uint8_t>(p);
+    case DType::u2: return load_as_double<uint16_t>(p);
+    case DType::u4: return load_as_double<uint32_t>(p);
+    case DType::u8: return load_as_double<uint64_t>(p);
+    default: return 0;
+  }
+}
+
+}  // namespace
+
+std::size_t NpyArray::size() const {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  return n;
+}
+
+NpyArray parse_npy(const std::string& bytes, const std::string& where) {
+  static const char magic[] = "\x93NUMPY";
+  if (bytes.size() < 10 || std::memcmp(bytes.data(), magic, 6) != 0) fail(where, "not a .npy array (bad magic)");
+  unsigned major = static_cast<unsigned char>(bytes[6]);
+  std::size_t header_len = 0, header_start = 0;
+  if (major == 1) {
+    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+    header_start = 10;
+  } else if (major == 2 || major == 3) {
+    if (bytes.size() < 12) fail(where, "truncated .npy header");
+    uint32_t len;
+    std::memcpy(&len, bytes.data() + 8, 4);
+    header_len = len;
+    header_start = 12;
+  } else {
+    fail(where, "unsupported .npy version " + std::to_string(major));
+  }
+  if (header_start + header_len > bytes.size()) fail(where, "truncated .npy header");
+  std::string header = bytes.substr(header_start, header_len);
+
+  std::smatch m;
+  static const std::regex descr_re(R"('descr'\s*:\s*'([^']*)')");
+  static const std::regex fortran_re(R"('fortran_order'\s*:\s*(True|False))");
+  static const std::regex shape_re(R"('shape'\s*:\s*\(([^)]*)\))");
+  if (!std::regex_search(header, m, descr_re)) fail(where, "header has no 'descr'");
+  std::string descr = m[1];
+  if (!std::regex_search(header, m, fortran_re)) fail(where, "header has no 'fortran_order'");
+  bool fortran = m[1] == "True";
+  if (!std::regex_search(header, m, shape_re)) fail(where, "header has no 'shape'");
+  NpyArray array;
+  std::string dims = m[1];
+  static const std::regex dim_re(R"(\s*(\d+)\s*(,|$))");
+  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), dim_re); it != std::sregex_iterator(); ++it)
+    array.shape.push_back(std::stoull((*it)[1]));
+  std::size_t item_bytes = 8;
+  DTypeInfo info = parse_descr(descr, where, item_bytes);
+  array.dtype = info.type;
+  if (array.dtype == DType::object) return array;  // never unpickled
+
+  std::size_t count = array.size();
+  if (count > (std::size_t(1) << 34) / std::max<std::size_t>(item_bytes, 1)) fail(where, "array is implausibly large");
+  std::size_t data_start = header_start + header_len;
+  if (bytes.size() - data_start < count * item_bytes)
+    fail(where, "truncated data: " + std::to_string(count * item_bytes) + " bytes expected, " +
+                    std::to_string(bytes.size() - data_start) + " present");
+  const char* data = bytes.data() + data_start;
+  if (array.dtype == DType::str) {
+    array.text.assign(data, count * item_bytes);
+    return array;
+  }
+  array.values.resize(count);
+  if (info.type == DType::f8 && (!fortran || array.shape.size() < 2)) {
+    std::memcpy(array.values.data(), data, count * 8);
+  } else if (!fortran || array.shape.size() < 2) {
+    for (std::size_t i = 0; i < count; ++i) array.values[i] = element(info.type, data + i * item_bytes);
+  } else {
+    // Fortran order: the first index varies fastest. Convert to C order.
+    std::size_t rank = array.shape.size();
+    std::vector<std::size_t> index(rank, 0);
+    for (std::size_t f = 0; f < count; ++f) {
+      std::size_t c = 0;
+      for (std::size_t d = 0; d < rank; ++d) c = c * array.shape[d] + index[d];
+      array.values[c] = element(info.type, data + f * item_bytes);
+      for (std::size_t d = 0; d < rank && ++index[d] == array.shape[d]; ++d) index[d] = 0;
+    }
+  }
+  return array;
+}
+
+NpzFile read_npz(const std::string& path) {
+  int error = 0;
+  std::unique_ptr<zip_t, decltype(&zip_close)> archive(zip_open(path.c_str(), ZIP_RDONLY, &error), &zip_close);
+  if (!archive) {
+    zip_error_t ze;
+    zip_error_init_with_code(&ze, error);
+    std::string msg = zip_error_strerror(&ze);
+    zip_error_fini(&ze);
+    fail(path, "cannot open as .npz (zip): " + msg);
+  }
+  NpzFile arrays;
+  zip_int64_t entries = zip_get_num_entries(archive.get(), 0);
+  for (zip_int64_t i = 0; i < entries; ++i) {
+    zip_stat_t st;
+    if (zip_stat_index(archive.get(), i, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_NAME))
+      fail(path, "cannot read zip entry " + std::to_string(i));
+    std::string name = st.name;
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".npy") name.resize(name.size() - 4);
+    if (st.size > (uint64_t(1) << 34)) fail(path + ":" + name, "entry is implausibly large");
+    std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), i, 0), &zip_fclose);
+    if (!file) fail(path + ":" + name, "cannot open zip entry: " + std::string(zip_strerror(archive.get())));
+    std::string bytes(st.size, '\0');
+    zip_int64_t got = zip_fread(file.get(), bytes.data(), st.size);
+    if (got < 0 || uint64_t(got) != st.size) fail(path + ":" + name, "truncated or corrupt zip entry");
+    arrays[name] = parse_npy(bytes, path + ":" + name);
+  }
+  return arrays;
+}
+
+void write_npz(const std::string& path, const std::map<std::string, NpzEntry>& arrays) {
+  int error = 0;
+  zip_t* archive = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
+  if (!archive) fail(path, "cannot create file");
+  std::vector<std::unique_ptr<std::string>> buffers;  // must live until zip_close
+  for (const auto& [name, entry] : arrays) {
+    std::string shape = "(";
+    for (std::size_t d : entry.shape) shape += std::to_string(d) + ",";
+    if (entry.shape.size() > 1) shape.pop_back();
+    shape += ")";
+    const char* descr = entry.as_float32 ? "<f4" : entry.as_int64 ? "<i8" : "<f8";
+    std::string header = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+    std::size_t total = 10 + header.size() + 1;
+    header.append((64 - total % 64) % 64, ' ');
+    header += '\n';
+    auto bytes = std::make_unique<std::string>("\x93NUMPY\x01\x00", 8);
+    bytes->push_back(char(header.size() & 0xff));
+    bytes->push_back(char(header.size() >> 8));
+    *bytes += header;
+    if (entry.as_float32) {
+      std::vector<float> f(entry.values.begin(), entry.values.end());
+      bytes->append(reinterpret_cast<const char*>(f.data()), f.size() * 4);
+    } else if (entry.as_int64) {
+      std::vector<int64_t> x(entry.values.size());
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<int64_t>(std::llround(entry.values[i]));
+      bytes->append(reinterpret_cast<const char*>(x.data()), x.size() * 8);
+    } else {
+      bytes->append(reinterpret_cast<const char*>(entry.values.data()), entry.values.size() * 8);
+    }
+    zip_source_t* src = zip_source_buffer(archive, bytes->data(), bytes->size(), 0);
+    zip_int64_t index = src ? zip_file_add(archive, (name + ".npy").c_str(), src, ZIP_FL_OVERWRITE) : -1;
+    if (index < 0 || zip_set_file_compression(archive, zip_uint64_t(index), ZIP_CM_STORE, 0) != 0) {
+      if (src && index < 0) zip_source_free(src);
+      zip_discard(archive);
+      fail(path, "cannot add array " + name);
+    }
+    buffers.push_back(std::move(bytes));
+  }
+  if (zip_close(archive) != 0) {
+    std::string msg = zip_strerror(archive);
+    zip_discard(archive);
+    fail(path, "cannot write: " + msg);
+  }
+}
+
+}  // namespace vkm::formats

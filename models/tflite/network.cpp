@@ -1,0 +1,254 @@
+#include "models/tflite/network.hpp"
+
+#include <algorithm>
+
+#include "compute/context.hpp"
+#include "compute/elementwise.hpp"
+#include "compute/error.hpp"
+#include "compute/layout_ops.hpp"
+#include "models/formats/npz.hpp"
+#include "models/tflite/layout.hpp"
+#include "models/tflite/operator.hpp"
+
+namespace vkm::models::tflite {
+namespace {
+
+namespace fmt = formats::tflite;
+using fmt::OpCode;
+using fmt::TensorInfo;
+
+[[noreturn]] void unsupported(const fmt::Model& m, std::size_t op, const std::string& what) {
+  throw formats::FormatError(m.path + ": operator " + std::to_string(op) + " (" +
+                        fmt::op_name(int32_t(m.operators[op].code)) + "): " + what);
+}
+
+Activation fused(const fmt::Model& m, std::size_t op, fmt::Fused f) {
+  switch (f) {
+    case fmt::Fused::none: return Activation::none;
+    case fmt::Fused::relu: return Activation::relu;
+    case fmt::Fused::relu6: return Activation::relu6;
+    default: unsupported(m, op, "fused activation " + std::to_string(int(f)) + " is not supported");
+  }
+}
+
+}  // namespace
+
+Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model)
+    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), seq_(ctx), pool_(ctx) {
+  const std::size_t n = model_.tensors.size();
+  values_.assign(n, nullptr);
+  last_use_.assign(n, -1);
+  is_output_.assign(n, false);
+  pooled_.assign(n, false);
+  for (std::size_t k = 0; k < model_.operators.size(); ++k)
+    for (int32_t t : model_.operators[k].inputs)
+      if (t >= 0) last_use_[std::size_t(t)] = int(k);
+  for (int32_t t : model_.outputs) is_output_[std::size_t(t)] = true;
+  for (const TensorInfo& t : model_.tensors)
+    if (!t.constant && t.shape.size() == 4 && t.shape[0] != 1)
+      throw formats::FormatError(model_.path + ": tensor '" + t.name + "' has batch " + std::to_string(t.shape[0]) +
+                            "; only batch 1 graphs are supported");
+  for (int32_t t : model_.inputs) {
+    const TensorInfo& info = model_.tensor(t);
+    if (info.type != fmt::TensorType::float32) throw formats::FormatError(model_.path + ": input '" + info.name + "' is not float32");
+    owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(info.elements(), 1) * 4));
+    values_[std::size_t(t)] = owned_.back().get();
+    inputs_.push_back(owned_.back().get());
+  }
+  find_fusions();
+  record();
+  for (int32_t t : model_.outputs) {
+    if (!values_[std::size_t(t)]) throw formats::FormatError(model_.path + ": output '" + model_.tensor(t).name + "' is never computed");
+    outputs_.push_back(values_[std::size_t(t)]);
+  }
+}
+
+Network::~Network() = default;
+
+const Tensor& Network::constant(std::vector<float> v) {
+  if (v.empty()) v.push_back(0.f);
+  owned_.push_back(std::make_unique<Tensor>(Tensor::from<float>(ctx_, v)));
+  return *owned_.back();
+}
+
+const Tensor& Network::value(int32_t t) {
+  if (t < 0) throw formats::FormatError(model_.path + ": a required input is missing");
+  if (values_[std::size_t(t)]) return *values_[std::size_t(t)];
+  const TensorInfo& info = model_.tensor(t);
+  if (!info.constant)
+    throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is read before it is computed");
+  if (info.values.empty()) throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is not a float tensor");
+  // A constant operand (of ADD, MUL, ...) goes to the device in the engine's layout.
+  values_[std::size_t(t)] = &constant(is_chw(info) ? hwc_to_chw(info.values, chw_of(info)) : info.values);
+  return *values_[std::size_t(t)];
+}
+
+const Tensor& Network::define(int32_t t) {
+  const std::size_t floats = std::max<std::size_t>(model_.tensor(t).elements(), 1);
+  if (is_output_[std::size_t(t)]) {
+    owned_.push_back(std::make_unique<Tensor>(ctx_, floats * 4));
+    values_[std::size_t(t)] = owned_.back().get();
+  } else {
+    values_[std::size_t(t)] = &pool_.acquire(floats);
+    pooled_[std::size_t(t)] = true;
+  }
+  return *values_[std::size_t(t)];
+}
+
+const Tensor& Network::nhwc(int32_t t, std::vector<const Tensor*>& temporaries) {
+  const Tensor& v = value(t);
+  const TensorInfo& info = model_.tensor(t);
+  if (layouts_agree(info)) return v;
+  const Tensor& out = pool_.acquire(info.elements());
+  record_chw_to_hwc(ctx_, seq_, v, chw_of(info), out);
+  temporaries.push_back(&out);
+  return out;
+}
+
+void Network::find_fusions() {
+  const std::size_t ops = model_.operators.size(), tensors = model_.tensors.size();
+  add_of_.assign(ops, -1);
+  prelu_of_.assign(ops, -1);
+  fused_away_.assign(ops, false);
+  std::vector<int> readers(tensors, 0), reader(tensors, -1), producer(tensors, -1);
+  for (std::size_t k = 0; k < ops; ++k) {
+    for (int32_t t : model_.operators[k].inputs)
+      if (t >= 0) ++readers[std::size_t(t)], reader[std::size_t(t)] = int(k);
+    for (int32_t t : model_.operators[k].outputs)
+      if (t >= 0) producer[std::size_t(t)] = int(k);
+  }
+  // The operator that alone reads tensor t, if it is of this kind (else -1).
+  auto sole_reader = [&](int32_t t, OpCode code) {
+    if (t < 0 || is_output_[std::size_t(t)] || readers[std::size_t(t)] != 1) return -1;
+    const int j = reader[std::size_t(t)];
+    return model_.operators[std::size_t(j)].code == code ? j : -1;
+  };
+  for (std::size_t k = 0; k < ops; ++k) {
+    const fmt::Operator& conv = model_.operators[k];
+    if (conv.code != OpCode::conv_2d || conv.options.activation != fmt::Fused::none || conv.outputs.empty()) continue;
+    int32_t t = conv.outputs[0];
+    if (t < 0 || !is_chw(model_.tensor(t))) continue;
+    // y = conv(x) + s: s must be computed before the convolution runs.
+    if (const int j = sole_reader(t, OpCode::add); j >= 0) {
+      const fmt::Operator& add = model_.operators[std::size_t(j)];
+      const int32_t other = add.inputs.size() == 2 ? (add.inputs[0] == t ? add.inputs[1] : add.inputs[0]) : -1;
+      const bool ready = other >= 0 && other != t && !model_.tensor(other).constant && producer[std::size_t(other)] < int(k);
+      if (ready && model_.tensor(other).shape == model_.tensor(t).shape &&
+          model_.tensor(add.outputs[0]).shape == model_.tensor(t).shape) {
+        add_of_[k] = j;
+        fused_away_[std::size_t(j)] = true;
+        if (add.options.activation != fmt::Fused::none) continue;  // ReLU/ReLU6 taken, no PReLU after it
+        t = add.outputs[0];
+      }
+    }
+    if (const int j = sole_reader(t, OpCode::prelu); j >= 0) {
+      const fmt::Operator& prelu = model_.operators[std::size_t(j)];
+      // Per-channel slopes only (TFLite shapes them [1, 1, C] for an NHWC input).
+      if (prelu.inputs.size() < 2 || prelu.inputs[0] != t || prelu.inputs[1] < 0) continue;
+      const TensorInfo& alpha = model_.tensor(prelu.inputs[1]);
+      if (!alpha.constant || alpha.values.size() != chw_of(model_.tensor(t)).c) continue;
+      prelu_of_[k] = j;
+      fused_away_[std::size_t(j)] = true;
+    }
+  }
+}
+
+void Network::record() {
+  for (std::size_t k = 0; k < model_.operators.size(); ++k) {
+    seq_.set_label(std::string(fmt::op_name(int32_t(model_.operators[k].code))) + " " + std::to_string(k));
+    if (!fused_away_[k]) record_op(k);
+    // Hand back what no later operator reads.
+    for (int32_t t : model_.operators[k].inputs) {
+      if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
+      pool_.release(*values_[std::size_t(t)]);
+      pooled_[std::size_t(t)] = false;  // an operator may read one tensor twice (x + x)
+    }
+  }
+  seq_.set_label("");
+}
+
+void Network::record_op(std::size_t k) {
+  const OperatorKind* kind = find_operator_kind(model_.operators[k].code);
+  if (!kind) unsupported(model_, k, "not implemented on the engine");
+  OperatorRecorder recorder(*this, k);
+  kind->record(recorder);
+}
+
+OperatorRecorder::OperatorRecorder(Network& net, std::size_t index)
+    : model(net.model_), op(net.model_.operators[index]), options(op.options), ctx(net.ctx_), seq(net.seq_),
+      gemm(net.gemm_), pool(net.pool_), macs(net.macs_), net_(net), index_(index) {}
+
+OperatorRecorder::~OperatorRecorder() {
+  for (const Tensor* t : temporaries_) pool.release(*t);
+}
+
+const TensorInfo& OperatorRecorder::in_info(std::size_t i) const {
+  if (i >= op.inputs.size() || op.inputs[i] < 0) unsupported("input " + std::to_string(i) + " is missing");
+  return model.tensor(op.inputs[i]);
+}
+
+const TensorInfo& OperatorRecorder::out_info() const { return model.tensor(op.outputs[0]); }
+
+Chw OperatorRecorder::need_chw(const TensorInfo& t) const {
+  if (!is_chw(t)) unsupported("expects a rank-4 tensor, '" + t.name + "' has rank " + std::to_string(t.shape.size()));
+  return chw_of(t);
+}
+
+const std::vector<float>& OperatorRecorder::constant_floats(std::size_t i) const {
+  const TensorInfo& t = in_info(i);
+  if (!t.constant || t.values.size() != t.elements()) unsupported("input '" + t.name + "' must be a float constant");
+  return t.values;
+}
+
+const std::vector<int32_t>& OperatorRecorder::constant_ints(std::size_t i) const {
+  const TensorInfo& t = in_info(i);
+  if (!t.constant || t.integers.size() != t.elements()) unsupported("input '" + t.name + "' must be an int32 constant");
+  return t.integers;
+}
+
+Activation OperatorRecorder::fused(fmt::Fused f) const { return tflite::fused(model, index_, f); }
+const Tensor& OperatorRecorder::value(int32_t t) { return net_.value(t); }
+const Tensor& OperatorRecorder::define(int32_t t) { return net_.define(t); }
+const Tensor& OperatorRecorder::nhwc(int32_t t) { return net_.nhwc(t, temporaries_); }
+const Tensor& OperatorRecorder::constant(std::vector<float> values) { return net_.constant(std::move(values)); }
+
+const Conv2d& OperatorRecorder::keep(std::unique_ptr<Conv2d> conv) {
+  net_.convs_.push_back(std::move(conv));
+  return *net_.convs_.back();
+}
+
+const fmt::Operator* OperatorRecorder::fused_add() const {
+  const int j = net_.add_of_[index_];
+  return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
+}
+
+const fmt::Operator* OperatorRecorder::fused_prelu() const {
+  const int j = net_.prelu_of_[index_];
+  return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
+}
+
+void OperatorRecorder::unsupported(const std::string& what) const { tflite::unsupported(model, index_, what); }
+
+std::vector<std::vector<float>> Network::run(const std::vector<std::vector<float>>& inputs) {
+  if (inputs.size() != inputs_.size())
+    throw Error(model_.path + ": expected " + std::to_string(inputs_.size()) + " inputs, got " + std::to_string(inputs.size()));
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const TensorInfo& info = model_.tensor(model_.inputs[i]);
+    if (inputs[i].size() != info.elements())
+      throw Error(model_.path + ": input '" + info.name + "' needs " + std::to_string(info.elements()) + " values, got " +
+                  std::to_string(inputs[i].size()));
+    const std::vector<float> data = is_chw(info) ? hwc_to_chw(inputs[i], chw_of(info)) : inputs[i];
+    inputs_[i]->upload<float>(data);
+  }
+  seq_.submit();
+  std::vector<std::vector<float>> outputs;
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    const TensorInfo& info = model_.tensor(model_.outputs[i]);
+    std::vector<float> v(info.elements());
+    outputs_[i]->read(v.data(), v.size() * 4);
+    outputs.push_back(is_chw(info) ? chw_to_hwc(v, chw_of(info)) : v);
+  }
+  return outputs;
+}
+
+}  // namespace vkm::models::tflite

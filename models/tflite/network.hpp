@@ -1,0 +1,69 @@
+#pragma once
+// A TFLite graph on the Vulkan engine: every operator of the model becomes
+// one or a few of the engine's kernels, recorded once into one Sequence and
+// re-submitted per call. NHWC semantics are kept while the data lives in the
+// engine's layout: rank-4 activations (batch 1) are stored [C][H][W], all
+// other tensors row-major as TFLite orders them; RESHAPE, FULLY_CONNECTED and
+// the graph's inputs and outputs convert between the two where it matters.
+// Intermediate tensors are reused after their last reader (TensorPool).
+// Each operator is recorded by its row of the operator table (operator.hpp).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compute/conv2d.hpp"
+#include "compute/sequence.hpp"
+#include "compute/tensor_pool.hpp"
+#include "models/formats/tflite_model.hpp"
+
+namespace vkm::models::tflite {
+
+class OperatorRecorder;
+
+class Network {
+ public:
+  Network(Context& context, const Gemm& gemm, formats::tflite::Model model);
+  ~Network();
+
+  const formats::tflite::Model& model() const { return model_; }
+  // Inputs in the graph's input order, NHWC as TFLite lays them out; returns
+  // the outputs in the graph's output order, NHWC as well.
+  std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
+  // Multiply-accumulates of one call (convolutions and fully connected layers).
+  double macs() const { return macs_; }
+  // Timings of the last run (when the context profiles).
+  const Sequence& sequence() const { return seq_; }
+
+ private:
+  friend class OperatorRecorder;  // the recorders (operator.hpp) read and define the graph's tensors
+  void find_fusions();
+  void record();
+  void record_op(std::size_t index);
+  const Tensor& value(int32_t tensor);                 // device tensor holding tensor's value
+  const Tensor& define(int32_t tensor);                // allocates tensor's output storage
+  const Tensor& nhwc(int32_t tensor, std::vector<const Tensor*>& temporaries);  // row-major view
+  const Tensor& constant(std::vector<float> values);
+
+  Context& ctx_;
+  const Gemm& gemm_;
+  formats::tflite::Model model_;
+  Sequence seq_;
+  TensorPool pool_;
+  std::vector<const Tensor*> values_;           // per model tensor, once computed
+  std::vector<int> last_use_;                   // per model tensor: index of the last operator reading it
+  // Epilogue fusions (find_fusions): a CONV_2D whose output only an ADD reads
+  // takes the ADD's other operand as its GEMM's residual (add_of_[conv] = the
+  // ADD), and one whose output (or whose ADD's) only a per-channel PRELU reads
+  // takes PReLU (prelu_of_[conv]); the fused operators are skipped.
+  std::vector<int> add_of_, prelu_of_;
+  std::vector<bool> fused_away_;
+  std::vector<bool> is_output_;
+  std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_
+  std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants
+  std::vector<std::unique_ptr<Conv2d>> convs_;
+  std::vector<Tensor*> inputs_;
+  std::vector<const Tensor*> outputs_;
+  double macs_ = 0;
+};
+
+}  // namespace vkm::models::tflite

@@ -1,0 +1,87 @@
+// CONV_2D, DEPTHWISE_CONV_2D and FULLY_CONNECTED: the engine's convolution
+// (with the fused ADD / PRELU epilogues) and GEMM.
+#include "compute/gemm.hpp"
+#include "models/tflite/layout.hpp"
+#include "models/tflite/operator.hpp"
+
+namespace vkm::models::tflite {
+
+using fmt::OpCode;
+using fmt::TensorInfo;
+
+void op_convolution(OperatorRecorder& r) {
+  const fmt::Operator& op = r.op;
+  const fmt::OpOptions& o = r.options;
+  const bool depthwise = op.code == OpCode::depthwise_conv_2d;
+  const Chw is = r.need_chw(r.in_info(0)), os = r.need_chw(r.out_info());
+  const TensorInfo& filter = r.in_info(1);
+  if (filter.shape.size() != 4) r.unsupported("filter is not rank 4");
+  const uint32_t kh = uint32_t(filter.shape[1]), kw = uint32_t(filter.shape[2]);
+  const std::vector<float>& f = r.constant_floats(1);
+  // TFLite filters: conv [Cout][kh][kw][Cin], depthwise [1][kh][kw][Cout]; the engine's [Cout][Cin/g][kh][kw].
+  const uint32_t cin_per_group = depthwise ? 1 : uint32_t(filter.shape[3]);
+  const uint32_t cout = depthwise ? uint32_t(filter.shape[3]) : uint32_t(filter.shape[0]);
+  if (cout != os.c || (!depthwise && cin_per_group != is.c) || (depthwise && cout != is.c * uint32_t(o.depth_multiplier)))
+    r.unsupported("filter does not match the channels");
+  std::vector<float> w(f.size());
+  for (uint32_t oc = 0; oc < cout; ++oc)
+    for (uint32_t c = 0; c < cin_per_group; ++c)
+      for (uint32_t y = 0; y < kh; ++y)
+        for (uint32_t x = 0; x < kw; ++x)
+          w[((std::size_t(oc) * cin_per_group + c) * kh + y) * kw + x] =
+              depthwise ? f[(std::size_t(y) * kw + x) * cout + oc] : f[((std::size_t(oc) * kh + y) * kw + x) * cin_per_group + c];
+  std::vector<float> bias(cout, 0.f);
+  if (op.inputs.size() > 2 && op.inputs[2] >= 0) bias = r.constant_floats(2);
+  if (bias.size() != cout) r.unsupported("bias does not match the output channels");
+  const Padding1d py = pad_1d(o.padding, is.h, kh, uint32_t(o.stride_h), uint32_t(o.dilation_h));
+  const Padding1d px = pad_1d(o.padding, is.w, kw, uint32_t(o.stride_w), uint32_t(o.dilation_w));
+  if (py.out != os.h || px.out != os.w) r.unsupported("output size does not match the padding");
+  Conv2dShape s{is.c, cout, kh, kw, uint32_t(o.stride_h), uint32_t(o.stride_w), py.before, px.before,
+                uint32_t(o.dilation_h), uint32_t(o.dilation_w), depthwise ? is.c : 1u};
+  s.pb = int32_t(py.after), s.pr = int32_t(px.after);
+  // With an ADD and/or a PRELU fused in (find_fusions) the convolution
+  // adds the ADD's other operand and writes the last fused operator's output.
+  const fmt::Operator* add = r.fused_add();
+  const fmt::Operator* prelu = r.fused_prelu();
+  const int32_t output = prelu ? prelu->outputs[0] : add ? add->outputs[0] : op.outputs[0];
+  Activation act = r.fused(add ? add->options.activation : o.activation);
+  std::vector<float> slopes;
+  if (prelu) act = Activation::prelu, slopes = r.model.tensor(prelu->inputs[1]).values;
+  const Conv2d& conv = r.keep(std::make_unique<Conv2d>(r.ctx, r.gemm, s, w, bias, act, slopes));
+  r.macs += double(cout) * os.h * os.w * cin_per_group * kh * kw;
+  const Tensor& x = r.value(op.inputs[0]);
+  const Tensor* residual = add ? &r.value(add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : nullptr;
+  const Tensor& y = r.define(output);
+  const std::size_t scratch_floats = conv.scratch_floats(1, is.h, is.w);
+  const Tensor* scratch = scratch_floats ? &r.pool.acquire(scratch_floats) : nullptr;
+  conv.record(r.seq, x, y, 1, is.h, is.w, scratch, residual);
+  if (scratch) r.pool.release(*scratch);
+}
+
+void op_fully_connected(OperatorRecorder& r) {
+  const fmt::Operator& op = r.op;
+  const fmt::OpOptions& o = r.options;
+  const TensorInfo& w_info = r.in_info(1);
+  if (w_info.shape.size() != 2) r.unsupported("weights are not a matrix");
+  const uint32_t outputs = uint32_t(w_info.shape[0]), inputs = uint32_t(w_info.shape[1]);
+  const TensorInfo& x_info = r.in_info(0);
+  if (inputs == 0 || x_info.elements() % inputs) r.unsupported("input size does not match the weights");
+  const uint32_t rows = uint32_t(x_info.elements() / inputs);
+  if (!layouts_agree(r.out_info())) r.unsupported("an image-shaped output is not supported");
+  // y[rows][out] = x[rows][in] W^T + b: B = W^T, row-major [in][out], packed once.
+  const std::vector<float>& w = r.constant_floats(1);
+  std::vector<float> wt(w.size());
+  for (uint32_t r = 0; r < outputs; ++r)
+    for (uint32_t c = 0; c < inputs; ++c) wt[std::size_t(c) * outputs + r] = w[std::size_t(r) * inputs + c];
+  const Tensor& wt_t = r.constant(std::move(wt));
+  std::vector<float> bias(outputs, 0.f);
+  if (op.inputs.size() > 2 && op.inputs[2] >= 0) bias = r.constant_floats(2);
+  if (bias.size() != outputs) r.unsupported("bias does not match the outputs");
+  const Tensor& bias_t = r.constant(std::move(bias));
+  r.macs += double(rows) * outputs * inputs;
+  const Tensor& x = r.nhwc(op.inputs[0]);
+  r.gemm.record(r.seq, x, wt_t, &bias_t, r.define(op.outputs[0]), {rows, outputs, inputs}, BiasMode::per_column,
+               r.fused(o.activation));
+}
+
+}  // namespace vkm::models::tflite

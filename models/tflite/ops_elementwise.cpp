@@ -1,0 +1,46 @@
+// ADD, MUL, RELU, RELU6, LOGISTIC and PRELU: element-wise kernels.
+#include "compute/elementwise.hpp"
+#include "models/tflite/layout.hpp"
+#include "models/tflite/operator.hpp"
+
+namespace vkm::models::tflite {
+
+using fmt::OpCode;
+using fmt::TensorInfo;
+
+void op_add_mul(OperatorRecorder& r) {
+  const fmt::Operator& op = r.op;
+  const fmt::OpOptions& o = r.options;
+  const TensorInfo &a = r.in_info(0), &b = r.in_info(1);
+  if (a.shape != b.shape || a.shape != r.out_info().shape)
+    r.unsupported("broadcasting between different shapes is not supported");
+  const Tensor &ta = r.value(op.inputs[0]), &tb = r.value(op.inputs[1]);
+  const Tensor& y = r.define(op.outputs[0]);
+  const Activation act = r.fused(o.activation);
+  if (op.code == OpCode::add) record_add(r.ctx, r.seq, ta, tb, y, uint32_t(r.out_info().elements()), act);
+  else record_mul(r.ctx, r.seq, ta, tb, y, uint32_t(r.out_info().elements()), act);
+}
+
+void op_activation(OperatorRecorder& r) {
+  const fmt::Operator& op = r.op;
+  const Activation act = op.code == OpCode::relu    ? Activation::relu
+                         : op.code == OpCode::relu6 ? Activation::relu6
+                                                    : Activation::sigmoid;
+  const Tensor& x = r.value(op.inputs[0]);
+  record_activation(r.ctx, r.seq, x, r.define(op.outputs[0]), uint32_t(r.out_info().elements()), act);
+}
+
+void op_prelu(OperatorRecorder& r) {
+  const fmt::Operator& op = r.op;
+  const TensorInfo& x_info = r.in_info(0);
+  const std::vector<float>& alpha = r.constant_floats(1);
+  if (!is_chw(x_info)) r.unsupported("PReLU on a tensor that is not an image");
+  const Chw s = chw_of(x_info);
+  const bool per_channel = alpha.size() == s.c;  // else one slope per element
+  if (!per_channel && alpha.size() != s.size()) r.unsupported("alpha shape does not broadcast to the input");
+  const Tensor& alpha_t = r.constant(per_channel ? alpha : hwc_to_chw(alpha, s));
+  const Tensor& x = r.value(op.inputs[0]);
+  record_prelu(r.ctx, r.seq, x, s, alpha_t, per_channel, r.define(op.outputs[0]));
+}
+
+}  // namespace vkm::models::tflite

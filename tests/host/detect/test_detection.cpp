@@ -1,0 +1,224 @@
+// MediaPipe's pre- and post-processing against the golden manifest: the
+// image-to-tensor warp reproduces the stored input tensors, decoding and
+// weighted NMS reproduce the reference's decoded detections, and the crops
+// derived from detections and landmarks reproduce the reference's ROIs.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "compute/gemm.hpp"
+#include "host/detect/holistic_detector.hpp"
+#include "host/detect/image_roi.hpp"
+#include "host/detect/landmark_rois.hpp"
+#include "host/detect/ssd_decoder.hpp"
+#include "models/formats/npz.hpp"
+#include "tests/golden.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::host::detect {
+namespace {
+
+const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
+
+nlohmann::json case_entry(const std::string& file) {
+  std::ifstream in(test::golden_dir() / "mediapipe" / "manifest.json");
+  std::stringstream s;
+  s << in.rdbuf();
+  const nlohmann::json manifest = nlohmann::json::parse(s.str());
+  for (const auto& c : manifest.at("cases"))
+    if (c.at("file") == file) return c;
+  ADD_FAILURE() << "no manifest case " << file;
+  return {};
+}
+
+formats::NpzFile golden(const std::string& file) { return formats::read_npz((test::golden_dir() / "mediapipe" / file).string()); }
+
+std::vector<float> floats(const formats::NpyArray& a) { return {a.values.begin(), a.values.end()}; }
+
+Roi roi_of(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), j[3].get<double>(), j[4].get<double>()};
+}
+
+cv::Mat rgb_of(const std::string& name) {
+  cv::Mat bgr = cv::imread(kData + name, cv::IMREAD_COLOR), rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return rgb;
+}
+
+void expect_roi_near(const Roi& got, const Roi& want, double px, const std::string& what) {
+  EXPECT_NEAR(got.cx, want.cx, px) << what;
+  EXPECT_NEAR(got.cy, want.cy, px) << what;
+  EXPECT_NEAR(got.w, want.w, px) << what;
+  EXPECT_NEAR(got.h, want.h, px) << what;
+  EXPECT_NEAR(got.rotation, want.rotation, 2e-3) << what;
+}
+
+struct InputCase {
+  std::string file, image;
+  int size;
+  bool keep_aspect;
+  Border border;
+  float lo;
+};
+
+class ImageToTensor : public ::testing::TestWithParam<InputCase> {};
+
+TEST_P(ImageToTensor, ReproducesTheStoredInput) {
+  const InputCase c = GetParam();
+  const nlohmann::json entry = case_entry(c.file);
+  TensorCrop crop = crop_to_tensor(rgb_of(c.image), roi_of(entry.at("roi_px")), c.size, c.keep_aspect, c.border, c.lo, 1.f);
+  // The warp matrix.
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(crop.image_to_tensor(r, k), entry.at("image_px_to_tensor_px")[r][k].get<double>(), 1e-4 * (k == 2 ? 100 : 1));
+  // The pixels: both sides ran OpenCV's fixed-point bilinear warp; rotated
+  // crops land up to two 8-bit steps apart on under 1% of the values, from the
+  // corners' float rounding in the matrix.
+  const formats::NpzFile g = golden(c.file);
+  const formats::NpyArray& want = g.at(entry.at("input_name").get<std::string>());
+  ASSERT_EQ(want.size(), crop.nhwc.size());
+  const double step = (1.0 - c.lo) / 255;
+  std::size_t off = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < crop.nhwc.size(); ++i) {
+    const double d = std::abs(crop.nhwc[i] - want.values[i]);
+    worst = std::max(worst, d);
+    off += d > 1e-6;
+  }
+  EXPECT_LE(worst, 2 * step * 1.01 + 1e-6) << "largest difference, in 8-bit steps: " << worst / step;
+  EXPECT_LT(double(off) / crop.nhwc.size(), 0.01) << off << " values differ";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Golden, ImageToTensor,
+    ::testing::Values(InputCase{"pose_detection__messi5.npz", "messi5.jpg", 224, true, Border::zero, -1.f},
+                      InputCase{"pose_landmark_full__messi5.npz", "messi5.jpg", 256, true, Border::replicate, 0.f},
+                      InputCase{"hand_landmark_full__messi5.npz", "messi5.jpg", 224, true, Border::replicate, 0.f},
+                      InputCase{"face_landmark__messi5.npz", "messi5.jpg", 192, false, Border::replicate, 0.f},
+                      InputCase{"palm_detection_full__basketball1.npz", "basketball1.png", 192, true, Border::zero, 0.f}));
+
+// Decodes a detector case from its stored outputs.
+std::vector<Detection> decode_case(const std::string& file, const std::string& image, int size,
+                                   const std::vector<int>& strides, int keypoints, const char* boxes,
+                                   const char* scores, Border border, float lo) {
+  const nlohmann::json entry = case_entry(file);
+  const formats::NpzFile g = golden(file);
+  TensorCrop crop = crop_to_tensor(rgb_of(image), roi_of(entry.at("roi_px")), size, true, border, lo, 1.f);
+  return weighted_nms(decode_detections(floats(g.at(boxes)), floats(g.at(scores)), ssd_anchors(size, strides),
+                                        {size, keypoints, 0.5f}, crop),
+                      0.3);
+}
+
+void expect_detection(const Detection& got, const nlohmann::json& want, cv::Size image) {
+  EXPECT_NEAR(got.score, want.at("score").get<double>(), 1e-4);
+  const auto& box = want.at("box_xywh_image_norm");
+  EXPECT_NEAR(got.box.x / image.width, box[0].get<double>(), 1e-4);
+  EXPECT_NEAR(got.box.y / image.height, box[1].get<double>(), 1e-4);
+  EXPECT_NEAR(got.box.width / image.width, box[2].get<double>(), 1e-4);
+  EXPECT_NEAR(got.box.height / image.height, box[3].get<double>(), 1e-4);
+  const auto& kps = want.at("keypoints_image_norm");
+  ASSERT_EQ(got.keypoints.size(), kps.size());
+  for (std::size_t k = 0; k < kps.size(); ++k) {
+    EXPECT_NEAR(got.keypoints[k].x / image.width, kps[k][0].get<double>(), 1e-4);
+    EXPECT_NEAR(got.keypoints[k].y / image.height, kps[k][1].get<double>(), 1e-4);
+  }
+}
+
+TEST(SsdDecoder, AnchorCountsMatchTheModels) {
+  EXPECT_EQ(ssd_anchors(224, {8, 16, 32, 32, 32}).size(), 2254u);
+  EXPECT_EQ(ssd_anchors(192, {8, 16, 16, 16}).size(), 2016u);
+  EXPECT_EQ(ssd_anchors(128, {8, 16, 16, 16}).size(), 896u);
+}
+
+TEST(SsdDecoder, PoseDetectionAndItsLandmarkCrop) {
+  const cv::Size image(548, 342);
+  auto dets = decode_case("pose_detection__messi5.npz", "messi5.jpg", 224, {8, 16, 32, 32, 32}, 4, "Identity",
+                          "Identity_1", Border::zero, -1.f);
+  const nlohmann::json want = case_entry("pose_detection__messi5.npz").at("decoded_detections");
+  ASSERT_EQ(dets.size(), want.size());
+  expect_detection(dets[0], want[0], image);
+  expect_roi_near(pose_roi(dets[0].keypoints[0], dets[0].keypoints[1]),
+                  roi_of(case_entry("pose_landmark_full__messi5.npz").at("roi_px")), 0.1, "pose landmark crop");
+}
+
+TEST(SsdDecoder, PalmDetectionAndItsHandCrop) {
+  auto dets = decode_case("palm_detection_full__messi5.npz", "messi5.jpg", 192, {8, 16, 16, 16}, 7, "Identity",
+                          "Identity_1", Border::zero, 0.f);
+  const nlohmann::json want = case_entry("palm_detection_full__messi5.npz").at("decoded_detections");
+  ASSERT_GE(dets.size(), 1u);
+  expect_detection(dets[0], want[0], {548, 342});
+  expect_roi_near(hand_roi_from_palm(dets[0]), roi_of(case_entry("hand_landmark_full__messi5.npz").at("roi_px")), 0.1,
+                  "hand crop from the palm");
+}
+
+TEST(SsdDecoder, FaceFromThePoseAndItsMeshCrop) {
+  // The pose landmarks (pose_landmark_full) give the face re-crop ...
+  const nlohmann::json lm_case = case_entry("pose_landmark_full__messi5.npz");
+  const formats::NpzFile lm = golden("pose_landmark_full__messi5.npz");
+  TensorCrop pose_crop = crop_to_tensor(rgb_of("messi5.jpg"), roi_of(lm_case.at("roi_px")), 256, true, Border::replicate, 0.f, 1.f);
+  std::vector<cv::Point2d> points;
+  for (int k = 0; k <= 10; ++k)
+    points.push_back(pose_crop.to_image({lm.at("Identity").values[k * 5], lm.at("Identity").values[k * 5 + 1]}));
+  expect_roi_near(face_roi_from_pose(points), roi_of(case_entry("face_detection_short_range__messi5_poseroi.npz").at("roi_px")),
+                  0.1, "face crop from the pose");
+  // ... where the face detector finds the face that gives the mesh's crop.
+  auto faces = decode_case("face_detection_short_range__messi5_poseroi.npz", "messi5.jpg", 128, {8, 16, 16, 16}, 6,
+                           "regressors", "classificators", Border::zero, -1.f);
+  ASSERT_GE(faces.size(), 1u);
+  expect_detection(faces[0], case_entry("face_detection_short_range__messi5_poseroi.npz").at("decoded_detections")[0],
+                   {548, 342});
+  expect_roi_near(face_roi_from_detection(faces[0]), roi_of(case_entry("face_landmark__messi5.npz").at("roi_px")), 0.1,
+                  "face mesh crop");
+}
+
+TEST(SsdDecoder, HandFromThePose) {
+  // basketball1: the palm detector finds nothing; the hand crop comes from the pose's wrist, index and pinky.
+  const nlohmann::json lm_case = case_entry("pose_landmark_full__basketball1.npz");
+  const formats::NpzFile lm = golden("pose_landmark_full__basketball1.npz");
+  TensorCrop crop = crop_to_tensor(rgb_of("basketball1.png"), roi_of(lm_case.at("roi_px")), 256, true, Border::replicate, 0.f, 1.f);
+  auto point = [&](int k) { return crop.to_image({lm.at("Identity").values[k * 5], lm.at("Identity").values[k * 5 + 1]}); };
+  const Roi want = roi_of(case_entry("hand_landmark_full__basketball1.npz").at("roi_px"));
+  // Which hand the reference took is not recorded: one of the two must match.
+  const Roi left = hand_roi_from_pose(point(15), point(19), point(17)), right = hand_roi_from_pose(point(16), point(20), point(18));
+  const Roi& got = std::hypot(left.cx - want.cx, left.cy - want.cy) < std::hypot(right.cx - want.cx, right.cy - want.cy) ? left : right;
+  expect_roi_near(got, want, 0.1, "hand crop from the pose");
+}
+
+class HolisticDetectorTest : public test::VulkanTest {};
+
+// The palm-detector path end to end on messi5.jpg: palm detection, its hand
+// crop and the hand landmarks mapped back to the image land where the
+// reference's (hand_landmark_full__messi5, run on the crop of the top palm
+// detection) do.
+TEST_F(HolisticDetectorTest, HandsFromThePalmDetectorMatchTheReference) {
+  Gemm gemm(ctx());
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  options.hands_from_pose = false;  // MediaPipe Hands: palms only
+  HolisticDetector detector(ctx(), gemm, options);
+  const cv::Mat bgr = cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR);
+  const std::vector<PersonLandmarks> people = detector.detect(bgr, false);
+  ASSERT_EQ(people.size(), 1u);
+  const HandLandmarks* hand = nullptr;
+  for (const HandLandmarks* h : {&people[0].left_hand, &people[0].right_hand})
+    if (h->found && h->from_palm_detector) hand = h;
+  ASSERT_NE(hand, nullptr) << "no hand came from the palm detector";
+  const nlohmann::json entry = case_entry("hand_landmark_full__messi5.npz");
+  expect_roi_near(hand->roi, roi_of(entry.at("roi_px")), 0.5, "hand crop");
+  const TensorCrop crop = crop_to_tensor(rgb_of("messi5.jpg"), roi_of(entry.at("roi_px")), 224, true, Border::replicate, 0.f, 1.f);
+  const formats::NpzFile g = golden("hand_landmark_full__messi5.npz");
+  double worst = 0;
+  for (int k = 0; k < 21; ++k) {
+    const cv::Point2d want = crop.to_image({g.at("Identity").values[k * 3], g.at("Identity").values[k * 3 + 1]});
+    worst = std::max(worst, std::hypot(hand->points[k].x - want.x, hand->points[k].y - want.y));
+  }
+  EXPECT_LT(worst, 1.0) << "largest landmark distance, pixels";
+  EXPECT_NEAR(hand->presence, g.at("Identity_1").values[0], 1e-3);
+}
+
+}  // namespace
+}  // namespace vkm::host::detect

@@ -1,0 +1,385 @@
+// MediaPipe's TFLite models on the Vulkan engine against a real TFLite
+// runtime (../shared/golden/mediapipe, every case found there), and the
+// reader's behaviour on corrupted, truncated and unsupported files.
+#include <gtest/gtest.h>
+#include <flatbuffers/flatbuffers.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "compute/gemm.hpp"
+#include "models/formats/npz.hpp"
+#include "models/tflite/network.hpp"
+#include "tests/golden.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::models {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path model_dir() { return fs::path(VKMOCAP_SOURCE_DIR) / "data" / "mediapipe"; }
+fs::path golden() { return test::golden_dir() / "mediapipe"; }
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The SHA-256 that scripts/fetch_mediapipe.sh recorded for each fetched model.
+std::map<std::string, std::string> fetched_hashes() {
+  std::map<std::string, std::string> hashes;
+  std::ifstream in(model_dir() / "SHA256SUMS");
+  std::string hash, name;
+  while (in >> hash >> name) hashes[name] = hash;
+  return hashes;
+}
+
+class MediapipeGolden : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
+
+// Segmentation logits reach +-2000 and are saturated; the reference itself
+// differs by 7e-4 of their range between two builds, so they are compared as
+// probabilities (see the golden README).
+bool is_segmentation(const std::string& model, const std::string& output) {
+  return model.rfind("pose_landmark", 0) == 0 && output == "Identity_2";
+}
+
+TEST_P(MediapipeGolden, OutputsMatchTheTfliteRuntime) {
+  const std::string name = GetParam();
+  const nlohmann::json manifest = nlohmann::json::parse(read_bytes(golden() / "manifest.json"));
+  const nlohmann::json& entry = manifest.at("models").at(name);
+  const fs::path model_path = model_dir() / entry.at("file").get<std::string>();
+  ASSERT_TRUE(fs::exists(model_path)) << model_path << " is missing: run scripts/setup.sh (fetches the models)";
+  ASSERT_EQ(fetched_hashes()[entry.at("file").get<std::string>()], entry.at("sha256").get<std::string>())
+      << "the fetched model is not the one the golden outputs belong to";
+
+  Gemm gemm(ctx());
+  tflite::Network net(ctx(), gemm, formats::tflite::read_tflite(model_path.string()));
+  int cases = 0;
+  for (const auto& file : fs::directory_iterator(golden())) {
+    const std::string stem = file.path().stem().string();
+    if (file.path().extension() != ".npz" || stem.rfind(name + "__", 0) != 0) continue;
+    SCOPED_TRACE(stem);
+    formats::NpzFile arrays = formats::read_npz(file.path().string());
+    std::vector<std::vector<float>> inputs;
+    for (int32_t t : net.model().inputs) {
+      const formats::NpyArray& a = arrays.at(net.model().tensor(t).name);
+      inputs.emplace_back(a.values.begin(), a.values.end());
+    }
+    const std::vector<std::vector<float>> outputs = net.run(inputs);
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const std::string out_name = net.model().tensor(net.model().outputs[i]).name;
+      const formats::NpyArray& ref = arrays.at(out_name);
+      ASSERT_EQ(ref.size(), outputs[i].size()) << out_name;
+      const bool probabilities = is_segmentation(name, out_name);
+      auto value = [&](double x) { return probabilities ? 1.0 / (1.0 + std::exp(-x)) : x; };
+      double max_ref = 0, max_diff = 0;
+      for (std::size_t j = 0; j < ref.size(); ++j) {
+        max_ref = std::max(max_ref, std::abs(value(ref.values[j])));
+        max_diff = std::max(max_diff, std::abs(value(outputs[i][j]) - value(ref.values[j])));
+      }
+      // Landmark outputs within 1e-3 relative (the acceptance bound); probabilities within 1e-2.
+      const double bound = probabilities ? 1e-2 : 2e-5 + 1e-3 * max_ref;
+      EXPECT_LE(max_diff, bound) << out_name << ": max |diff| " << max_diff << ", max |ref| " << max_ref;
+    }
+    ++cases;
+  }
+  EXPECT_GE(cases, 5) << "golden cases of " << name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, MediapipeGolden,
+                         ::testing::Values("pose_detection", "pose_landmark_lite", "pose_landmark_full",
+                                           "pose_landmark_heavy", "palm_detection_full", "hand_landmark_full",
+                                           "face_detection_short_range", "face_landmark"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// --- The reader on bad files --------------------------------------------------------------------
+
+TEST(TfliteReader, TruncatedFilesGiveClearErrors) {
+  const std::string bytes = read_bytes(model_dir() / "face_detection_short_range.tflite");
+  ASSERT_GT(bytes.size(), 1000u);
+  for (std::size_t size : {std::size_t(0), std::size_t(3), std::size_t(8), std::size_t(64), std::size_t(1000),
+                           bytes.size() / 3, bytes.size() / 2, bytes.size() - 100, bytes.size() - 1}) {
+    try {
+      formats::tflite::parse_tflite(bytes.substr(0, size), "cut.tflite");
+      ADD_FAILURE() << "a file cut to " << size << " bytes was accepted";
+    } catch (const formats::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.tflite"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(TfliteReader, CorruptedBytesNeverCrash) {
+  const std::string bytes = read_bytes(model_dir() / "face_detection_short_range.tflite");
+  std::mt19937 rng(7);
+  int rejected = 0;
+  // The flatbuffer's tables and vectors sit mostly near the start and the end; weights in between.
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string damaged = bytes;
+    const int flips = 1 + trial % 8;
+    for (int f = 0; f < flips; ++f) {
+      std::size_t at = trial % 2 ? rng() % 4096 : bytes.size() - 1 - rng() % 8192;
+      damaged[at] = char(rng());
+    }
+    try {
+      formats::tflite::Model m = formats::tflite::parse_tflite(damaged, "damaged.tflite");
+      for (const formats::tflite::Operator& op : m.operators)
+        for (int32_t t : op.inputs) ASSERT_LT(t, int32_t(m.tensors.size()));
+    } catch (const formats::FormatError& e) {
+      ++rejected;
+      EXPECT_NE(std::string(e.what()).find("damaged.tflite"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(rejected, 30);
+}
+
+// A graph built as a .tflite with libflatbuffers: tensors (constant ones
+// carry float or int32 data) and operators, each with an optional options
+// table of scalar fields — enough for the operators these tests build.
+struct GraphTensor {
+  std::vector<int32_t> shape;
+  std::vector<float> floats;  // constant float data; empty and no ints: computed
+  std::vector<int32_t> ints;  // constant int32 data (the tensor is INT32)
+};
+struct OptionField {
+  int slot;
+  int32_t value;
+  bool int8 = false;  // an int8 field (a fused activation), else int32
+};
+struct GraphOp {
+  int32_t code;
+  std::vector<int32_t> inputs, outputs;
+  std::vector<OptionField> options;
+  uint8_t options_type = 0;  // the BuiltinOptions union tag, where the reader needs none it may stay 0
+};
+
+std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vector<GraphOp>& ops,
+                        const std::vector<int32_t>& inputs, const std::vector<int32_t>& outputs) {
+  flatbuffers::FlatBufferBuilder b;
+  auto slot = [](int i) { return flatbuffers::voffset_t(4 + 2 * i); };
+  std::vector<flatbuffers::Offset<void>> buffers, tensor_tables, op_tables, code_tables;
+  buffers.push_back(flatbuffers::Offset<void>(b.EndTable(b.StartTable())));
+  for (std::size_t i = 0; i < tensors.size(); ++i) {
+    const GraphTensor& t = tensors[i];
+    uint32_t buffer = 0;
+    if (!t.floats.empty() || !t.ints.empty()) {
+      const auto* bytes = t.ints.empty() ? reinterpret_cast<const uint8_t*>(t.floats.data())
+                                         : reinterpret_cast<const uint8_t*>(t.ints.data());
+      auto data = b.CreateVector(bytes, (t.ints.empty() ? t.floats.size() : t.ints.size()) * 4);
+      auto start = b.StartTable();
+      b.AddOffset(slot(0), data);
+      buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+      buffer = uint32_t(buffers.size() - 1);
+    }
+    auto shape = b.CreateVector(t.shape);
+    // (not "t" + std::to_string(i): GCC 12 reports a false -Wrestrict on it)
+    auto name = b.CreateString(std::to_string(i).insert(0, 1, 't'));
+    auto start = b.StartTable();
+    b.AddOffset(slot(0), shape);
+    b.AddElement<int8_t>(slot(1), t.ints.empty() ? 0 : 2, 0);  // FLOAT32 or INT32
+    b.AddElement<uint32_t>(slot(2), buffer, 0);
+    b.AddOffset(slot(3), name);
+    tensor_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+  }
+  for (std::size_t k = 0; k < ops.size(); ++k) {
+    auto in = b.CreateVector(ops[k].inputs), out = b.CreateVector(ops[k].outputs);
+    flatbuffers::Offset<void> options;
+    if (!ops[k].options.empty()) {
+      auto start = b.StartTable();
+      for (const OptionField& f : ops[k].options) {
+        if (f.int8) b.AddElement<int8_t>(slot(f.slot), int8_t(f.value), 0);
+        else b.AddElement<int32_t>(slot(f.slot), f.value, 0);
+      }
+      options = flatbuffers::Offset<void>(b.EndTable(start));
+    }
+    auto start = b.StartTable();
+    b.AddElement<uint32_t>(slot(0), uint32_t(k), 0);
+    b.AddOffset(slot(1), in);
+    b.AddOffset(slot(2), out);
+    b.AddElement<uint8_t>(slot(3), ops[k].options_type, 0);
+    if (!ops[k].options.empty()) b.AddOffset(slot(4), options);
+    op_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+    auto code_start = b.StartTable();
+    b.AddElement<int8_t>(slot(0), int8_t(std::min(ops[k].code, 127)), 0);
+    b.AddElement<int32_t>(slot(3), ops[k].code, 0);
+    code_tables.push_back(flatbuffers::Offset<void>(b.EndTable(code_start)));
+  }
+  auto tensor_vec = b.CreateVector(tensor_tables), op_vec = b.CreateVector(op_tables);
+  auto g_in = b.CreateVector(inputs), g_out = b.CreateVector(outputs);
+  auto g_start = b.StartTable();
+  b.AddOffset(slot(0), tensor_vec);
+  b.AddOffset(slot(1), g_in);
+  b.AddOffset(slot(2), g_out);
+  b.AddOffset(slot(3), op_vec);
+  auto graph = flatbuffers::Offset<void>(b.EndTable(g_start));
+  auto codes = b.CreateVector(code_tables);
+  auto graphs = b.CreateVector(std::vector<flatbuffers::Offset<void>>{graph});
+  auto buffer_vec = b.CreateVector(buffers);
+  auto m_start = b.StartTable();
+  b.AddElement<uint32_t>(slot(0), 3, 0);
+  b.AddOffset(slot(1), codes);
+  b.AddOffset(slot(2), graphs);
+  b.AddOffset(slot(4), buffer_vec);
+  b.Finish(flatbuffers::Offset<void>(b.EndTable(m_start)), "TFL3");
+  return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+}
+
+// One operator `code` from a [1,4] float input to a [1,4] output.
+std::string one_operator_model(int32_t code) {
+  return graph_model({{{1, 4}}, {{1, 4}}}, {{code, {0}, {1}}}, {0}, {1});
+}
+
+TEST(TfliteReader, UnsupportedOperatorIsNamed) {
+  try {
+    formats::tflite::parse_tflite(one_operator_model(25), "softmax.tflite");
+    ADD_FAILURE() << "SOFTMAX was accepted";
+  } catch (const formats::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("SOFTMAX"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("softmax.tflite"), std::string::npos) << e.what();
+  }
+}
+// A STRIDED_SLICE model: input x (float, `in_shape`), constant int32 begin,
+// end and strides, output y (`out_shape`), with the given masks.
+std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std::vector<int32_t>& out_shape,
+                                const std::vector<int32_t>& begin, const std::vector<int32_t>& end,
+                                const std::vector<int32_t>& strides, int begin_mask, int end_mask, int shrink_mask) {
+  const int32_t rank = int32_t(in_shape.size());
+  const std::vector<GraphTensor> tensors = {
+      {in_shape}, {{rank}, {}, begin}, {{rank}, {}, end}, {{rank}, {}, strides}, {out_shape}};
+  // StridedSliceOptions (union tag 32): begin_mask, end_mask, shrink_axis_mask in fields 0, 1 and 4.
+  const GraphOp slice{45, {0, 1, 2, 3}, {4}, {{0, begin_mask}, {1, end_mask}, {4, shrink_mask}}, 32};
+  return graph_model(tensors, {slice}, {0}, {4});
+}
+
+class TfliteEngine : public test::VulkanTest {};
+
+// conv A -> conv B -> ADD(B, A) -> PRELU: B's GEMM takes A as its residual
+// and the PReLU in its epilogue. When the ADD's other operand is computed
+// after B (by conv C), C takes the ADD instead; when B's output is read twice
+// (ADD(B, B)) nothing is fused. All three match a CPU reference on NHWC.
+TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
+  constexpr int32_t kAdd = 0, kConv = 3, kPrelu = 54;
+  const int32_t H = 4, W = 5, C = 3, D = 8;
+  std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 61);
+  std::vector<float> wa = test::random_floats(std::size_t(D) * C, 62), ba = test::random_floats(D, 63);
+  std::vector<float> wb = test::random_floats(std::size_t(D) * D, 64), bb = test::random_floats(D, 65);
+  std::vector<float> wc = test::random_floats(std::size_t(D) * D, 66), bc = test::random_floats(D, 67);
+  std::vector<float> alpha = test::random_floats(D, 68);
+  // 1x1 convolution on NHWC: y[p][o] = b[o] + sum_c w[o][c] x[p][c].
+  auto conv1x1 = [&](const std::vector<float>& in, int32_t cin, const std::vector<float>& w, const std::vector<float>& bias) {
+    std::vector<float> y(std::size_t(H) * W * D);
+    for (int32_t p = 0; p < H * W; ++p)
+      for (int32_t o = 0; o < D; ++o) {
+        double v = bias[o];
+        for (int32_t c = 0; c < cin; ++c) v += double(w[o * cin + c]) * in[p * cin + c];
+        y[p * D + o] = float(v);
+      }
+    return y;
+  };
+  const std::vector<int32_t> image = {1, H, W, D};
+  auto prelu_ref = [&](std::vector<float> v) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] < 0) v[i] *= alpha[i % D];
+    return v;
+  };
+  Gemm gemm(ctx());
+  auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, int32_t out, std::size_t& dispatches) {
+    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {out}), "fusion.tflite"));
+    std::vector<float> y = net.run({x})[0];
+    dispatches = net.sequence().dispatch_count();
+    return y;
+  };
+  const std::vector<float> a = conv1x1(x, C, wa, ba), bconv = conv1x1(a, D, wb, bb);
+  // Tensors: 0 x, 1-2 conv A weights/bias, 3 a, 4-5 conv B, 6 b, 7 c = b + a, 8 alpha, 9 y.
+  std::vector<GraphTensor> t = {{{1, H, W, C}, {}}, {{D, 1, 1, C}, wa}, {{D}, ba}, {image, {}},
+                                {{D, 1, 1, D}, wb}, {{D}, bb},        {image, {}}, {image, {}},
+                                {{1, 1, D}, alpha}, {image, {}}};
+  // Each CONV_2D and ADD with its options table (fused activation: none).
+  auto conv = [](std::vector<int32_t> in, int32_t out) { return GraphOp{kConv, in, {out}, {{3, 0, true}}}; };
+  auto add = [](int32_t a, int32_t b, int32_t out) { return GraphOp{kAdd, {a, b}, {out}, {{0, 0, true}}}; };
+  const GraphOp prelu{kPrelu, {7, 8}, {9}};
+  std::vector<GraphOp> fused_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 3, 7), prelu};
+  std::size_t fused_dispatches = 0, plain_dispatches = 0;
+  std::vector<float> got = run(t, fused_ops, 9, fused_dispatches);
+  std::vector<float> want(a.size());
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + a[i];
+  want = prelu_ref(want);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(fused_dispatches, 2u) << "conv A, and conv B with the ADD and the PRELU";
+  // c = b + d with d = conv C(a) recorded after B: C takes the ADD (b is ready by then).
+  t.push_back({{D, 1, 1, D}, wc});  // 10
+  t.push_back({{D}, bc});           // 11
+  t.push_back({image, {}});         // 12: d
+  std::vector<GraphOp> later_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), conv({3, 10, 11}, 12), add(6, 12, 7), prelu};
+  std::size_t later_dispatches = 0;
+  got = run(t, later_ops, 9, later_dispatches);
+  const std::vector<float> d = conv1x1(a, D, wc, bc);
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + d[i];
+  want = prelu_ref(want);
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(later_dispatches, 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
+  // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
+  std::vector<GraphOp> plain_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 6, 7), prelu};
+  got = run(t, plain_ops, 9, plain_dispatches);
+  for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
+  want = prelu_ref(want);
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+  EXPECT_EQ(plain_dispatches, 4u) << "nothing fused";
+}
+
+TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
+  Gemm gemm(ctx());
+  auto run = [&](const std::string& bytes, const std::vector<float>& x) {
+    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(bytes, "slice.tflite"));
+    return net.run({x})[0];
+  };
+  std::vector<float> x(5 * 6 * 7);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(i);  // NHWC index as the value
+  // y[0][i][j][k] = x[0][1 + 2i][5 - 2j][2 + 3k]: a negative stride and a clamped end.
+  auto y = run(strided_slice_model({1, 5, 6, 7}, {1, 2, 3, 2}, {0, 1, 5, 2}, {1, 5, 0, 9}, {1, 2, -2, 3}, 0, 0, 0), x);
+  ASSERT_EQ(y.size(), 12u);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 2; ++k) EXPECT_EQ(y[(i * 3 + j) * 2 + k], float(((1 + 2 * i) * 6 + (5 - 2 * j)) * 7 + 2 + 3 * k));
+  // Shrinking the batch and channel axes of a [1,4,4,3] image: y[i][j] = x[0][i][1 + 2j][1].
+  std::vector<float> x2(4 * 4 * 3);
+  for (std::size_t i = 0; i < x2.size(); ++i) x2[i] = float(i);
+  y = run(strided_slice_model({1, 4, 4, 3}, {4, 2}, {0, 0, 1, 1}, {1, 4, 4, 2}, {1, 1, 2, 1}, 0, 0, 0b1001), x2);
+  ASSERT_EQ(y.size(), 8u);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 2; ++j) EXPECT_EQ(y[i * 2 + j], float((i * 4 + 1 + 2 * j) * 3 + 1));
+  // Masks on a matrix: the whole first axis, the second reversed from index 4.
+  std::vector<float> x3 = {0, 1, 2, 3, 4, 5};
+  y = run(strided_slice_model({1, 6}, {1, 5}, {0, 4}, {0, 0}, {1, -1}, 0b01, 0b11, 0), x3);
+  EXPECT_EQ(y, (std::vector<float>{4, 3, 2, 1, 0}));
+}
+
+TEST_F(TfliteEngine, NetworksThatNeverRunAreDestroyedCleanly) {
+  // A network is recorded at construction; one that is never run (a palm
+  // detector the pose made unnecessary) must go without validation messages.
+  Gemm gemm(ctx());
+  tflite::Network used(ctx(), gemm, formats::tflite::parse_tflite(one_operator_model(14), "used.tflite"));
+  { tflite::Network unused(ctx(), gemm, formats::tflite::parse_tflite(one_operator_model(14), "unused.tflite")); }
+  EXPECT_EQ(used.run({{1.f, 2.f, 3.f, 4.f}})[0].size(), 4u);
+}
+
+TEST_F(TfliteEngine, BuiltModelRunsLogistic) {
+  // The same minimal model with LOGISTIC runs end to end; the code sits in
+  // builtin_code only for codes above 127, in both fields here.
+  formats::tflite::Model m = formats::tflite::parse_tflite(one_operator_model(14), "logistic.tflite");
+  Gemm gemm(ctx());
+  tflite::Network net(ctx(), gemm, std::move(m));
+  std::vector<float> x = {-2.f, 0.f, 0.5f, 3.f};
+  std::vector<float> y = net.run({x})[0];
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(y[i], 1.f / (1.f + std::exp(-x[i])), 1e-6f);
+}
+
+}  // namespace
+}  // namespace vkm::models
