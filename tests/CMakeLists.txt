@@ -24,7 +24,7 @@ foreach(width 128 256 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_model_tests models/test_checkpoint.cpp)
+add_executable(vkmocap_model_tests models/test_checkpoint.cpp models/formats/test_npy.cpp)
 target_include_directories(vkmocap_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_model_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_model_tests PRIVATE vkmocap_models GTest::gtest_main)

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
-#include <regex>
 
 namespace vkm::formats {
 namespace {
@@ -21,7 +20,12 @@ DTypeInfo parse_descr(const std::string& descr, const std::string& where, std::s
   if (descr == "|O" || descr == "O") return {DType::object, 8};
   if (descr.size() < 3) fail(where, "unsupported dtype '" + descr + "'");
   char order = descr[0], kind = descr[1];
-  std::size_t bytes = std::stoul(descr.substr(2));
+  // The item size: decimal digits only, and small (a string dtype of a few KiB at most).
+  std::size_t bytes = 0;
+  for (std::size_t i = 2; i < descr.size(); ++i) {
+    if (descr[i] < '0' || descr[i] > '9' || bytes > 65536) fail(where, "bad dtype '" + descr.substr(0, 32) + "'");
+    bytes = bytes * 10 + std::size_t(descr[i] - '0');
+  }
   if (order == '>') fail(where, "big-endian arrays are not supported (dtype '" + descr + "')");
   if (order != '<' && order != '|' && order != '=') fail(where, "bad dtype '" + descr + "'");
   item_bytes = bytes;
@@ -58,6 +62,65 @@ double element(DType t, const char* p) {
   }
 }
 
+// The header is a Python dict literal: {'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }.
+// Finds `'key'` followed by optional spaces and a colon; returns the position after the colon.
+std::size_t value_of(const std::string& header, const char* key, const std::string& where) {
+  const std::string quoted = std::string("'") + key + "'";
+  std::size_t p = header.find(quoted);
+  if (p == std::string::npos) fail(where, std::string("header has no '") + key + "'");
+  p += quoted.size();
+  while (p < header.size() && header[p] == ' ') ++p;
+  if (p >= header.size() || header[p] != ':') fail(where, std::string("header: no value for '") + key + "'");
+  ++p;
+  while (p < header.size() && header[p] == ' ') ++p;
+  return p;
+}
+
+std::string descr_of(const std::string& header, const std::string& where) {
+  std::size_t p = value_of(header, "descr", where);
+  if (p >= header.size() || header[p] != '\'') fail(where, "header: 'descr' is not a string");
+  const std::size_t end = header.find('\'', p + 1);
+  if (end == std::string::npos || end - p - 1 > 64) fail(where, "header: bad 'descr'");
+  return header.substr(p + 1, end - p - 1);
+}
+
+bool fortran_order_of(const std::string& header, const std::string& where) {
+  const std::size_t p = value_of(header, "fortran_order", where);
+  if (header.compare(p, 4, "True") == 0) return true;
+  if (header.compare(p, 5, "False") == 0) return false;
+  fail(where, "header: 'fortran_order' is neither True nor False");
+}
+
+// The shape tuple; each dimension and their product are checked so that no count wraps.
+std::vector<std::size_t> shape_of(const std::string& header, const std::string& where) {
+  std::size_t p = value_of(header, "shape", where);
+  if (p >= header.size() || header[p] != '(') fail(where, "header: 'shape' is not a tuple");
+  const std::size_t end = header.find(')', p);
+  if (end == std::string::npos) fail(where, "header: unterminated 'shape'");
+  constexpr std::size_t kMaxElements = std::size_t(1) << 40;
+  std::vector<std::size_t> shape;
+  std::size_t product = 1;
+  for (++p; p < end;) {
+    while (p < end && header[p] == ' ') ++p;
+    if (p == end) break;
+    std::size_t d = 0;
+    const std::size_t first = p;
+    for (; p < end && header[p] >= '0' && header[p] <= '9'; ++p) {
+      d = d * 10 + std::size_t(header[p] - '0');
+      if (d > kMaxElements) fail(where, "header: a dimension of 'shape' is implausibly large");
+    }
+    if (p == first) fail(where, "header: 'shape' holds something other than whole numbers");
+    if (d != 0 && product > kMaxElements / d) fail(where, "header: 'shape' has implausibly many elements");
+    product *= d;
+    shape.push_back(d);
+    if (shape.size() > 32) fail(where, "header: 'shape' has more than 32 dimensions");
+    while (p < end && header[p] == ' ') ++p;
+    if (p < end && header[p] != ',') fail(where, "header: 'shape' holds something other than whole numbers");
+    ++p;
+  }
+  return shape;
+}
+
 }  // namespace
 
 std::size_t NpyArray::size() const {
@@ -86,20 +149,10 @@ NpyArray parse_npy(const std::string& bytes, const std::string& where) {
   if (header_start + header_len > bytes.size()) fail(where, "truncated .npy header");
   std::string header = bytes.substr(header_start, header_len);
 
-  std::smatch m;
-  static const std::regex descr_re(R"('descr'\s*:\s*'([^']*)')");
-  static const std::regex fortran_re(R"('fortran_order'\s*:\s*(True|False))");
-  static const std::regex shape_re(R"('shape'\s*:\s*\(([^)]*)\))");
-  if (!std::regex_search(header, m, descr_re)) fail(where, "header has no 'descr'");
-  std::string descr = m[1];
-  if (!std::regex_search(header, m, fortran_re)) fail(where, "header has no 'fortran_order'");
-  bool fortran = m[1] == "True";
-  if (!std::regex_search(header, m, shape_re)) fail(where, "header has no 'shape'");
+  const std::string descr = descr_of(header, where);
+  const bool fortran = fortran_order_of(header, where);
   NpyArray array;
-  std::string dims = m[1];
-  static const std::regex dim_re(R"(\s*(\d+)\s*(,|$))");
-  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), dim_re); it != std::sregex_iterator(); ++it)
-    array.shape.push_back(std::stoull((*it)[1]));
+  array.shape = shape_of(header, where);
   std::size_t item_bytes = 8;
   DTypeInfo info = parse_descr(descr, where, item_bytes);
   array.dtype = info.type;
@@ -117,6 +170,7 @@ NpyArray parse_npy(const std::string& bytes, const std::string& where) {
     return array;
   }
   array.values.resize(count);
+  if (count == 0) return array;
   if (info.type == DType::f8 && (!fortran || array.shape.size() < 2)) {
     std::memcpy(array.values.data(), data, count * 8);
   } else if (!fortran || array.shape.size() < 2) {
