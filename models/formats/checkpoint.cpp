@@ -99,13 +99,22 @@ TensorData rebuild_tensor(const PickleRef& call, const StorageBytes& bytes_of, c
   t.shape = int_tuple(args->items[2], where, "size");
   std::vector<int64_t> stride = int_tuple(args->items[3], where, "stride");
   if (stride.size() != t.shape.size()) fail(where, "tensor size and stride differ in rank");
+  if (offset < 0) fail(where, "negative storage offset");
+  // Element count and the last element's index in the storage, with every
+  // step checked: sizes, strides and offsets come from the file.
+  constexpr int64_t kMaxElements = int64_t(1) << 32, kMaxIndex = int64_t(1) << 40;
+  if (offset > kMaxIndex) fail(where, "storage offset implausibly large");
   int64_t n = 1, last = offset;
   for (std::size_t d = 0; d < t.shape.size(); ++d) {
     if (t.shape[d] < 0 || stride[d] < 0) fail(where, "negative tensor size or stride");
-    n *= t.shape[d];
-    if (t.shape[d] > 0) last += (t.shape[d] - 1) * stride[d];
+    if (t.shape[d] > kMaxElements || stride[d] > kMaxIndex) fail(where, "tensor size or stride implausibly large");
+    if (__builtin_mul_overflow(n, t.shape[d], &n) || n > kMaxElements) fail(where, "tensor implausibly large");
+    int64_t reach = 0;
+    if (t.shape[d] > 0 &&
+        (__builtin_mul_overflow(t.shape[d] - 1, stride[d], &reach) || __builtin_add_overflow(last, reach, &last)))
+      fail(where, "tensor strides reach implausibly far");
   }
-  if (n > (int64_t(1) << 32)) fail(where, "tensor implausibly large");
+  if (n > 0 && last > kMaxIndex) fail(where, "tensor strides reach implausibly far");
   const std::string& data = bytes_of(storage.key, n ? std::size_t(last + 1) * storage.type.bytes : 0);
   t.values.resize(std::size_t(n));
   std::vector<int64_t> index(t.shape.size(), 0);
@@ -135,16 +144,19 @@ const std::vector<std::pair<PickleRef, PickleRef>>* dict_entries(const PickleRef
   return nullptr;
 }
 
-// The dict holding the tensors: the object itself, or one nested under a usual key.
-PickleRef find_state_dict(const PickleRef& root) {
+// The dict holding the tensors: the object itself, or one nested under a
+// usual key. The search goes at most a few dicts deep: a pickle can make a
+// dict that contains itself.
+PickleRef find_state_dict(const PickleRef& root, int depth = 0) {
+  constexpr int kMaxDepth = 6;
   const auto* entries = dict_entries(root);
-  if (!entries) return nullptr;
+  if (!entries || depth > kMaxDepth) return nullptr;
   for (const auto& [k, v] : *entries)
     if (is_tensor(v)) return root;
   for (const char* key : {"state_dict", "model", "model_state_dict", "net", "network", "module"})
-    if (PickleRef nested = find_state_dict(dict_get(root, key))) return nested;
+    if (PickleRef nested = find_state_dict(dict_get(root, key), depth + 1)) return nested;
   for (const auto& [k, v] : *entries)
-    if (PickleRef nested = find_state_dict(v)) return nested;
+    if (PickleRef nested = find_state_dict(v, depth + 1)) return nested;
   return nullptr;
 }
 

@@ -4,6 +4,7 @@
 
 #include <zip.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "models/formats/checkpoint.hpp"
@@ -170,3 +171,69 @@ TEST(Checkpoint, NumpyArraysInPython2Pickles) {
 
 }  // namespace
 }  // namespace vkm::models
+
+namespace vkm::formats {
+namespace {
+
+// Pickle pieces for hand-made checkpoints (protocol 2).
+std::string text(const std::string& s) {
+  const uint32_t n = uint32_t(s.size());
+  return "X" + std::string(reinterpret_cast<const char*>(&n), 4) + s;
+}
+std::string long8(int64_t v) { return std::string("\x8a\x08", 2) + std::string(reinterpret_cast<const char*>(&v), 8); }
+
+// {'w': _rebuild_tensor_v2(storage '0' of 4 floats, offset, (size,), (stride,), False, OrderedDict())}
+std::string one_tensor_pickle(int64_t offset, int64_t size, int64_t stride) {
+  return std::string("\x80\x02}(", 4) + text("w") + "ctorch._utils\n_rebuild_tensor_v2\n(" + "(" + text("storage") +
+         "ctorch\nFloatStorage\n" + text("0") + text("cpu") + "K\x04tQ" + long8(offset) + long8(size) + "\x85" +
+         long8(stride) + "\x85\x89" + "ccollections\nOrderedDict\n)RtRu.";
+}
+
+void write_checkpoint_with_storage(const std::string& path, const std::string& pickle) {
+  static const std::string storage(16, '\0');  // four floats
+  int error = 0;
+  zip_t* z = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
+  ASSERT_NE(z, nullptr);
+  zip_file_add(z, "ckpt/data.pkl", zip_source_buffer(z, pickle.data(), pickle.size(), 0), ZIP_FL_OVERWRITE);
+  zip_file_add(z, "ckpt/data/0", zip_source_buffer(z, storage.data(), storage.size(), 0), ZIP_FL_OVERWRITE);
+  zip_close(z);
+}
+
+std::string load_error(const std::string& pickle) {
+  const std::string path = (std::filesystem::temp_directory_path() / "vkmocap_hostile.pth").string();
+  write_checkpoint_with_storage(path, pickle);
+  try {
+    load_checkpoint(path);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(HostileCheckpoint, AWellFormedTensorLoads) {
+  const std::string path = (std::filesystem::temp_directory_path() / "vkmocap_fine.pth").string();
+  write_checkpoint_with_storage(path, one_tensor_pickle(1, 3, 1));
+  const StateDict sd = load_checkpoint(path);
+  ASSERT_EQ(sd.count("w"), 1u);
+  EXPECT_EQ(sd.at("w").values.size(), 3u);
+}
+
+TEST(HostileCheckpoint, StridesOffsetsAndSizesThatWrapAreErrors) {
+  // A stride of 2^60 wrapped the byte-size check (SEGV reading the storage);
+  // a negative offset overflowed the pointer.
+  EXPECT_NE(load_error(one_tensor_pickle(0, 3, int64_t(1) << 60)).find("implausibly"), std::string::npos);
+  EXPECT_NE(load_error(one_tensor_pickle(-8, 3, 1)).find("negative storage offset"), std::string::npos);
+  EXPECT_NE(load_error(one_tensor_pickle(int64_t(1) << 62, 3, 1)).find("implausibly"), std::string::npos);
+  EXPECT_NE(load_error(one_tensor_pickle(0, int64_t(1) << 62, 1)).find("implausibly"), std::string::npos);
+  // Within bounds but past the storage's four floats.
+  EXPECT_NE(load_error(one_tensor_pickle(0, 3, 2)).find("vkmocap_hostile.pth"), std::string::npos);
+}
+
+TEST(HostileCheckpoint, ADictThatContainsItselfEndsTheSearch) {
+  // d = {}; d['a'] = d  (memo put, then get): the state-dict search recursed forever.
+  const std::string pickle = std::string("\x80\x02}q\x00", 5) + text("a") + std::string("h\x00s.", 4);
+  EXPECT_NE(load_error(pickle).find("no state dict"), std::string::npos) << load_error(pickle);
+}
+
+}  // namespace
+}  // namespace vkm::formats
