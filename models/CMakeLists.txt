@@ -5,7 +5,7 @@ target_include_directories(vkmocap_formats PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE 
 target_link_libraries(vkmocap_formats PUBLIC PkgConfig::LIBZIP Eigen3::Eigen)
 
 # The networks on the Vulkan engine: ResNet-50 and FrankMocap's heads, TFLite graphs.
-add_library(vkmocap_models STATIC rotations.cpp heads.cpp resnet50.cpp regressors.cpp
+add_library(vkmocap_models STATIC rotations.cpp heads.cpp resnet50.cpp regressors.cpp mlp.cpp
   tflite/network.cpp tflite/layout.cpp tflite/operator_table.cpp tflite/ops_convolution.cpp tflite/ops_elementwise.cpp
   tflite/ops_pooling.cpp tflite/ops_shape.cpp)
 target_include_directories(vkmocap_models PUBLIC ${PROJECT_SOURCE_DIR})

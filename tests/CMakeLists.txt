@@ -5,7 +5,7 @@
 
 add_executable(vkmocap_tests
   vulkan_test.cpp compute/test_device.cpp compute/test_runtime.cpp compute/test_gemm.cpp compute/test_elementwise.cpp
-  compute/test_conv.cpp compute/test_layout_ops.cpp)
+  compute/test_conv.cpp compute/test_layout_ops.cpp compute/test_training.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 
@@ -19,7 +19,7 @@ set(VKMOCAP_TEST_ENV "VKMOCAP_VALIDATION=require;VKMOCAP_NO_PIPELINE_CACHE=1")
 add_test(NAME runtime_and_kernels COMMAND vkmocap_tests)
 set_tests_properties(runtime_and_kernels PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 foreach(width 128 256 512)
-  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Gemv*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*)
+  add_test(NAME kernels_vector_width_${width} COMMAND vkmocap_tests --gtest_filter=*Gemm*:*Gemv*:*Elementwise*:*Conv*:*Pool*:*LayoutOps*:*Training*)
   set_tests_properties(kernels_vector_width_${width} PROPERTIES
     ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
@@ -85,7 +85,7 @@ add_test(NAME cli_bad_usage COMMAND vkmocap no-such-command)
 set_tests_properties(cli_bad_usage PROPERTIES WILL_FAIL TRUE)
 
 # MediaPipe's TFLite models against a real TFLite runtime (models fetched by setup).
-add_executable(vkmocap_tflite_tests models/test_tflite.cpp vulkan_test.cpp)
+add_executable(vkmocap_tflite_tests models/test_tflite.cpp models/test_mlp.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_tflite_tests PRIVATE ${PROJECT_SOURCE_DIR} ${FLATBUFFERS_INCLUDE_DIR})
 target_compile_definitions(vkmocap_tflite_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_tflite_tests PRIVATE vkmocap_models GTest::gtest_main nlohmann_json::nlohmann_json)
