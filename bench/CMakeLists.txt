@@ -24,3 +24,8 @@ set_target_properties(bench_detection PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_executable(bench_conv_c4 bench_conv_c4.cpp)
 target_link_libraries(bench_conv_c4 PRIVATE vkmocap_compute benchmark::benchmark)
 set_target_properties(bench_conv_c4 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_wrist bench_wrist.cpp)
+target_compile_definitions(bench_wrist PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_wrist PRIVATE vkmocap_host benchmark::benchmark)
+set_target_properties(bench_wrist PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -9,8 +9,9 @@ add_library(vkmocap_host STATIC
   detect/openpose_keypoints.cpp
   regress/crops.cpp regress/device_crops.cpp regress/weak_perspective.cpp regress/regression.cpp
   integrate/integrator.cpp integrate/copy_paste.cpp integrate/copy_paste_integrator.cpp
-  integrate/optimize_integrator.cpp
-  fit/body_fitter.cpp fit/rig.cpp
+  integrate/optimize_integrator.cpp integrate/arm.cpp integrate/wrist_network.cpp integrate/wrist_training.cpp
+  integrate/wrist_integrator.cpp
+  fit/body_fitter.cpp fit/rig.cpp fit/arm_fitter.cpp
   render/mesh_renderer.cpp render/overlay.cpp render/skeleton_overlay.cpp render/mesh_preview.cpp
   io/frame_source.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
   io/overlay_writer.cpp)
@@ -18,7 +19,7 @@ target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_IN
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
 
 add_executable(vkmocap cli/main.cpp cli/command_devices.cpp cli/command_selfcheck.cpp cli/command_smplx.cpp
-  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp)
+  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_wrist.cpp)
 target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(vkmocap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

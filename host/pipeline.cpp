@@ -13,13 +13,13 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
                         "--smplx: the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup");
   // A mode that can run without regression does so when no checkpoint is
   // given (the optimiser then poses the body from the keypoints alone).
-  const bool regress = mode.needs_regression || !f.body_checkpoint.empty() || !f.hand_checkpoint.empty();
+  const bool use_regression = mode.needs_regression || !f.body_checkpoint.empty() || !f.hand_checkpoint.empty();
   const regress::RegressionFiles rf{f.body_checkpoint, f.hand_checkpoint, f.hand_mean};
-  if (regress) regress::Regression::check_files(rf);  // every file before the (slow) reading
+  if (use_regression) regress::Regression::check_files(rf);  // every file before the (slow) reading
   model_ = smplx::load_model(f.smplx_model);
   model_f_ = model_.cast<float>();
-  if (regress) regression_ = std::make_unique<regress::Regression>(ctx, rf);
-  integrator_ = mode.make(model_, options_.integration_options);
+  if (use_regression) regression_ = std::make_unique<regress::Regression>(ctx, rf);
+  integrator_ = mode.make(ctx, model_, options_.integration_options);
 }
 
 Pipeline::~Pipeline() = default;

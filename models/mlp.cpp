@@ -61,7 +61,7 @@ MlpWeights MlpWeights::initial(const std::vector<uint32_t>& sizes, uint32_t seed
   return w;
 }
 
-void MlpWeights::save(const std::string& path) const {
+void MlpWeights::save(const std::string& path, const std::map<std::string, double>& meta) const {
   std::map<std::string, formats::NpzEntry> arrays;
   for (std::size_t l = 0; l < layers(); ++l) {
     formats::NpzEntry w{{std::size_t(weight[l].rows()), std::size_t(weight[l].cols())}, {}, true};
@@ -71,6 +71,7 @@ void MlpWeights::save(const std::string& path) const {
     arrays["layer" + std::to_string(l) + ".weight"] = std::move(w);
     arrays["layer" + std::to_string(l) + ".bias"] = std::move(b);
   }
+  for (const auto& [name, value] : meta) arrays["meta." + name] = formats::NpzEntry{{}, {value}, false};
   formats::write_npz(path, arrays);
 }
 
@@ -112,10 +113,13 @@ MatrixRF mlp_forward_cpu(const MlpWeights& w, const MatrixRF& inputs) {
 
 Mlp::Mlp(Context& ctx, const MlpWeights& w) : ctx_(ctx), gemm_(ctx), sizes_(sizes_of(w)) {
   for (std::size_t l = 0; l < w.layers(); ++l) {
+    layers_.push_back(std::make_unique<FullyConnected>(ctx, gemm_, Linear{w.weight[l], w.bias[l]}));
     weight_.push_back(tensor_of(ctx, w.weight[l].data(), std::size_t(w.weight[l].size())));
     bias_.push_back(tensor_of(ctx, w.bias[l].data(), std::size_t(w.bias[l].size())));
   }
 }
+
+Mlp::~Mlp() = default;
 
 void Mlp::record(uint32_t batch) {
   activation_.clear();
@@ -124,8 +128,12 @@ void Mlp::record(uint32_t batch) {
   for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) {
     const bool last = l + 2 == sizes_.size();
     seq_->set_label("mlp layer " + std::to_string(l));
-    gemm_.record(*seq_, *weight_[l], *activation_[l], bias_[l].get(), *activation_[l + 1],
-                 {sizes_[l + 1], batch, sizes_[l]}, BiasMode::per_row, last ? Activation::none : Activation::relu);
+    const Activation act = last ? Activation::none : Activation::relu;
+    if (batch <= kSmallBatch)
+      layers_[l]->record(*seq_, *activation_[l], *activation_[l + 1], batch, act);
+    else
+      gemm_.record(*seq_, *weight_[l], *activation_[l], bias_[l].get(), *activation_[l + 1],
+                   {sizes_[l + 1], batch, sizes_[l]}, BiasMode::per_row, act);
   }
   batch_ = batch;
 }
@@ -137,7 +145,7 @@ MatrixRF Mlp::run(const MatrixRF& inputs) {
   const uint32_t rows = uint32_t(inputs.rows());
   MatrixRF out(rows, sizes_.back());
   if (rows == 0) return out;
-  const uint32_t padded = (rows + 3) / 4 * 4;
+  const uint32_t padded = rows;
   if (padded != batch_) record(padded);
   activation_.front()->upload<float>(columns(inputs, padded));
   seq_->submit();

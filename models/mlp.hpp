@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
 #include "compute/training.hpp"
+#include "models/regressors.hpp"
 
 namespace vkm::models {
 
@@ -31,8 +33,9 @@ struct MlpWeights {
   // He-initialised weights for the layer sizes (e.g. 8, 128, ..., 6), zero
   // biases, from a seeded generator: the same seed gives the same weights.
   static MlpWeights initial(const std::vector<uint32_t>& sizes, uint32_t seed);
-  // NPZ keys layer<i>.weight (out, in) and layer<i>.bias (out), float32.
-  void save(const std::string& path) const;
+  // NPZ keys layer<i>.weight (out, in) and layer<i>.bias (out), float32; each
+  // `meta` entry becomes a scalar array meta.<name> (how the weights were made).
+  void save(const std::string& path, const std::map<std::string, double>& meta = {}) const;
   // Throws formats::FormatError naming the file and the key for a missing or misshaped array.
   static MlpWeights load(const std::string& path);
 };
@@ -40,9 +43,15 @@ struct MlpWeights {
 // The forward pass on the CPU (Eigen, float): inputs (B, in) -> outputs (B, out).
 MatrixRF mlp_forward_cpu(const MlpWeights& weights, const MatrixRF& inputs);
 
+// Inference: up to kSmallBatch rows each layer is a FullyConnected (Gemv,
+// lanes over output rows, on CPU devices; the GEMM elsewhere), above it the
+// GEMM (measured in bench/README.md: Gemv's time grows with the batch, the
+// GEMM's barely does).
 class Mlp {
  public:
+  static constexpr uint32_t kSmallBatch = 32;
   Mlp(Context& context, const MlpWeights& weights);
+  ~Mlp();
   // inputs (B, in) -> outputs (B, out): every row in one submit.
   MatrixRF run(const MatrixRF& inputs);
   const Sequence& sequence() const { return *seq_; }
@@ -52,10 +61,11 @@ class Mlp {
   Context& ctx_;
   Gemm gemm_;
   std::vector<uint32_t> sizes_;
-  std::vector<std::unique_ptr<Tensor>> weight_, bias_;
+  std::vector<std::unique_ptr<FullyConnected>> layers_;
+  std::vector<std::unique_ptr<Tensor>> weight_, bias_;  // for the GEMM
   std::vector<std::unique_ptr<Tensor>> activation_;  // [0] input, [i] layer i's output
   std::unique_ptr<Sequence> seq_;
-  uint32_t batch_ = 0;  // recorded batch (a multiple of 4)
+  uint32_t batch_ = 0;  // recorded batch
 };
 
 class MlpTrainer {
@@ -65,6 +75,8 @@ class MlpTrainer {
   // One step on a batch (rows of x, targets t): forward, mean squared error,
   // back-propagation, Adam. Returns the batch's loss before the update.
   float step(const MatrixRF& x, const MatrixRF& t);
+  // The learning rate of the steps from now on (a schedule; Adam's moments are kept).
+  void set_learning_rate(float rate) { adam_.learning_rate = rate; }
   // The gradients of the last step's loss (before its update), per layer.
   MlpWeights gradients() const;
   MlpWeights weights() const;

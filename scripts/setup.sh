@@ -42,3 +42,9 @@ mkdir -p data
 if [ ! -f data/smplx_default.npz ] || [ build/vkmocap -nt data/smplx_default.npz ]; then
   ./build/vkmocap smplx make-default --out data/smplx_default.npz
 fi
+
+# The wrist integration network's weights for the default model (FM-WI),
+# trained here, deterministically (about 1.5 minutes on 2 cores).
+if [ ! -f data/wrist_default.npz ] || [ data/smplx_default.npz -nt data/wrist_default.npz ]; then
+  ./build/vkmocap wrist train --smplx data/smplx_default.npz --out data/wrist_default.npz
+fi

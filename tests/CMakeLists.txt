@@ -55,7 +55,7 @@ foreach(width 128 256 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/integrate/test_integration.cpp host/render/test_renderer.cpp
+add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/integrate/test_integration.cpp host/integrate/test_wrist.cpp host/render/test_renderer.cpp
   host/detect/test_detection.cpp host/fit/test_fitting.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -107,3 +107,9 @@ set_tests_properties(cli_detect_vtest_pedestrians PROPERTIES ENVIRONMENT "${VKMO
 add_test(NAME cli_run_optimize_messi5 COMMAND sh -c "$<TARGET_FILE:vkmocap> run --input ${VKMOCAP_SAMPLES}/messi5.jpg --integration optimize --out ${CMAKE_CURRENT_BINARY_DIR}/run_optimize --profile 2>&1 | tee /dev/stderr | python3 -c \"import re, sys; e = [float(x) for x in re.findall(r'mean keypoint error ([0-9.]+) px', sys.stdin.read())]; assert e and e[0] < 12, e\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_run_optimize_messi5 PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
+
+# `vkmocap wrist apply` with the default weights that setup trains.
+add_test(NAME cli_wrist_apply COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/wrist_apply.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/wrist_default.npz ${PROJECT_SOURCE_DIR}/data/smplx_default.npz
+  ${CMAKE_CURRENT_BINARY_DIR}/wrist_apply)
+set_tests_properties(cli_wrist_apply PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")

@@ -62,6 +62,12 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   Context ctx(context_options(global));
   host::PipelineOptions options = a.options;
   options.integration = a.integration;
+  if (host::integrate::integration_mode(a.integration).needs_regression &&
+      (a.files.body_checkpoint.empty() || a.files.hand_checkpoint.empty())) {
+    std::cerr << "vkmocap: error: --integration " << a.integration << " needs the body and hand modules: give "
+              << "--body-checkpoint, --hand-checkpoint and --hand-mean (README: bringing FrankMocap's checkpoints)\n";
+    return kUsageError;
+  }
   host::Pipeline pipeline(ctx, a.files, options);
   // Without boxes or keypoints from JSON: built-in detection (MediaPipe's models).
   std::unique_ptr<Gemm> gemm;
@@ -166,6 +172,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember(names));
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
       ->default_val("data/mediapipe");
+  sub->add_option("--wrist-weights", a->options.integration_options.wrist_weights,
+                  "wrist network weights (--integration wrist; `vkmocap wrist train` makes them)")
+      ->default_val("data/wrist_default.npz");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

@@ -33,6 +33,7 @@ Command add_inspect_command(CLI::App& app, const GlobalOptions& global);
 Command add_run_command(CLI::App& app, const GlobalOptions& global);
 Command add_infer_command(CLI::App& app, const GlobalOptions& global);
 Command add_detect_command(CLI::App& app, const GlobalOptions& global);
+Command add_wrist_command(CLI::App& app, const GlobalOptions& global);
 
 // `vkmocap inspect` on a .tflite file: inputs, outputs, operator counts.
 int inspect_tflite(const std::string& path);

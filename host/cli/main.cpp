@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
       add_run_command(app, global),
       add_infer_command(app, global),
       add_detect_command(app, global),
+      add_wrist_command(app, global),
   };
 
   try {

@@ -221,4 +221,52 @@ struct HingeCost {
   }
 };
 
+// F_arm (the wrist network's training data, and `vkmocap wrist`): the 21
+// keypoints of one hand (model points 25..45 left, 46..66 right) at their
+// targets under a fixed camera (s, tx, ty), with only that arm's shoulder
+// and elbow free; every other parameter is a constant of the functor. The
+// wrist joint (hand point 0) counts kWristWeight times the others: it is the
+// point the hand module's position is about. Blocks: shoulder local (3), elbow local (3).
+struct ArmKeypointCost {
+  static constexpr int kCount = 21;
+  static constexpr double kWristWeight = 10;
+  const Rig& rig;
+  int side;  // 0 left, 1 right
+  std::array<double, 3> global, jaw, camera;
+  std::array<double, 63> body;
+  std::array<double, 45> left, right;
+  std::array<double, kBetas> betas;
+  std::array<Eigen::Vector2d, kCount> target;
+  std::array<bool, kJoints> need{};
+
+  static int first_point(int side) { return side == 0 ? 25 : 46; }
+  static int shoulder(int side) { return side == 0 ? smplx::kLeftShoulder : smplx::kRightShoulder; }
+  static int elbow(int side) { return side == 0 ? smplx::kLeftElbow : smplx::kRightElbow; }
+
+  static ceres::CostFunction* Create(ArmKeypointCost* cost) {
+    std::vector<int> ids;
+    for (int i = 0; i < kCount; ++i) ids.push_back(first_point(cost->side) + i);
+    cost->need = cost->rig.joints_for(ids, {});
+    return new ceres::AutoDiffCostFunction<ArmKeypointCost, 2 * kCount, 3, 3>(cost);
+  }
+
+  template <class T>
+  bool operator()(const T* shoulder_local, const T* elbow_local, T* residual) const {
+    T g[3], j[3], b[63], l[45], r[45], be[kBetas];
+    for (int i = 0; i < 3; ++i) g[i] = T(global[i]), j[i] = T(jaw[i]);
+    for (int i = 0; i < 63; ++i) b[i] = T(body[i]);
+    for (int i = 0; i < 45; ++i) l[i] = T(left[i]), r[i] = T(right[i]);
+    for (int i = 0; i < kBetas; ++i) be[i] = T(betas[i]);
+    for (int c = 0; c < 3; ++c) b[(shoulder(side) - 1) * 3 + c] = shoulder_local[c], b[(elbow(side) - 1) * 3 + c] = elbow_local[c];
+    const Posed<T> p = pose_rig(rig, g, b, l, r, j, be, need);
+    for (int i = 0; i < kCount; ++i) {
+      const V3<T> X = point(rig, p, first_point(side) + i, be);
+      const T w = T(i == 0 ? std::sqrt(kWristWeight) : 1.0);
+      residual[2 * i] = w * (T(camera[0]) * X[0] + T(camera[1]) - T(target[i].x()));
+      residual[2 * i + 1] = w * (T(camera[0]) * X[1] + T(camera[2]) - T(target[i].y()));
+    }
+    return true;
+  }
+};
+
 }  // namespace vkm::host::fit

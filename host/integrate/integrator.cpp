@@ -4,18 +4,23 @@
 
 #include "host/integrate/copy_paste_integrator.hpp"
 #include "host/integrate/optimize_integrator.hpp"
+#include "host/integrate/wrist_integrator.hpp"
 
 namespace vkm::host::integrate {
 
 const std::vector<IntegrationMode>& integration_modes() {
   static const std::vector<IntegrationMode> modes = {
       {"copy-paste", "FM-CP: the hand modules' wrists pasted onto the body", true,
-       [](const smplx::Model&, const IntegrationOptions&) -> std::unique_ptr<Integrator> {
+       [](Context&, const smplx::Model&, const IntegrationOptions&) -> std::unique_ptr<Integrator> {
          return std::make_unique<CopyPasteIntegrator>();
        }},
       {"optimize", "FM-OPT: the whole body fitted to the keypoints (without checkpoints from the mean pose)", false,
-       [](const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
+       [](Context&, const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
          return std::make_unique<OptimizeIntegrator>(model, o.fit);
+       }},
+      {"wrist", "FM-WI: copy-paste, then the wrist network moves each arm toward its detected wrist", true,
+       [](Context& ctx, const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
+         return std::make_unique<WristIntegrator>(ctx, model, o.wrist_weights);
        }},
   };
   return modes;

@@ -3,12 +3,14 @@
 // keypoints) to one SMPL-X body per person. Each mode of the paper is one
 // Integrator, chosen by name:
 //   copy-paste  FM-CP: the hands' global rotations pasted onto the body's wrists (Eq. 8);
-//   optimize    FM-OPT: the whole body fitted to the 2D keypoints and hand meshes (Eq. 9), with Ceres.
+//   optimize    FM-OPT: the whole body fitted to the 2D keypoints and hand meshes (Eq. 9), with Ceres;
+//   wrist       FM-WI: copy-paste, then the wrist integration network moves each arm toward its hand.
 // A new mode is a new class here and a row in integration_modes().
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "compute/context.hpp"
 #include "host/fit/fit_options.hpp"
 #include "host/frame_result.hpp"
 #include "host/stage_timer.hpp"
@@ -17,7 +19,8 @@
 namespace vkm::host::integrate {
 
 struct IntegrationOptions {
-  fit::FitOptions fit;  // optimize
+  fit::FitOptions fit;                                   // optimize
+  std::string wrist_weights = "data/wrist_default.npz";  // wrist (`vkmocap wrist train` makes them)
 };
 
 class Integrator {
@@ -34,7 +37,7 @@ struct IntegrationMode {
   // Whether the mode needs the regression modules; one that does not runs
   // without them when no checkpoint is given (the optimiser, from the mean pose).
   bool needs_regression;
-  std::unique_ptr<Integrator> (*make)(const smplx::Model& model, const IntegrationOptions& options);
+  std::unique_ptr<Integrator> (*make)(Context& context, const smplx::Model& model, const IntegrationOptions& options);
 };
 
 // Every mode, in the order the CLI lists them.

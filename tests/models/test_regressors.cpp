@@ -291,5 +291,60 @@ TEST(RunCli, OptimizeFitsTheRegressedBodyToTheKeypoints) {
   EXPECT_LT(optimized, copy_paste / 3);
 }
 
+// FM-WI in the pipeline: the rest-pose body (arms out) with messi5's detected
+// hands. The wrist network moves each arm toward its detected wrist in one
+// step: the hands' keypoints end far closer than copy-paste leaves them.
+TEST(RunCli, WristNetworkMovesTheArmsTowardTheDetectedHands) {
+  namespace fs = std::filesystem;
+  const std::string weights = VKMOCAP_SOURCE_DIR "/data/wrist_default.npz";
+  if (!fs::exists(weights)) GTEST_SKIP() << "no " << weights << " (scripts/setup.sh trains it)";
+  const std::string f = std::getenv("VKMOCAP_FIXTURES") ? std::getenv("VKMOCAP_FIXTURES") : "fixtures";
+  const fs::path keypoints = fs::temp_directory_path() / "vkmocap_wrist_keypoints";
+  fs::remove_all(keypoints);
+  const std::string detect = std::string(VKMOCAP_BINARY) + " detect --models " VKMOCAP_SOURCE_DIR "/data/mediapipe --input " +
+                             kMessi + " --no-overlay --out " + keypoints.string() + " > /dev/null";
+  ASSERT_EQ(std::system(detect.c_str()), 0) << detect;
+  // Mean 2D error of the wrists (hand point 0) and of all the hands' points.
+  auto errors = [&](const std::string& integration, const std::string& extra = "") {
+    const fs::path out = fs::temp_directory_path() / ("vkmocap_wrist_" + integration);
+    fs::remove_all(out);
+    const std::string cmd = std::string(VKMOCAP_BINARY) + " run --integration " + integration +
+                            " --smplx " VKMOCAP_SOURCE_DIR "/data/smplx_default.npz --body-checkpoint " + f +
+                            "/body_rest_pose.pt --hand-checkpoint " + f + "/hand_full_random.pth --hand-mean " + f +
+                            "/mean_mano_params.pkl --input " + kMessi + " --keypoints " + keypoints.string() + extra +
+                            " --no-overlay --out " + out.string() + " > /dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
+    EXPECT_EQ(j["people"].size(), 1u);
+    const auto& p = j["people"][0];
+    double wrists = 0, hands = 0;
+    int nw = 0, nh = 0;
+    for (int k = 25; k < 67; ++k) {  // both hands' 21 points, OpenPose order
+      if (p["keypoints_2d"][k][2].get<double>() < 0.5) continue;
+      const double e = std::hypot(p["joints_2d"][k][0].get<double>() - p["keypoints_2d"][k][0].get<double>(),
+                                  p["joints_2d"][k][1].get<double>() - p["keypoints_2d"][k][1].get<double>());
+      hands += e, ++nh;
+      if (k == 25 || k == 46) wrists += e, ++nw;
+    }
+    return std::pair{nw ? wrists / nw : 1e9, nh ? hands / nh : 1e9};
+  };
+  const auto [cp_wrist, cp_hand] = errors("copy-paste");
+  const auto [wi_wrist, wi_hand] = errors("wrist", " --wrist-weights " + weights);
+  std::cout << "wrist keypoint error: copy-paste " << cp_wrist << " px, FM-WI " << wi_wrist << " px; all hand points: "
+            << cp_hand << " px, " << wi_hand << " px (the random hand network's fingers are not the photo's)\n";
+  EXPECT_LT(wi_wrist, cp_wrist / 3);
+  EXPECT_LT(wi_hand, cp_hand * 0.8);
+  // Without the modules FM-WI says so and exits 2.
+  const std::string bare = std::string(VKMOCAP_BINARY) + " run --integration wrist --input " + kMessi + " --keypoints " +
+                           keypoints.string() + " --out " + (fs::temp_directory_path() / "vkmocap_wrist_bare").string() +
+                           " 2>&1 | grep -q 'needs the body and hand modules'";
+  EXPECT_EQ(std::system(bare.c_str()), 0) << bare;
+  const std::string code = std::string(VKMOCAP_BINARY) + " run --integration wrist --input " + kMessi + " --keypoints " +
+                           keypoints.string() + " --out " + (fs::temp_directory_path() / "vkmocap_wrist_bare").string() +
+                           " > /dev/null 2>&1";
+  const int status = std::system(code.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+}
+
 }  // namespace
 }  // namespace vkm::models

@@ -1,0 +1,54 @@
+#include "host/integrate/wrist_integrator.hpp"
+
+#include "host/integrate/copy_paste.hpp"
+#include "host/regress/weak_perspective.hpp"
+
+namespace vkm::host::integrate {
+
+WristIntegrator::WristIntegrator(Context& ctx, const smplx::Model& model, const std::string& weights)
+    : network_(ctx, model, weights) {}
+
+void WristIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
+  {
+    ScopedStage s(timer, "integration");
+    for (PersonResult& p : people)
+      if (p.estimates) p.params = copy_paste(*p.estimates);
+  }
+  ScopedStage s(timer, "wrist network");
+  struct Arm {
+    std::size_t person;
+    smplx::Side side;
+  };
+  std::vector<Arm> arms;
+  std::vector<WristQuery> queries;
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const PersonResult& p = people[i];
+    if (!p.estimates) continue;
+    const Eigen::Vector3d camera = regress::body_camera_in_image(
+        p.body_camera, p.body_crop.scale_ratio, Eigen::Vector2d(p.body_crop.top_left.x, p.body_crop.top_left.y));
+    for (smplx::Side side : {smplx::Side::right, smplx::Side::left}) {
+      const bool left = side == smplx::Side::left;
+      if (!(left ? p.estimates->left : p.estimates->right)) continue;  // no hand module estimate
+      const std::size_t wrist = left ? kLeftHandFirst : kRightHandFirst;
+      if (p.detection.keypoints.size() <= wrist || p.detection.keypoints[wrist].confidence <= 0.3f) continue;
+      const Keypoint& k = p.detection.keypoints[wrist];
+      arms.push_back({i, side});
+      queries.push_back({p.params, camera, side, Eigen::Vector2d(k.x, k.y)});
+    }
+  }
+  if (queries.empty()) return;
+  // The two arms of a person are independent chains below the collars: each
+  // result's own arm is copied back.
+  std::vector<BodyParams> moved = network_.apply(queries);
+  for (std::size_t a = 0; a < arms.size(); ++a) {
+    BodyParams& target = people[arms[a].person].params;
+    const ArmJoints j = arm_joints(arms[a].side);
+    for (int joint : {j.shoulder, j.elbow, j.wrist})
+      target.body_pose.segment<3>(3 * (joint - 1)) = moved[a].body_pose.segment<3>(3 * (joint - 1));
+    target.body_pose_72.segment<63>(3) = target.body_pose;
+    (arms[a].side == smplx::Side::left ? target.left_wrist_local : target.right_wrist_local) =
+        arms[a].side == smplx::Side::left ? moved[a].left_wrist_local : moved[a].right_wrist_local;
+  }
+}
+
+}  // namespace vkm::host::integrate

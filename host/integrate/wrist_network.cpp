@@ -1,0 +1,93 @@
+#include "host/integrate/wrist_network.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "models/formats/npz.hpp"
+#include "models/rotations.hpp"
+
+namespace vkm::host::integrate {
+namespace {
+
+const Eigen::Matrix3f& upright() {  // R_c: the global orientation of an upright body facing the camera
+  static const Eigen::Matrix3f r = Eigen::Vector3f(1, -1, -1).asDiagonal();
+  return r;
+}
+
+// The right-arm view of an arm: its shoulder relative to R_c, mirrored for a left arm.
+ArmPose right_view(const ArmPose& arm, smplx::Side side) {
+  ArmPose a = side == smplx::Side::left ? mirror(arm) : arm;
+  a.shoulder_global = models::matrix_to_axis_angle(upright().transpose() * models::axis_angle_to_matrix(a.shoulder_global));
+  return a;
+}
+
+ArmPose from_right_view(const ArmPose& view, smplx::Side side) {
+  ArmPose a = view;
+  a.shoulder_global = models::matrix_to_axis_angle(upright() * models::axis_angle_to_matrix(view.shoulder_global));
+  return side == smplx::Side::left ? mirror(a) : a;
+}
+
+models::MlpWeights checked(models::MlpWeights w, const std::string& where) {
+  if (w.inputs() != 8 || w.outputs() != 6)
+    throw std::runtime_error(where + ": not a wrist network (it takes " + std::to_string(w.inputs()) + " inputs and gives " +
+                             std::to_string(w.outputs()) + " outputs; the wrist network is 8 -> 6)");
+  return w;
+}
+
+models::MlpWeights load_weights(const std::string& path) {
+  if (path.empty() || !std::filesystem::is_regular_file(path))
+    throw std::runtime_error((path.empty() ? std::string("(none given)") : path) +
+                             ": no wrist network weights; `vkmocap wrist train --smplx MODEL --out FILE` makes them "
+                             "(setup makes data/wrist_default.npz for the default model)");
+  return checked(models::MlpWeights::load(path), path);
+}
+
+}  // namespace
+
+WristInput encode_arm(const ArmPose& arm, const Eigen::Vector2d& d, smplx::Side side) {
+  const ArmPose a = right_view(arm, side);
+  WristInput x;
+  x << a.shoulder_global, a.elbow_local, float(side == smplx::Side::left ? -d.x() : d.x()), float(d.y());
+  return x;
+}
+
+ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, smplx::Side side) {
+  ArmPose view = right_view(input_arm, side);
+  view.shoulder_global += output.head<3>();
+  view.elbow_local += output.tail<3>();
+  return from_right_view(view, side);
+}
+
+WristOutput arm_change(const ArmPose& from, const ArmPose& to, smplx::Side side) {
+  const ArmPose a = right_view(from, side), b = right_view(to, side);
+  WristOutput y;
+  y << b.shoulder_global - a.shoulder_global, b.elbow_local - a.elbow_local;
+  return y;
+}
+
+WristNetwork::WristNetwork(Context& ctx, const smplx::Model& model, const std::string& path)
+    : WristNetwork(ctx, model, load_weights(path)) {}
+
+WristNetwork::WristNetwork(Context& ctx, const smplx::Model& model, const models::MlpWeights& weights)
+    : arms_(model), mlp_(ctx, checked(weights, "wrist network")) {}
+
+Eigen::Vector2d WristNetwork::direction(const WristQuery& q) const {
+  const double length = q.camera[0] * arms_.arm_length(q.params, q.side);
+  return (q.target - arms_.wrist(q.params, q.camera, q.side)) / std::max(length, 1e-9);
+}
+
+std::vector<BodyParams> WristNetwork::apply(const std::vector<WristQuery>& queries) {
+  models::MatrixRF x(Eigen::Index(queries.size()), 8);
+  for (std::size_t i = 0; i < queries.size(); ++i)
+    x.row(Eigen::Index(i)) = encode_arm(arm_of(queries[i].params, queries[i].side), direction(queries[i]), queries[i].side).transpose();
+  const models::MatrixRF y = mlp_.run(x);
+  std::vector<BodyParams> out;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const WristQuery& q = queries[i];
+    const ArmPose arm = decode_arm(arm_of(q.params, q.side), y.row(Eigen::Index(i)).transpose(), q.side);
+    out.push_back(with_arm(q.params, q.side, arm, hand_global(q.params, q.side)));
+  }
+  return out;
+}
+
+}  // namespace vkm::host::integrate

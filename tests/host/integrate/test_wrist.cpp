@@ -1,0 +1,134 @@
+// The wrist integration network's pieces: the arm's conventions (with_arm
+// keeps the hand's global rotation, mirroring is an involution), the arm-only
+// optimisation reaching its targets, mirrored bodies giving mirrored results,
+// and the trained default weights (setup's data/wrist_default.npz) on arms
+// they never saw: new sampled arms, left arms, and targets up to half an arm
+// length away.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "host/integrate/wrist_training.hpp"
+#include "models/rotations.hpp"
+#include "smplx/default_model.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::host::integrate {
+namespace {
+
+const smplx::Model& model() {
+  static const smplx::Model m = smplx::make_default_model();
+  return m;
+}
+
+BodyParams mirrored(const BodyParams& b) {
+  // Reflect in the sagittal plane: each rotation's axis-angle (x, y, z) -> (x, -y, -z), left and right swapped.
+  BodyParams m = b;
+  m.global_orient = mirror_axis_angle(b.global_orient);
+  static const int pairs[][2] = {{1, 2}, {4, 5}, {7, 8}, {10, 11}, {13, 14}, {16, 17}, {18, 19}, {20, 21}};
+  for (int j = 1; j <= 21; ++j) m.body_pose.segment<3>(3 * (j - 1)) = mirror_axis_angle(b.body_pose.segment<3>(3 * (j - 1)));
+  for (const auto& p : pairs) {
+    const Eigen::Vector3f a = m.body_pose.segment<3>(3 * (p[0] - 1));
+    m.body_pose.segment<3>(3 * (p[0] - 1)) = m.body_pose.segment<3>(3 * (p[1] - 1));
+    m.body_pose.segment<3>(3 * (p[1] - 1)) = a;
+  }
+  m.body_pose_72.segment<63>(3) = m.body_pose;
+  m.body_pose_72.head<3>() = m.global_orient;
+  return m;
+}
+
+TEST(WristArm, WithArmKeepsTheHandsGlobalRotationAndChangesNothingElse) {
+  std::mt19937 rng(4);
+  const BodyParams b = sample_body(rng);
+  for (smplx::Side side : {smplx::Side::right, smplx::Side::left}) {
+    const Eigen::Matrix3f hand = hand_global(b, side);
+    ArmPose arm = arm_of(b, side);
+    arm.shoulder_global += Eigen::Vector3f(0.2f, -0.1f, 0.3f);
+    arm.elbow_local += Eigen::Vector3f(0.f, 0.4f, 0.f);
+    const BodyParams moved = with_arm(b, side, arm, hand);
+    EXPECT_LT((hand_global(moved, side) - hand).cwiseAbs().maxCoeff(), 1e-5f);
+    EXPECT_LT((arm_of(moved, side).shoulder_global - arm.shoulder_global).norm(), 1e-5f);
+    const ArmJoints j = arm_joints(side);
+    for (int k = 1; k <= 21; ++k)
+      if (k != j.shoulder && k != j.elbow && k != j.wrist)
+        EXPECT_EQ(moved.body_pose.segment<3>(3 * (k - 1)), b.body_pose.segment<3>(3 * (k - 1))) << k;
+    EXPECT_EQ(mirror(mirror(arm)).shoulder_global, arm.shoulder_global);
+  }
+}
+
+TEST(WristArm, TheArmOnlyOptimisationFollowsTheShiftedHand) {
+  const fit::ArmFitter arms(model());
+  std::mt19937 rng(5);
+  int close = 0;
+  for (int k = 0; k < 20; ++k) {
+    const BodyParams b = sample_body(rng);
+    const fit::Camera camera(100, 112, 112);
+    const double reach = camera[0] * arms.arm_length(b, smplx::Side::right);
+    const Eigen::Vector2d shift = 0.3 * reach * Eigen::Vector2d(std::cos(k), std::sin(k));
+    const BodyParams fitted = arms.fit(b, camera, smplx::Side::right, shift);
+    const double before = shift.norm();
+    const double after = (arms.wrist(fitted, camera, smplx::Side::right) - arms.wrist(b, camera, smplx::Side::right) - shift).norm();
+    EXPECT_LT(after, before);
+    close += after < 0.25 * before;
+    // Only the right shoulder and elbow move.
+    for (int j = 1; j <= 21; ++j)
+      if (j != smplx::kRightShoulder && j != smplx::kRightElbow)
+        EXPECT_EQ(fitted.body_pose.segment<3>(3 * (j - 1)), b.body_pose.segment<3>(3 * (j - 1)));
+  }
+  EXPECT_GE(close, 15);
+}
+
+class WristNetworkTest : public test::VulkanTest {};
+
+TEST_F(WristNetworkTest, AMirroredBodyGivesTheMirroredResult) {
+  WristNetwork net(ctx(), model(), models::MlpWeights::initial(kWristNetworkSizes, 2));
+  std::mt19937 rng(6);
+  const BodyParams b = sample_body(rng), m = mirrored(b);
+  const fit::Camera camera(100, 112, 112), mirrored_camera(100, 224 - 112, 112);  // image x -> 224 - x
+  const Eigen::Vector2d target(150, 90);
+  const std::vector<BodyParams> out =
+      net.apply({{b, camera, smplx::Side::right, target}, {m, mirrored_camera, smplx::Side::left, {224 - 150, 90}}});
+  const ArmPose right = arm_of(out[0], smplx::Side::right), left = arm_of(out[1], smplx::Side::left);
+  // Equal to float rounding (a wrong mirror is off by tenths of a radian and tens of pixels).
+  EXPECT_LT((mirror(right).shoulder_global - left.shoulder_global).norm(), 1e-3f);
+  EXPECT_LT((mirror(right).elbow_local - left.elbow_local).norm(), 1e-3f);
+  // The mirrored body's wrist lands at the mirrored place.
+  const Eigen::Vector2d wr = net.arms().wrist(out[0], camera, smplx::Side::right);
+  const Eigen::Vector2d wl = net.arms().wrist(out[1], mirrored_camera, smplx::Side::left);
+  EXPECT_NEAR(wr.x(), 224 - wl.x(), 0.02);
+  EXPECT_NEAR(wr.y(), wl.y(), 0.02);
+  EXPECT_GT((wr - net.arms().wrist(b, camera, smplx::Side::right)).norm(), 1.0);  // the arm did move
+}
+
+TEST_F(WristNetworkTest, TheDefaultWeightsMoveUnseenArmsToAThirdOfTheDistance) {
+  const std::string weights = VKMOCAP_SOURCE_DIR "/data/wrist_default.npz";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "no " << weights << " (scripts/setup.sh trains it)";
+  const smplx::Model m = smplx::load_model(VKMOCAP_SOURCE_DIR "/data/smplx_default.npz");
+  WristNetwork net(ctx(), m, weights);
+  // Arms the training never saw: another seed, right arms and, mirrored, left arms of the same bodies.
+  WristDataOptions data;
+  data.samples = 0;
+  data.seed = 987654;
+  std::mt19937 rng(data.seed);
+  for (int k = 0; k < 150; ++k) data.poses.push_back(sample_body(rng));
+  for (BodyParams& b : data.poses) b = mirrored(mirrored(b));
+  // Left arms of mirrored bodies are the right arms' twins.
+  std::vector<BodyParams> twins;
+  for (const BodyParams& b : data.poses) twins.push_back(mirrored(b));
+  data.poses.insert(data.poses.end(), twins.begin(), twins.end());
+  const std::vector<WristSample> cases = make_wrist_samples(net.arms(), data);
+  std::vector<WristSample> right, left;
+  for (const WristSample& s : cases) (s.side == smplx::Side::right ? right : left).push_back(s);
+  for (const auto* set : {&right, &left}) {
+    const WristEvaluation e = evaluate_wrist_network(net, *set);
+    std::cout << (set == &right ? "right" : "left") << " arms: copy-paste " << e.before_mean << " (median "
+              << e.before_median << "), FM-WI " << e.network_mean << " (" << e.network_median << "), optimiser "
+              << e.optimiser_mean << " (" << e.optimiser_median << ") arm lengths\n";
+    EXPECT_LT(e.network_mean, e.before_mean / 3);
+    EXPECT_LT(e.network_median, e.before_median / 3);
+  }
+}
+
+}  // namespace
+}  // namespace vkm::host::integrate
