@@ -24,9 +24,10 @@ namespace integrate = host::integrate;
 struct WristArgs {
   std::string smplx = "data/smplx_default.npz", out, weights, input;
   std::vector<std::string> poses;
-  std::size_t samples = 16000;
+  std::size_t samples = 30000;
   uint32_t epochs = 50, seed = 1;
   double test_fraction = 0.1;
+  double max_shift = 0.5;
 };
 
 void bar(const char* what, std::size_t done, std::size_t total, double loss) {
@@ -97,6 +98,7 @@ int train(const GlobalOptions& global, const WristArgs& a) {
   integrate::WristDataOptions data;
   data.samples = a.samples;
   data.seed = a.seed;
+  data.max_shift = a.max_shift;
   data.poses = read_poses(a.poses);
   std::vector<integrate::WristSample> samples = integrate::make_wrist_samples(
       arms, data, [](std::size_t d, std::size_t t, double) { bar("arm-only fits", d, t, -1); });
@@ -116,12 +118,32 @@ int train(const GlobalOptions& global, const WristArgs& a) {
                        {"photo_arms", double(2 * data.poses.size())},
                        {"train", double(samples.size())},
                        {"test", double(held_out.size())},
-                       {"epochs", double(a.epochs)}});
+                       {"epochs", double(a.epochs)},
+                       {"max_shift", a.max_shift}});
   integrate::WristNetwork net(ctx, model, weights);
   print_evaluation("held-out", integrate::evaluate_wrist_network(net, held_out));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "wrote " << a.out << " (" << samples.size() << " training, " << held_out.size() << " held-out arms, seed "
             << a.seed << ", " << std::fixed << std::setprecision(1) << seconds << " s)\n";
+  return kOk;
+}
+
+// Trained weights on arms of given bodies (both arms of each, a seeded shift each).
+int evaluate(const GlobalOptions& global, const WristArgs& a) {
+  const smplx::Model model = smplx::load_model(a.smplx);
+  Context ctx(context_options(global));
+  integrate::WristNetwork net(ctx, model, a.weights);
+  integrate::WristDataOptions data;
+  data.samples = 0;
+  data.seed = a.seed;
+  data.max_shift = a.max_shift;
+  data.poses = read_poses(a.poses);
+  if (data.poses.empty()) throw std::runtime_error("wrist evaluate: no bodies in the --poses files");
+  const std::vector<integrate::WristSample> cases = integrate::make_wrist_samples(net.arms(), data);
+  std::vector<integrate::WristSample> right, left;
+  for (const integrate::WristSample& c : cases) (c.side == smplx::Side::right ? right : left).push_back(c);
+  print_evaluation("right arms", integrate::evaluate_wrist_network(net, right));
+  print_evaluation("left arms", integrate::evaluate_wrist_network(net, left));
   return kOk;
 }
 
@@ -182,16 +204,27 @@ Command add_wrist_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* tr = sub->add_subcommand("train", "make training data with the arm-only optimisation and train the network");
   tr->add_option("--smplx", a->smplx, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
   tr->add_option("--out", a->out, "weights .npz to write")->required();
-  tr->add_option("--samples", a->samples, "sampled arms (default 16000)")->check(CLI::Range(std::size_t(300), std::size_t(1000000)));
+  tr->add_option("--samples", a->samples, "sampled arms (default 30000)")->check(CLI::Range(std::size_t(300), std::size_t(1000000)));
   tr->add_option("--epochs", a->epochs, "training epochs (default 50)")->check(CLI::Range(1u, 10000u));
   tr->add_option("--seed", a->seed, "seed of the data, the split and the initial weights (default 1)");
+  tr->add_option("--max-shift", a->max_shift, "largest target shift, in arm lengths (default 0.5)")->check(CLI::Range(0.01, 2.0));
   tr->add_option("--poses", a->poses, "extra bodies to take arms from: NPZ files as `vkmocap run` writes")->check(CLI::ExistingFile);
   CLI::App* ap = sub->add_subcommand("apply", "FM-WI on a batch of bodies (README: file formats)");
   ap->add_option("--smplx", a->smplx, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
   ap->add_option("--weights", a->weights, "wrist network weights")->default_val("data/wrist_default.npz");
   ap->add_option("--input", a->input, "bodies: global_orient, body_pose, betas, camera, wrist_target")->required()->check(CLI::ExistingFile);
   ap->add_option("--out", a->out, "output .npz")->required();
-  return {sub, [&global, a, tr, ap]() { return tr->parsed() ? train(global, *a) : apply(global, *a); }};
+  CLI::App* ev = sub->add_subcommand("evaluate", "the network on the arms of given bodies (e.g. fits of photos)");
+  ev->add_option("--smplx", a->smplx, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
+  ev->add_option("--weights", a->weights, "wrist network weights")->default_val("data/wrist_default.npz");
+  ev->add_option("--poses", a->poses, "bodies: NPZ files as `vkmocap run` writes")->required()->check(CLI::ExistingFile);
+  ev->add_option("--seed", a->seed, "seed of the targets' shifts (default 1)");
+  ev->add_option("--max-shift", a->max_shift, "largest target shift, in arm lengths (default 0.5)")->check(CLI::Range(0.01, 2.0));
+  return {sub, [&global, a, tr, ap, ev]() {
+    if (tr->parsed()) return train(global, *a);
+    if (ev->parsed()) return evaluate(global, *a);
+    return apply(global, *a);
+  }};
 }
 
 }  // namespace vkm::cli

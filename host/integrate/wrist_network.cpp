@@ -14,17 +14,27 @@ const Eigen::Matrix3f& upright() {  // R_c: the global orientation of an upright
   return r;
 }
 
-// The right-arm view of an arm: its shoulder relative to R_c, mirrored for a left arm.
-ArmPose right_view(const ArmPose& arm, smplx::Side side) {
-  ArmPose a = side == smplx::Side::left ? mirror(arm) : arm;
-  a.shoulder_global = models::matrix_to_axis_angle(upright().transpose() * models::axis_angle_to_matrix(a.shoulder_global));
+// A turn by pi about the camera's vertical (y) axis: image x negated under weak perspective.
+const Eigen::Matrix3f& turn() {
+  static const Eigen::Matrix3f r = Eigen::Vector3f(-1, 1, -1).asDiagonal();
+  return r;
+}
+
+// The network's view of an arm: facing the camera, a right arm, its shoulder relative to R_c.
+ArmPose to_view(const ArmPose& arm, const ArmView& v) {
+  ArmPose a = v.side == smplx::Side::left ? mirror(arm) : arm;
+  Eigen::Matrix3f shoulder = models::axis_angle_to_matrix(a.shoulder_global);
+  if (v.facing_away) shoulder = turn() * shoulder;
+  a.shoulder_global = models::matrix_to_axis_angle(upright().transpose() * shoulder);
   return a;
 }
 
-ArmPose from_right_view(const ArmPose& view, smplx::Side side) {
+ArmPose from_view(const ArmPose& view, const ArmView& v) {
   ArmPose a = view;
-  a.shoulder_global = models::matrix_to_axis_angle(upright() * models::axis_angle_to_matrix(view.shoulder_global));
-  return side == smplx::Side::left ? mirror(a) : a;
+  Eigen::Matrix3f shoulder = upright() * models::axis_angle_to_matrix(view.shoulder_global);
+  if (v.facing_away) shoulder = turn() * shoulder;  // its own inverse
+  a.shoulder_global = models::matrix_to_axis_angle(shoulder);
+  return v.side == smplx::Side::left ? mirror(a) : a;
 }
 
 models::MlpWeights checked(models::MlpWeights w, const std::string& where) {
@@ -44,22 +54,30 @@ models::MlpWeights load_weights(const std::string& path) {
 
 }  // namespace
 
-WristInput encode_arm(const ArmPose& arm, const Eigen::Vector2d& d, smplx::Side side) {
-  const ArmPose a = right_view(arm, side);
+ArmView arm_view(const BodyParams& body, smplx::Side side) {
+  // The body's forward axis (model +z) in the camera frame (z away from the camera).
+  const Eigen::Vector3f forward = models::axis_angle_to_matrix(body.global_orient) * Eigen::Vector3f::UnitZ();
+  return {side, forward.z() > 0};
+}
+
+WristInput encode_arm(const ArmPose& arm, const Eigen::Vector2d& d, const ArmView& v) {
+  const ArmPose a = to_view(arm, v);
+  // Mirroring and turning each negate image x.
+  const bool flip_x = (v.side == smplx::Side::left) != v.facing_away;
   WristInput x;
-  x << a.shoulder_global, a.elbow_local, float(side == smplx::Side::left ? -d.x() : d.x()), float(d.y());
+  x << a.shoulder_global, a.elbow_local, float(flip_x ? -d.x() : d.x()), float(d.y());
   return x;
 }
 
-ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, smplx::Side side) {
-  ArmPose view = right_view(input_arm, side);
+ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, const ArmView& v) {
+  ArmPose view = to_view(input_arm, v);
   view.shoulder_global += output.head<3>();
   view.elbow_local += output.tail<3>();
-  return from_right_view(view, side);
+  return from_view(view, v);
 }
 
-WristOutput arm_change(const ArmPose& from, const ArmPose& to, smplx::Side side) {
-  const ArmPose a = right_view(from, side), b = right_view(to, side);
+WristOutput arm_change(const ArmPose& from, const ArmPose& to, const ArmView& v) {
+  const ArmPose a = to_view(from, v), b = to_view(to, v);
   WristOutput y;
   y << b.shoulder_global - a.shoulder_global, b.elbow_local - a.elbow_local;
   return y;
@@ -78,13 +96,15 @@ Eigen::Vector2d WristNetwork::direction(const WristQuery& q) const {
 
 std::vector<BodyParams> WristNetwork::apply(const std::vector<WristQuery>& queries) {
   models::MatrixRF x(Eigen::Index(queries.size()), 8);
-  for (std::size_t i = 0; i < queries.size(); ++i)
-    x.row(Eigen::Index(i)) = encode_arm(arm_of(queries[i].params, queries[i].side), direction(queries[i]), queries[i].side).transpose();
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const WristQuery& q = queries[i];
+    x.row(Eigen::Index(i)) = encode_arm(arm_of(q.params, q.side), direction(q), arm_view(q.params, q.side)).transpose();
+  }
   const models::MatrixRF y = mlp_.run(x);
   std::vector<BodyParams> out;
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const WristQuery& q = queries[i];
-    const ArmPose arm = decode_arm(arm_of(q.params, q.side), y.row(Eigen::Index(i)).transpose(), q.side);
+    const ArmPose arm = decode_arm(arm_of(q.params, q.side), y.row(Eigen::Index(i)).transpose(), arm_view(q.params, q.side));
     out.push_back(with_arm(q.params, q.side, arm, hand_global(q.params, q.side)));
   }
   return out;

@@ -8,10 +8,15 @@
 //               direction from the body's wrist to the target wrist, divided
 //               by the arm's length in the image (s times its 3D length);
 //   output (6): the change of those six values (the updated arm = input arm + output).
-// Shoulder orientations are taken relative to an upright body facing the
-// camera (R_c = rotation by pi about x, the global orientation of such a
-// body), which keeps them away from the axis-angle wrap at pi. Left arms go
-// through the net mirrored (arm.hpp). Weights: `vkmocap wrist train`.
+// The network sees every arm as the right arm of a body facing the camera:
+//  - shoulder orientations are relative to an upright body facing the camera
+//    (R_c = rotation by pi about x, the global orientation of such a body),
+//    which keeps them away from the axis-angle wrap at pi;
+//  - a body facing away (its forward axis pointing away from the camera) is
+//    turned by pi about the camera's vertical axis first: under weak
+//    perspective that only negates image x, so the query is the same one;
+//  - left arms are mirrored (arm.hpp).
+// Weights: `vkmocap wrist train`.
 #include <Eigen/Dense>
 
 #include <memory>
@@ -30,12 +35,19 @@ inline const std::vector<uint32_t> kWristNetworkSizes = {8, 128, 256, 512, 256, 
 using WristInput = Eigen::Matrix<float, 8, 1>;
 using WristOutput = Eigen::Matrix<float, 6, 1>;
 
-// The network's view of an arm of `side` and a normalised image direction d.
-WristInput encode_arm(const ArmPose& arm, const Eigen::Vector2d& d, smplx::Side side);
-// The arm of `side` that an output (a change in the right-arm view) makes from the input arm.
-ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, smplx::Side side);
-// The training target: the change from `from` to `to` in the right-arm view.
-WristOutput arm_change(const ArmPose& from, const ArmPose& to, smplx::Side side);
+// Which arm, and whether its body faces away from the camera.
+struct ArmView {
+  smplx::Side side;
+  bool facing_away;
+};
+ArmView arm_view(const BodyParams& body, smplx::Side side);
+
+// The network's input for an arm and a normalised image direction d.
+WristInput encode_arm(const ArmPose& arm, const Eigen::Vector2d& d, const ArmView& view);
+// The arm that an output (a change in the network's view) makes from the input arm.
+ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, const ArmView& view);
+// The training target: the change from `from` to `to` in the network's view.
+WristOutput arm_change(const ArmPose& from, const ArmPose& to, const ArmView& view);
 
 struct WristQuery {
   BodyParams params;       // after copy-paste

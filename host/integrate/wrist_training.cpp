@@ -29,8 +29,9 @@ WristSample make_sample(const fit::ArmFitter& arms, const BodyParams& body, smpl
   const BodyParams fitted = arms.fit(body, s.camera, side, s.shift);
   const ArmPose before = arm_of(body, side);
   s.fitted = arm_of(fitted, side);
-  s.input = encode_arm(before, s.shift / reach, side);
-  s.target = arm_change(before, s.fitted, side);
+  const ArmView view = arm_view(body, side);
+  s.input = encode_arm(before, s.shift / reach, view);
+  s.target = arm_change(before, s.fitted, view);
   return s;
 }
 
@@ -51,24 +52,24 @@ BodyParams sample_body(std::mt19937& rng) {
   b.body_pose.setZero();
   b.left_hand_pose.setZero(), b.right_hand_pose.setZero(), b.betas.setZero();
   b.right_wrist_local = b.left_wrist_local = Eigen::Matrix3f::Identity();
-  // Upright, facing the camera (pi about x: model y up is image y down), turned by up to 90 degrees
-  // about the vertical and leaning a little.
+  // Upright (pi about x: model y up is image y down), turned any way about
+  // the vertical (people walk away from the camera too) and leaning a little.
   const Eigen::Matrix3f global = rot(Eigen::Vector3f(float(M_PI), 0, 0)) *
-                                 rot(Eigen::Vector3f(float(uniform(rng, -0.25, 0.25)), float(uniform(rng, -1.57, 1.57)),
-                                                     float(uniform(rng, -0.2, 0.2))));
+                                 rot(Eigen::Vector3f(0, float(uniform(rng, -M_PI, M_PI)), 0)) *
+                                 rot(Eigen::Vector3f(float(uniform(rng, -0.3, 0.3)), 0, float(uniform(rng, -0.2, 0.2))));
   b.global_orient = aa(global);
   auto set = [&](int joint, Eigen::Vector3f r) { b.body_pose.segment<3>(3 * (joint - 1)) = r; };
   auto small = [&](double s) {
     return Eigen::Vector3f(float(uniform(rng, -s, s)), float(uniform(rng, -s, s)), float(uniform(rng, -s, s)));
   };
-  for (int j : {int(smplx::kSpine1), int(smplx::kSpine2), int(smplx::kSpine3)}) set(j, small(0.15));
-  set(smplx::kRightCollar, small(0.2));
+  for (int j : {int(smplx::kSpine1), int(smplx::kSpine2), int(smplx::kSpine3)}) set(j, small(0.25));
+  set(smplx::kRightCollar, small(0.4));
   set(smplx::kLeftCollar, small(0.2));
-  set(smplx::kRightShoulder, Eigen::Vector3f(float(uniform(rng, -1.0, 1.0)), float(uniform(rng, -1.2, 1.2)),
-                                             float(uniform(rng, -1.3, 1.3))));
+  set(smplx::kRightShoulder, Eigen::Vector3f(float(uniform(rng, -1.2, 1.2)), float(uniform(rng, -1.5, 1.5)),
+                                             float(uniform(rng, -1.5, 1.5))));
   // The right elbow bends about its y axis, positively (the optimiser's hinge prior).
-  set(smplx::kRightElbow, Eigen::Vector3f(float(uniform(rng, -0.15, 0.15)), float(uniform(rng, 0.0, 2.3)),
-                                          float(uniform(rng, -0.15, 0.15))));
+  set(smplx::kRightElbow, Eigen::Vector3f(float(uniform(rng, -0.2, 0.2)), float(uniform(rng, 0.0, 2.5)),
+                                          float(uniform(rng, -0.2, 0.2))));
   set(smplx::kLeftShoulder, small(0.8));
   set(smplx::kLeftElbow, Eigen::Vector3f(0, float(uniform(rng, -2.3, 0.0)), 0));
   b.body_pose_72.setZero();

@@ -29,15 +29,15 @@ struct WristSample {
 using Progress = std::function<void(std::size_t done, std::size_t total, double loss)>;
 
 struct WristDataOptions {
-  std::size_t samples = 16000;
+  std::size_t samples = 30000;
   uint32_t seed = 1;
   double max_shift = 0.5;  // of the arm's image length
   // Extra bodies to take arms from (both arms each), e.g. fits of photos.
   std::vector<BodyParams> poses;
 };
 
-// Bodies within anatomical limits: upright within +-90 degrees of yaw, a
-// random right shoulder and a bending elbow, the rest near its rest pose.
+// Bodies within anatomical limits: upright at any yaw, a random right
+// shoulder and a bending elbow, the rest near its rest pose.
 BodyParams sample_body(std::mt19937& rng);
 
 std::vector<WristSample> make_wrist_samples(const fit::ArmFitter& arms, const WristDataOptions& options,
