@@ -104,6 +104,29 @@ const std::set<std::string>& default_allowed_globals() {
 PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std::string& where,
                        const std::set<std::string>& allowed) {
   Reader in{bytes, offset, where};
+  // Memo references (DUP, GET) can put a container inside itself; the values
+  // are reference counted, so such a cycle would never be freed. Every
+  // insertion checks that the container is not reachable from the value,
+  // within a budget of visited nodes for the whole pickle.
+  std::size_t visit_budget = std::size_t(1) << 26;
+  auto reaches = [&](const PickleRef& from, const PickleValue* target) {
+    std::vector<const PickleValue*> todo{from.get()};
+    std::set<const PickleValue*> seen;
+    while (!todo.empty()) {
+      const PickleValue* v = todo.back();
+      todo.pop_back();
+      if (!v || !seen.insert(v).second) continue;
+      if (v == target) return true;
+      if (visit_budget-- == 0) in.fail("too many shared references to check");
+      for (const PickleRef& c : v->items) todo.push_back(c.get());
+      for (const auto& [k, x] : v->entries) todo.push_back(k.get()), todo.push_back(x.get());
+      todo.push_back(v->build_state.get());
+    }
+    return false;
+  };
+  auto insert_check = [&](const PickleRef& container, const PickleRef& value) {
+    if (reaches(value, container.get())) in.fail("a container would contain itself (a reference cycle)");
+  };
   std::vector<PickleRef> stack;
   std::vector<std::size_t> marks;
   std::vector<PickleRef> memo;
@@ -152,7 +175,10 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
       d = d->build_state;
     }
     if (!d->is(Kind::dict)) in.fail("SETITEM(S) on a non-dict");
-    for (std::size_t i = 0; i < kv.size(); i += 2) d->entries.push_back({kv[i], kv[i + 1]});
+    for (std::size_t i = 0; i < kv.size(); i += 2) {
+      insert_check(target, kv[i]), insert_check(target, kv[i + 1]);
+      d->entries.push_back({kv[i], kv[i + 1]});
+    }
   };
 
   while (true) {
@@ -269,12 +295,14 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
       case 'a': {  // APPEND
         PickleRef v = pop();
         if (!top()->is(Kind::list)) in.fail("APPEND to a non-list");
+        insert_check(top(), v);
         top()->items.push_back(v);
         break;
       }
       case 'e': {  // APPENDS
         std::vector<PickleRef> items = pop_mark();
         if (!top()->is(Kind::list)) in.fail("APPENDS to a non-list");
+        for (const PickleRef& v : items) insert_check(top(), v);
         top()->items.insert(top()->items.end(), items.begin(), items.end());
         break;
       }
@@ -315,6 +343,7 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
         PickleRef state = pop();
         PickleRef& obj = top();
         if (obj->is(Kind::call) && obj->callable()->text == "collections.OrderedDict") break;  // _metadata
+        insert_check(obj, state);
         obj->items.push_back(state);
         break;
       }

@@ -93,8 +93,20 @@ std::vector<T> densify(const fb::SparsityParameters& sparsity, const std::vector
   const std::size_t rank = shape.size(), levels = order->size();
   const auto* block_map = sparsity.block_map();
   if (levels - rank != (block_map ? block_map->size() : 0)) fail(where, "sparsity block map does not match the levels");
-  for (std::size_t l = 0; l < levels; ++l)
-    if (order->Get(l) < 0 || std::size_t(order->Get(l)) >= levels) fail(where, "bad traversal order");
+  if (levels > 16) fail(where, "sparsity with more than 16 levels");
+  // The first `rank` levels walk the tensor's dimensions (a permutation of
+  // them), the rest the block dimensions rank.. in some order: anything else
+  // would index past the coordinates below.
+  std::vector<bool> seen(levels, false);
+  for (std::size_t l = 0; l < levels; ++l) {
+    const int32_t o = order->Get(flatbuffers::uoffset_t(l));
+    const bool in_range = l < rank ? (o >= 0 && std::size_t(o) < rank) : (std::size_t(o) >= rank && std::size_t(o) < levels);
+    if (o < 0 || !in_range || seen[std::size_t(o)]) fail(where, "bad traversal order");
+    seen[std::size_t(o)] = true;
+  }
+  for (std::size_t b = 0; b < levels - rank; ++b)
+    if (block_map->Get(flatbuffers::uoffset_t(b)) < 0 || std::size_t(block_map->Get(flatbuffers::uoffset_t(b))) >= rank)
+      fail(where, "bad block map");
   std::vector<T> dense(count_elements(shape), T(0));
   std::vector<int64_t> coord(levels, 0);
   std::size_t next_value = 0;
@@ -337,8 +349,14 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
     TensorInfo t;
     t.name = ft.name() ? ft.name()->str() : "tensor " + std::to_string(i);
     if (ft.shape()) t.shape.assign(ft.shape()->begin(), ft.shape()->end());
-    for (int32_t d : t.shape)
+    if (t.shape.size() > 8) fail(where, "tensor '" + t.name + "' has rank " + std::to_string(t.shape.size()) + " (at most 8)");
+    std::size_t elements = 1;
+    for (int32_t d : t.shape) {
       if (d < 0 || d > (1 << 26)) fail(where, "tensor '" + t.name + "' has a bad dimension " + std::to_string(d));
+      // Checked so that no element count wraps (a (2^26, 2^26, 2^12) shape was 0 elements).
+      elements *= std::size_t(d);
+      if (elements > (std::size_t(1) << 31)) fail(where, "tensor '" + t.name + "' has implausibly many elements");
+    }
     t.type = TensorType(ft.type());
     const std::size_t esize = element_bytes(t.type, where + ": tensor '" + t.name + "'");
     auto [raw, size] = r.buffer_bytes(ft.buffer());

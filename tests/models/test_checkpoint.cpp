@@ -229,10 +229,23 @@ TEST(HostileCheckpoint, StridesOffsetsAndSizesThatWrapAreErrors) {
   EXPECT_NE(load_error(one_tensor_pickle(0, 3, 2)).find("vkmocap_hostile.pth"), std::string::npos);
 }
 
-TEST(HostileCheckpoint, ADictThatContainsItselfEndsTheSearch) {
-  // d = {}; d['a'] = d  (memo put, then get): the state-dict search recursed forever.
+TEST(HostileCheckpoint, AContainerThatWouldContainItselfIsRefused) {
+  // d = {}; d['a'] = d (memo put, then get): the state-dict search recursed
+  // forever; now the pickle reader refuses the cycle (which would also never be freed).
   const std::string pickle = std::string("\x80\x02}q\x00", 5) + text("a") + std::string("h\x00s.", 4);
-  EXPECT_NE(load_error(pickle).find("no state dict"), std::string::npos) << load_error(pickle);
+  EXPECT_NE(load_error(pickle).find("reference cycle"), std::string::npos) << load_error(pickle);
+  // The 4-byte reproducer: EMPTY_DICT, DUP, BUILD, STOP.
+  const std::string path = (std::filesystem::temp_directory_path() / "vkmocap_cycle.pkl").string();
+  std::ofstream(path, std::ios::binary) << "}2b.";
+  try {
+    load_pickle_file(path);
+    FAIL() << "a dict built with itself was accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("reference cycle"), std::string::npos) << e.what();
+  }
+  // Two lists that hold each other through the memo: a = []; b = [a]; a.append(b).
+  const std::string nested = std::string("\x80\x02]q\x00]q\x01h\x00" "aa.", 13);
+  EXPECT_NE(load_error(nested).find("reference cycle"), std::string::npos) << load_error(nested);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // runtime (../shared/golden/mediapipe, every case found there), and the
 // reader's behaviour on corrupted, truncated and unsupported files.
 #include <gtest/gtest.h>
+
+#include <optional>
 #include <flatbuffers/flatbuffers.h>
 #include <nlohmann/json.hpp>
 
@@ -142,10 +144,23 @@ TEST(TfliteReader, CorruptedBytesNeverCrash) {
 // A graph built as a .tflite with libflatbuffers: tensors (constant ones
 // carry float or int32 data) and operators, each with an optional options
 // table of scalar fields — enough for the operators these tests build.
+// TFLite's SparsityParameters (CSR-style): a traversal order over the
+// dimensions (and block dimensions), and per level a dense size or sparse
+// segments and indices (int32 here).
+struct GraphSparsity {
+  struct Level {
+    int8_t format = 0;  // 0 dense, 1 sparse
+    int32_t dense_size = 0;
+    std::vector<int32_t> segments, indices;
+  };
+  std::vector<int32_t> order, block_map;
+  std::vector<Level> levels;
+};
 struct GraphTensor {
   std::vector<int32_t> shape;
   std::vector<float> floats;  // constant float data; empty and no ints: computed
   std::vector<int32_t> ints;  // constant int32 data (the tensor is INT32)
+  std::optional<GraphSparsity> sparsity;  // floats are the stored values of a sparse constant
 };
 struct OptionField {
   int slot;
@@ -177,6 +192,37 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
       buffers.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
       buffer = uint32_t(buffers.size() - 1);
     }
+    flatbuffers::Offset<void> sparsity;
+    if (t.sparsity) {
+      auto index_vector = [&](const std::vector<int32_t>& v) {
+        auto values = b.CreateVector(v);
+        auto start = b.StartTable();
+        b.AddOffset(slot(0), values);
+        return flatbuffers::Offset<void>(b.EndTable(start));
+      };
+      std::vector<flatbuffers::Offset<void>> levels;
+      for (const GraphSparsity::Level& l : t.sparsity->levels) {
+        flatbuffers::Offset<void> segments, indices;
+        if (l.format == 1) segments = index_vector(l.segments), indices = index_vector(l.indices);
+        auto start = b.StartTable();
+        b.AddElement<int8_t>(slot(0), l.format, 0);
+        b.AddElement<int32_t>(slot(1), l.dense_size, 0);
+        if (l.format == 1) {
+          b.AddElement<uint8_t>(slot(2), 1, 0);  // Int32Vector
+          b.AddOffset(slot(3), segments);
+          b.AddElement<uint8_t>(slot(4), 1, 0);
+          b.AddOffset(slot(5), indices);
+        }
+        levels.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
+      }
+      auto order = b.CreateVector(t.sparsity->order), block_map = b.CreateVector(t.sparsity->block_map);
+      auto level_vec = b.CreateVector(levels);
+      auto start = b.StartTable();
+      b.AddOffset(slot(0), order);
+      if (!t.sparsity->block_map.empty()) b.AddOffset(slot(1), block_map);
+      b.AddOffset(slot(2), level_vec);
+      sparsity = flatbuffers::Offset<void>(b.EndTable(start));
+    }
     auto shape = b.CreateVector(t.shape);
     // (not "t" + std::to_string(i): GCC 12 reports a false -Wrestrict on it)
     auto name = b.CreateString(std::to_string(i).insert(0, 1, 't'));
@@ -185,6 +231,7 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
     b.AddElement<int8_t>(slot(1), t.ints.empty() ? 0 : 2, 0);  // FLOAT32 or INT32
     b.AddElement<uint32_t>(slot(2), buffer, 0);
     b.AddOffset(slot(3), name);
+    if (t.sparsity) b.AddOffset(slot(6), sparsity);
     tensor_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
   }
   for (std::size_t k = 0; k < ops.size(); ++k) {
@@ -233,6 +280,56 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
 // One operator `code` from a [1,4] float input to a [1,4] output.
 std::string one_operator_model(int32_t code) {
   return graph_model({{{1, 4}}, {{1, 4}}}, {{code, {0}, {1}}}, {0}, {1});
+}
+
+// A sparse [2, 3] constant (CSR: row 0 holds column 2, row 1 columns 0 and 1)
+// folded by DENSIFY into a dense tensor, and sparsity parameters that lie.
+std::string sparse_model(const GraphSparsity& sparsity, std::vector<int32_t> shape = {2, 3}) {
+  GraphTensor stored{shape, {7, 8, 9}};
+  stored.sparsity = sparsity;
+  return graph_model({stored, {shape}}, {{124, {0}, {1}}}, {}, {1});
+}
+
+GraphSparsity csr_2x3() {
+  GraphSparsity s;
+  s.order = {0, 1};
+  s.levels = {{0, 2, {}, {}}, {1, 0, {0, 1, 3}, {2, 0, 1}}};
+  return s;
+}
+
+TEST(TfliteReader, SparseConstantsAreDensified) {
+  const formats::tflite::Model m = formats::tflite::parse_tflite(sparse_model(csr_2x3()), "sparse.tflite");
+  EXPECT_EQ(m.tensor(1).values, (std::vector<float>{0, 0, 7, 8, 9, 0}));
+}
+
+TEST(TfliteReader, SparsityThatDisagreesWithTheShapeIsAnError) {
+  auto error_of = [](const std::string& bytes) -> std::string {
+    try {
+      formats::tflite::parse_tflite(bytes, "lying.tflite");
+    } catch (const formats::FormatError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // A traversal order whose second level names a block dimension of a rank-2
+  // tensor: this wrote past the coordinates while densifying (heap overflow).
+  GraphSparsity order = csr_2x3();
+  order.order = {0, 2, 1};
+  order.block_map = {0};
+  order.levels.push_back({0, 1, {}, {}});
+  EXPECT_NE(error_of(sparse_model(order)).find("traversal order"), std::string::npos) << error_of(sparse_model(order));
+  GraphSparsity block = csr_2x3();
+  block.order = {0, 1, 2};
+  block.block_map = {5};
+  block.levels.push_back({0, 1, {}, {}});
+  EXPECT_NE(error_of(sparse_model(block)).find("block map"), std::string::npos) << error_of(sparse_model(block));
+  GraphSparsity repeated = csr_2x3();
+  repeated.order = {0, 0};
+  EXPECT_NE(error_of(sparse_model(repeated)).find("traversal order"), std::string::npos);
+  // A shape whose element count wrapped to zero in 64 bits (a null dereference).
+  const std::string wrap = error_of(sparse_model(csr_2x3(), {1 << 26, 1 << 26, 1 << 12}));
+  EXPECT_NE(wrap.find("implausibly many elements"), std::string::npos) << wrap;
+  EXPECT_NE(wrap.find("lying.tflite"), std::string::npos) << wrap;
 }
 
 TEST(TfliteReader, UnsupportedOperatorIsNamed) {

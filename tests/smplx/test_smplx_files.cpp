@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "models/formats/npz.hpp"
+#include "smplx/params_file.hpp"
 #include "smplx/model.hpp"
 #include "tests/golden.hpp"
 
@@ -85,6 +86,47 @@ TEST(Npy, FortranOrderAndIntegerTypes) {
   EXPECT_EQ(a.values, (std::vector<double>{0, 1, 2, 3, 4, 5}));
   EXPECT_THROW(formats::parse_npy(bytes.substr(0, bytes.size() - 3), "test"), formats::FormatError);
   EXPECT_THROW(formats::parse_npy("garbage", "test"), formats::FormatError);
+}
+
+}  // namespace
+}  // namespace vkm::smplx
+
+namespace vkm::smplx {
+namespace {
+
+// Parameter files' `options` are checked for type and range before they size
+// anything: -1 betas aborted in an Eigen assertion, 1e9 tried to allocate
+// 8 GB, 1e300 overflowed a float-to-int cast, a JSON array escaped as a
+// nlohmann type_error.
+TEST(ParamsFile, OptionsAreCheckedForTypeAndRange) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"num_betas": -1})", "'num_betas'"},         {R"({"num_betas": 1e9})", "'num_betas'"},
+      {R"({"num_betas": 1e300})", "'num_betas'"},      {R"({"num_betas": 1000000000})", "'num_betas'"},
+      {R"([1, 2])", "not a JSON object"},               {R"({"use_pca": 3})", "'use_pca'"},
+      {R"({"num_pca_comps": 0})", "'num_pca_comps'"},  {R"({"num_expression_coeffs": "ten"})", "'num_expression_coeffs'"},
+  };
+  for (const auto& [json, words] : cases) {
+    formats::NpzFile f;
+    formats::NpyArray options;
+    options.dtype = formats::DType::str;
+    options.text = json;
+    f["options"] = options;
+    try {
+      case_from_npz(f, "case.npz");
+      ADD_FAILURE() << json << " was accepted";
+    } catch (const formats::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("case.npz"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << json << ": " << e.what();
+    }
+  }
+  formats::NpzFile fine;
+  formats::NpyArray options;
+  options.dtype = formats::DType::str;
+  options.text = R"({"num_betas": 16, "use_pca": false})";
+  fine["options"] = options;
+  const CaseFile c = case_from_npz(fine, "fine.npz");
+  EXPECT_EQ(c.num_betas, 16);
+  EXPECT_FALSE(c.options.use_pca);
 }
 
 }  // namespace
