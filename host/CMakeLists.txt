@@ -13,13 +13,13 @@ add_library(vkmocap_host STATIC
   integrate/wrist_integrator.cpp
   fit/body_fitter.cpp fit/rig.cpp fit/arm_fitter.cpp
   render/mesh_renderer.cpp render/overlay.cpp render/skeleton_overlay.cpp render/mesh_preview.cpp
-  io/frame_source.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
+  io/frame_source.cpp io/usage_error.cpp io/atomic_file.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
   io/overlay_writer.cpp)
 target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
 
 add_executable(vkmocap cli/main.cpp cli/command_devices.cpp cli/command_selfcheck.cpp cli/command_smplx.cpp
-  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_wrist.cpp)
+  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_wrist.cpp cli/interrupt.cpp)
 target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(vkmocap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

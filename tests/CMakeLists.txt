@@ -113,3 +113,9 @@ add_test(NAME cli_wrist_apply COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/wrist_default.npz ${PROJECT_SOURCE_DIR}/data/smplx_default.npz
   ${CMAKE_CURRENT_BINARY_DIR}/wrist_apply)
 set_tests_properties(cli_wrist_apply PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+
+# The CLI's exit codes and messages on bad inputs (empty and fake images,
+# frame ranges, a truncated video, --out that is a file).
+add_test(NAME cli_contract COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contract.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
+set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")

@@ -11,11 +11,13 @@
 #include "compute/context.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/interrupt.hpp"
 #include "host/io/frame_source.hpp"
 #include "host/detect/holistic_detector.hpp"
 #include "host/io/overlay_writer.hpp"
 #include "host/detect/openpose_keypoints.hpp"
 #include "host/io/keypoints_writer.hpp"
+#include "host/io/usage_error.hpp"
 #include "host/stage_timer.hpp"
 #include "host/render/skeleton_overlay.hpp"
 
@@ -33,12 +35,12 @@ struct DetectArgs {
 
 int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   host::io::FrameSource source(a.input, a.start_frame, a.end_frame);
+  host::io::make_output_folder(a.out);
   Context ctx(context_options(global));
   Gemm gemm(ctx);
   host::detect::DetectorOptions options = a.detector;
   options.tiles = !a.no_tiles;
   host::detect::HolisticDetector detector(ctx, gemm, options);
-  fs::create_directories(a.out);
   host::io::KeypointsWriter keypoints(a.out);
   std::unique_ptr<host::io::OverlayWriter> overlay;
   if (!a.no_overlay)
@@ -47,7 +49,10 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   host::StageTimer timer;
   int frames = 0;
   const auto start = std::chrono::steady_clock::now();
-  while (std::optional<host::io::Frame> frame = source.next()) {
+  InterruptGuard interrupt;
+  while (!InterruptGuard::received()) {
+    std::optional<host::io::Frame> frame = source.next();
+    if (!frame) break;
     host::FrameResult result;
     result.index = frame->index;
     result.name = frame->name;
@@ -67,7 +72,12 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "detected " << frames << " frame(s) into " << a.out << std::fixed << std::setprecision(2) << " ("
             << (frames ? timer.total("detect") / frames : 0) << " ms per frame of detection, " << seconds << " s in all)\n";
-  return kOk;
+  if (InterruptGuard::received()) {
+    std::cerr << "vkmocap: interrupted (signal " << InterruptGuard::received() << ") after " << frames
+              << " frame(s); every file written is complete\n";
+    return InterruptGuard::exit_code();
+  }
+  return finish_status(source, frames);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "compute/error.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/interrupt.hpp"
 #include "host/detect/holistic_detector.hpp"
 #include "host/detect/openpose_keypoints.hpp"
 #include "host/io/detections_json.hpp"
@@ -57,8 +58,32 @@ void progress(int done, int total, double seconds) {
   std::cerr << ", " << std::fixed << std::setprecision(2) << fps << " frames/s" << std::flush;
 }
 
+}  // namespace
+
+// Exit 0 only when every requested frame was processed (shared with `detect`).
+int finish_status(const host::io::FrameSource& source, int frames) {
+  if (frames == 0) {
+    std::cerr << "vkmocap: error: " << source.input() << ": no frame could be decoded\n";
+    return kRuntimeError;
+  }
+  int status = kOk;
+  if (source.skipped()) {
+    std::cerr << "vkmocap: error: " << source.skipped() << " frame(s) of " << source.input()
+              << " could not be decoded and were skipped\n";
+    status = kRuntimeError;
+  }
+  if (const std::string early = source.ended_early(frames); !early.empty()) {
+    std::cerr << "vkmocap: error: " << early << "; " << frames << " frame(s) written\n";
+    status = kRuntimeError;
+  }
+  return status;
+}
+
+namespace {
+
 int run(const GlobalOptions& global, const RunArgs& a) {
   host::io::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
+  host::io::make_output_folder(a.out);
   Context ctx(context_options(global));
   host::PipelineOptions options = a.options;
   options.integration = a.integration;
@@ -66,6 +91,9 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       (a.files.body_checkpoint.empty() || a.files.hand_checkpoint.empty())) {
     std::cerr << "vkmocap: error: --integration " << a.integration << " needs the body and hand modules: give "
               << "--body-checkpoint, --hand-checkpoint and --hand-mean (README: bringing FrankMocap's checkpoints)\n";
+    if (!fs::is_regular_file(a.files.smplx_model))
+      std::cerr << "vkmocap: error: " << a.files.smplx_model << ": no such file; it is the SMPL-X body model (--smplx: "
+                << "the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup)\n";
     return kUsageError;
   }
   host::Pipeline pipeline(ctx, a.files, options);
@@ -91,11 +119,11 @@ int run(const GlobalOptions& global, const RunArgs& a) {
         renderer = std::make_unique<host::render::MeshRenderer>(ctx, f.image.cols, f.image.rows);
       return host::render::render_overlay(f.image, f.people, pipeline.model().faces, *renderer);
     });
-  fs::create_directories(a.out);
   const auto start = std::chrono::steady_clock::now();
   int frames = 0;
   const bool show_progress = source.is_video() || source.frame_count() > 1;
-  while (true) {
+  InterruptGuard interrupt;
+  while (!InterruptGuard::received()) {
     std::optional<host::io::Frame> frame;
     {
       host::ScopedStage s(timer, "decode");
@@ -143,9 +171,13 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
     std::cerr << "\n";
   }
-  if (source.skipped()) std::cerr << "vkmocap: " << source.skipped() << " frame(s) could not be decoded and were skipped\n";
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
-  return kOk;
+  if (InterruptGuard::received()) {
+    std::cerr << "vkmocap: interrupted (signal " << InterruptGuard::received() << ") after " << frames
+              << " frame(s); every file written is complete\n";
+    return InterruptGuard::exit_code();
+  }
+  return finish_status(source, frames);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "compute/instance.hpp"
 #include "models/formats/npz.hpp"
 #include "host/cli/commands.hpp"
+#include "host/io/usage_error.hpp"
 
 int main(int argc, char** argv) {
   using namespace vkm::cli;
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
         }
         return code;
       }
+  } catch (const vkm::host::io::UsageError& e) {
+    std::cerr << "vkmocap: error: " << e.what() << "\n";
+    return kUsageError;
   } catch (const std::exception& e) {
     std::cerr << "vkmocap: error: " << e.what() << "\n";
     return kRuntimeError;

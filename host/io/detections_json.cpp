@@ -1,5 +1,7 @@
 #include "host/io/detections_json.hpp"
 
+#include "host/io/atomic_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -85,9 +87,13 @@ void write_openpose_json(const std::string& path, const std::vector<PersonDetect
                            {"hand_left_keypoints_3d", nlohmann::json::array()},
                            {"hand_right_keypoints_3d", nlohmann::json::array()}});
   }
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(path + ": cannot write");
-  out << j.dump() << "\n";
+  {
+    std::ofstream out(partial_path(path));
+    if (!out) throw std::runtime_error(path + ": cannot write");
+    out << j.dump() << "\n";
+    if (!out.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  commit(path);
 }
 
 std::vector<PersonDetection> read_openpose_json(const std::string& path) {

@@ -19,11 +19,22 @@ bool is_image(const std::filesystem::path& p) {
 }  // namespace
 
 FrameSource::FrameSource(const std::string& input, int start_frame, int end_frame)
-    : start_(std::max(start_frame, 0)), end_(end_frame) {
+    : input_(input), start_(start_frame), end_(end_frame) {
   namespace fs = std::filesystem;
+  if (start_frame < 0) throw FrameRangeError(input + ": --start-frame " + std::to_string(start_frame) + " is negative");
+  if (end_frame < -1)
+    throw FrameRangeError(input + ": --end-frame " + std::to_string(end_frame) + " is negative (leave it out for the last frame)");
+  if (end_frame >= 0 && end_frame < start_frame)
+    throw FrameRangeError(input + ": the range " + std::to_string(start_frame) + ".." + std::to_string(end_frame) +
+                          " is empty (--end-frame is before --start-frame)");
   if (input.rfind("webcam", 0) == 0) {
     int device = 0;
-    if (input.size() > 7 && input[6] == ':') device = std::stoi(input.substr(7));
+    if (input.size() > 6) {
+      const std::string n = input.substr(6);
+      if (n.size() < 2 || n[0] != ':' || n.size() > 4 || n.find_first_not_of("0123456789", 1) != std::string::npos)
+        throw UsageError(input + ": a webcam is webcam or webcam:N (N a device number)");
+      device = std::stoi(n.substr(1));
+    }
     if (!capture_.open(device)) throw std::runtime_error(input + ": cannot open the webcam");
     stem_ = "webcam" + std::to_string(device);
   } else if (fs::is_directory(input)) {
@@ -42,6 +53,12 @@ FrameSource::FrameSource(const std::string& input, int start_frame, int end_fram
   } else {
     throw std::runtime_error(input + ": no such file, folder or webcam");
   }
+  // Past the end: the input's frame count in the message (a video's as its header states it).
+  const int available = capture_.isOpened() ? int(capture_.get(cv::CAP_PROP_FRAME_COUNT)) : int(images_.size());
+  const bool counted = !capture_.isOpened() || (input.rfind("webcam", 0) != 0 && available > 0);
+  if (counted && start_ >= available)
+    throw FrameRangeError(input + ": --start-frame " + std::to_string(start_) + " is past the end: it has " +
+                          std::to_string(available) + " frame(s), 0.." + std::to_string(available - 1));
   if (capture_.isOpened() && start_ > 0) capture_.set(cv::CAP_PROP_POS_FRAMES, start_);
   next_ = start_;
 }
@@ -68,6 +85,15 @@ std::optional<Frame> FrameSource::next() {
     }
     return f;
   }
+}
+
+std::string FrameSource::ended_early(int frames_read) const {
+  const int wanted = frame_count();
+  if (input_.rfind("webcam", 0) == 0 || wanted < 0) return "";
+  const int got = frames_read + skipped_;
+  if (got >= wanted) return "";
+  return input_ + ": the input ended after " + std::to_string(got) + " of the " + std::to_string(wanted) +
+         " frame(s) asked for (" + std::to_string(start_) + ".." + std::to_string(start_ + wanted - 1) + ")";
 }
 
 int FrameSource::frame_count() const {

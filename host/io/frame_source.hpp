@@ -7,10 +7,20 @@
 
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
+
+#include "host/io/usage_error.hpp"
 #include <string>
 #include <vector>
 
 namespace vkm::host::io {
+
+// A frame range that cannot be served (negative, inverted, or past the end
+// of the input): a usage error, told with the input's frame count.
+class FrameRangeError : public UsageError {
+ public:
+  using UsageError::UsageError;
+};
 
 struct Frame {
   int index = 0;       // frame number in the source
@@ -20,7 +30,9 @@ struct Frame {
 
 class FrameSource {
  public:
-  // Throws std::runtime_error with the path when the input cannot be opened.
+  // Throws std::runtime_error with the path when the input cannot be opened,
+  // FrameRangeError when [start_frame, end_frame] (end -1: to the end) is not
+  // a range of its frames.
   FrameSource(const std::string& input, int start_frame = 0, int end_frame = -1);
 
   // The next decodable frame, or nothing at the end.
@@ -30,11 +42,15 @@ class FrameSource {
   double fps() const;
   const std::string& stem() const { return stem_; }
   int skipped() const { return skipped_; }
+  const std::string& input() const { return input_; }
+  // After next() returned nothing: why the frames ended before the range
+  // did ("" when they did not: the range was served, or a webcam stopped).
+  std::string ended_early(int frames_read) const;
 
  private:
   std::vector<std::filesystem::path> images_;
   cv::VideoCapture capture_;
-  std::string stem_;
+  std::string input_, stem_;
   int next_ = 0, start_ = 0, end_ = -1, skipped_ = 0;
 };
 

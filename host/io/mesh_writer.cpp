@@ -1,29 +1,46 @@
 #include "host/io/mesh_writer.hpp"
 
+#include "host/io/atomic_file.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 namespace vkm::host::io {
 
+namespace {
+
+// Writes through `body` into the partial file, then renames it (atomic_file.hpp).
+template <class Body>
+void write_whole(const std::string& path, Body body) {
+  {
+    std::ofstream out(partial_path(path));
+    if (!out) throw std::runtime_error(path + ": cannot write");
+    body(out);
+    if (!out.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  commit(path);
+}
+
+}  // namespace
+
 void write_obj(const std::string& path, const MeshVertices& v, const MeshFaces& faces, const std::string& comment) {
-  std::ofstream obj(path);
-  if (!obj) throw std::runtime_error(path + ": cannot write");
-  obj << "# " << comment << "\n";
-  for (Eigen::Index k = 0; k < v.rows(); ++k) obj << "v " << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
-  for (Eigen::Index f = 0; f < faces.rows(); ++f)
-    obj << "f " << faces(f, 0) + 1 << " " << faces(f, 1) + 1 << " " << faces(f, 2) + 1 << "\n";
-  if (!obj.flush()) throw std::runtime_error(path + ": cannot write");
+  write_whole(path, [&](std::ostream& obj) {
+    obj << "# " << comment << "\n";
+    for (Eigen::Index k = 0; k < v.rows(); ++k) obj << "v " << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
+    for (Eigen::Index f = 0; f < faces.rows(); ++f)
+      obj << "f " << faces(f, 0) + 1 << " " << faces(f, 1) + 1 << " " << faces(f, 2) + 1 << "\n";
+  });
 }
 
 void write_ply(const std::string& path, const MeshVertices& v, const MeshFaces& faces) {
-  std::ofstream ply(path);
-  if (!ply) throw std::runtime_error(path + ": cannot write");
-  ply << "ply\nformat ascii 1.0\nelement vertex " << v.rows() << "\nproperty float x\nproperty float y\nproperty float z\n"
-      << "element face " << faces.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
-  for (Eigen::Index k = 0; k < v.rows(); ++k) ply << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) ply << "3 " << faces(f, 0) << " " << faces(f, 1) << " " << faces(f, 2) << "\n";
-  if (!ply.flush()) throw std::runtime_error(path + ": cannot write");
+  write_whole(path, [&](std::ostream& ply) {
+    ply << "ply\nformat ascii 1.0\nelement vertex " << v.rows() << "\nproperty float x\nproperty float y\nproperty float z\n"
+        << "element face " << faces.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (Eigen::Index k = 0; k < v.rows(); ++k) ply << v(k, 0) << " " << v(k, 1) << " " << v(k, 2) << "\n";
+    for (Eigen::Index f = 0; f < faces.rows(); ++f)
+      ply << "3 " << faces(f, 0) << " " << faces(f, 1) << " " << faces(f, 2) << "\n";
+  });
 }
 
 MeshWriter::MeshWriter(const std::string& out_dir, MeshFaces faces)

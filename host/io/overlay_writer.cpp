@@ -3,7 +3,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <stdexcept>
 
+#include "host/io/atomic_file.hpp"
 #include "host/io/frame_source.hpp"
 
 namespace vkm::host::io {
@@ -16,14 +18,21 @@ OverlayWriter::OverlayWriter(const std::string& out_dir, const FrameSource& sour
 void OverlayWriter::write(const FrameResult& frame) {
   namespace fs = std::filesystem;
   const cv::Mat picture = painter_(frame);
-  cv::imwrite((fs::path(dir_) / "overlay" / (frame.name + ".png")).string(), picture);
+  const std::string png = (fs::path(dir_) / "overlay" / (frame.name + ".png")).string();
+  if (!cv::imwrite(partial_path(png), picture)) throw std::runtime_error(png + ": cannot write");
+  commit(png);
   if (!source_.is_video()) return;
-  if (!video_.isOpened())
-    video_.open((fs::path(dir_) / (source_.stem() + ".mp4")).string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                source_.fps(), picture.size());
+  if (!video_.isOpened()) {
+    video_path_ = (fs::path(dir_) / (source_.stem() + ".mp4")).string();
+    video_.open(partial_path(video_path_), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), source_.fps(), picture.size());
+  }
   if (video_.isOpened()) video_.write(picture);
 }
 
-void OverlayWriter::finish() { video_.release(); }
+void OverlayWriter::finish() {
+  if (!video_.isOpened()) return;
+  video_.release();  // writes the MP4's index
+  commit(video_path_);
+}
 
 }  // namespace vkm::host::io

@@ -1,7 +1,7 @@
 #pragma once
 // Pictures of the frames: DIR/overlay/<frame>.png, and for a video source also
 // DIR/<video>.mp4 (opened at the first frame, at the source's rate, closed by
-// finish()). What is drawn is the painter's (render/: meshes or skeletons).
+// finish(); until then it is DIR/<video>.partial.mp4). What is drawn is the painter's (render/: meshes or skeletons).
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -26,6 +26,7 @@ class OverlayWriter final : public FrameWriter {
   const FrameSource& source_;
   Painter painter_;
   cv::VideoWriter video_;
+  std::string video_path_;
 };
 
 }  // namespace vkm::host::io

@@ -1,5 +1,7 @@
 #include "host/io/params_writers.hpp"
 
+#include "host/io/atomic_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -70,9 +72,13 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
     }
     j["people"].push_back(person);
   }
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(path + ": cannot write");
-  out << j.dump(1) << "\n";
+  {
+    std::ofstream out(partial_path(path));
+    if (!out) throw std::runtime_error(path + ": cannot write");
+    out << j.dump(1) << "\n";
+    if (!out.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  commit(path);
 }
 
 void ParamsNpzWriter::write(const FrameResult& frame) {
@@ -99,7 +105,8 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
   const std::size_t J = P ? std::size_t(people[0].joints_3d.rows()) : 118;
   add("joints_3d", {P, J, 3}, [](const PersonResult& p) { return p.joints_3d; });
   add("joints_2d", {P, J, 2}, [](const PersonResult& p) { return p.joints_2d; });
-  formats::write_npz(path, a);
+  formats::write_npz(partial_path(path), a);
+  commit(path);
 }
 
 }  // namespace vkm::host::io

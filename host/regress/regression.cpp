@@ -1,6 +1,7 @@
 #include "host/regress/regression.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "models/formats/checkpoint.hpp"
@@ -21,19 +22,41 @@ HandEstimate unmirror(const models::RowMatrixF& out, Eigen::Index row, bool left
 
 }  // namespace
 
+namespace {
+
+// What is wrong with a file argument, or "" (a missing path, a missing file,
+// or, for `checkpoint`, a file that is neither a zip nor a pickle).
+std::string problem(const std::string& path, const std::string& what, const std::string& where, bool checkpoint) {
+  if (path.empty()) return "missing " + what + " (" + where + ")";
+  if (!std::filesystem::is_regular_file(path)) return path + ": no such file; it is the " + what + " (" + where + ")";
+  if (checkpoint) {
+    std::ifstream in(path, std::ios::binary);
+    char magic[2] = {0, 0};
+    in.read(magic, 2);
+    const bool zip = magic[0] == 'P' && magic[1] == 'K', pickle = uint8_t(magic[0]) == 0x80;
+    if (!zip && !pickle) return path + ": not a PyTorch checkpoint (neither a zip nor a pickle); it is the " + what;
+  }
+  return "";
+}
+
+}  // namespace
+
 void require_file(const std::string& path, const std::string& what, const std::string& where) {
-  if (path.empty()) throw std::runtime_error("missing " + what + " (" + where + ")");
-  if (!std::filesystem::is_regular_file(path))
-    throw std::runtime_error(path + ": no such file; it is the " + what + " (" + where + ")");
+  if (const std::string p = problem(path, what, where, false); !p.empty()) throw std::runtime_error(p);
 }
 
 void Regression::check_files(const RegressionFiles& f) {
-  require_file(f.body_checkpoint, "body module checkpoint",
-               "--body-checkpoint: FrankMocap's extra_data/body_module/pretrained_weights/*.pt");
-  require_file(f.hand_checkpoint, "hand module checkpoint",
-               "--hand-checkpoint: FrankMocap's extra_data/hand_module/pretrained_weights/pose_shape_best.pth");
-  require_file(f.hand_mean, "hand module's mean parameters",
-               "--hand-mean: FrankMocap's extra_data/hand_module/mean_mano_params.pkl");
+  // Every file is looked at, and every problem told at once.
+  std::string problems;
+  for (const std::string& p :
+       {problem(f.body_checkpoint, "body module checkpoint",
+                "--body-checkpoint: FrankMocap's extra_data/body_module/pretrained_weights/*.pt", true),
+        problem(f.hand_checkpoint, "hand module checkpoint",
+                "--hand-checkpoint: FrankMocap's extra_data/hand_module/pretrained_weights/pose_shape_best.pth", true),
+        problem(f.hand_mean, "hand module's mean parameters",
+                "--hand-mean: FrankMocap's extra_data/hand_module/mean_mano_params.pkl", false)})
+    if (!p.empty()) problems += (problems.empty() ? "" : "; ") + p;
+  if (!problems.empty()) throw std::runtime_error(problems);
 }
 
 Regression::Regression(Context& ctx, const RegressionFiles& f) : cropper_(ctx) {
