@@ -69,11 +69,13 @@ print("CLI contract: every case as specified")
 # Ctrl-C / SIGTERM during a video: the frame in hand is finished, every writer
 # closed (the MP4 has its index and decodes), no partial file is left, and the
 # exit code is 128 + the signal.
+import shutil
 import signal
 import time
 
 for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
     out = os.path.join(work, "interrupted_%d" % code)
+    shutil.rmtree(out, ignore_errors=True)  # the wait below counts this run's frames only
     proc = subprocess.Popen([vkmocap, "run", "--integration", "optimize", "--smplx", model, "--boxes", boxes, "--input", video,
                              "--end-frame", "700", "--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
