@@ -11,6 +11,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 
 option(VKMOCAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VKMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(VKMOCAP_FUZZ "Build only the libFuzzer harnesses of the file readers (clang; tests/fuzz/run.sh)" OFF)
 
 # Every dependency comes from Debian packages; nothing is downloaded at build time.
 find_package(Vulkan REQUIRED)
@@ -27,6 +28,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # libflatbuffers' reading side is header-only (TFLite models).
 find_path(FLATBUFFERS_INCLUDE_DIR flatbuffers/flatbuffers.h REQUIRED)
+
+if(VKMOCAP_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 include(cmake/Shaders.cmake)
 

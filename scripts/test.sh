@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the whole test suite (with the Khronos validation
-# layer required; kernel tests also at llvmpipe subgroup sizes 4 and 16).
+# layer required; kernel tests also at llvmpipe subgroup sizes 4 and 16; the
+# file readers' libFuzzer harnesses for a short run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# Test-only tools (never needed to run vkmocap): clang with libFuzzer and the sanitizers.
+if ! command -v clang++ >/dev/null; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends clang
+fi
 cd build
 ctest --output-on-failure -j1

@@ -119,3 +119,9 @@ set_tests_properties(cli_wrist_apply PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}
 add_test(NAME cli_contract COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contract.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
 set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+
+# The file readers under libFuzzer with ASan and UBSan, 20 s each on seeds made
+# from valid files (tests/fuzz/run.sh; an hour each before a release:
+# `bash tests/fuzz/run.sh 3600`).
+add_test(NAME fuzz_readers COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh 20)
+set_tests_properties(fuzz_readers PROPERTIES TIMEOUT 1200)

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses (clang, ASan + UBSan) in build-fuzz/ and runs
+# each for SECONDS (default 20) on a seed corpus made from valid files: the
+# golden data, the MediaPipe models, the generated default model and small
+# JSON files. Prints executions and coverage per reader; exits non-zero on
+# any crash or sanitizer report (the input is kept in build-fuzz/crashes/).
+#   bash tests/fuzz/run.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+SECONDS_EACH="${1:-20}"
+SHARED=../shared/golden
+cmake -S . -B build-fuzz -DVKMOCAP_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo > build-fuzz-configure.log 2>&1 || { cat build-fuzz-configure.log; exit 1; }
+rm -f build-fuzz-configure.log
+cmake --build build-fuzz -j"$(nproc)" > /dev/null
+C=build-fuzz/corpus
+rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx} build-fuzz/crashes
+# Seeds: valid files of each kind (small ones; libFuzzer's -max_len caps the rest).
+for f in "$SHARED"/frankmocap/*.npz "$SHARED"/smplx/*.npz; do [ -f "$f" ] && cp "$f" "$C/npz/"; done
+python3 - "$C" <<'PY'
+import sys, zipfile, pathlib
+c = pathlib.Path(sys.argv[1])
+for z in sorted((c / "npz").glob("*.npz"))[:6]:
+    with zipfile.ZipFile(z) as a:
+        for n in a.namelist()[:4]:
+            (c / "npy" / (z.stem + "_" + n.replace("/", "_"))).write_bytes(a.read(n)[:65536])
+PY
+for f in "$SHARED"/frankmocap/*.pt "$SHARED"/frankmocap/*.pth; do [ -f "$f" ] && cp "$f" "$C/checkpoint/"; done
+python3 - "$C" <<'PY'
+import sys, zipfile, pathlib
+c = pathlib.Path(sys.argv[1])
+for z in sorted((c / "checkpoint").glob("*")):
+    if zipfile.is_zipfile(z):
+        with zipfile.ZipFile(z) as a:
+            for n in a.namelist():
+                if n.endswith(".pkl"):
+                    (c / "pickle" / (z.stem + ".pkl")).write_bytes(a.read(n))
+PY
+for f in data/mediapipe/*.tflite; do [ -f "$f" ] && cp "$f" "$C/tflite/"; done
+[ -f data/smplx_default.npz ] && cp data/smplx_default.npz "$C/smplx/"
+for f in "$SHARED"/smplx/case*.npz; do [ -f "$f" ] && cp "$f" "$C/smplx/"; done
+echo '{"body_bbox_list": [[10, 20, 100, 200]], "hand_bbox_list": [{"left_hand": [1, 2, 30, 30], "right_hand": null}]}' > "$C/json/bbox.json"
+python3 -c "import json; print(json.dumps({'people': [{'pose_keypoints_2d': [1.0] * 75, 'hand_left_keypoints_2d': [2.0] * 63, 'face_keypoints_2d': []}]}))" > "$C/json/openpose.json"
+status=0
+printf '%-22s %12s %8s %8s\n' reader executions coverage features
+for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx; do
+  name=${h%%:*}; seeds=${h##*:}
+  log=build-fuzz/fuzz_$name.log
+  if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
+       -timeout=20 -artifact_prefix=build-fuzz/crashes/"$name"- -print_final_stats=1 > "$log" 2>&1; then
+    echo "fuzz_$name: FAILED (input in build-fuzz/crashes/, log $log)"; tail -30 "$log"; status=1
+  fi
+  execs=$(grep -a 'stat::number_of_executed_units' "$log" | awk '{print $2}' | tail -1)
+  cov=$(grep -a -o 'cov: [0-9]*' "$log" | tail -1 | awk '{print $2}')
+  ft=$(grep -a -o 'ft: [0-9]*' "$log" | tail -1 | awk '{print $2}')
+  printf '%-22s %12s %8s %8s\n' "$name" "${execs:-?}" "${cov:-?}" "${ft:-?}"
+done
+exit $status
