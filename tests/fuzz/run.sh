@@ -4,7 +4,10 @@
 # golden data, the MediaPipe models, the generated default model and small
 # JSON files. Prints executions and coverage per reader; exits non-zero on
 # any crash or sanitizer report (the input is kept in build-fuzz/crashes/).
-#   bash tests/fuzz/run.sh [SECONDS]
+# The mutation seed is fixed (FUZZ_SEED, default 1) so that the test suite's
+# short run explores the same inputs every time: a longer run with another
+# seed is how new inputs are found.
+#   bash tests/fuzz/run.sh [SECONDS]        FUZZ_SEED=$RANDOM bash tests/fuzz/run.sh 3600
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SECONDS_EACH="${1:-20}"
@@ -46,7 +49,7 @@ printf '%-22s %12s %8s %8s\n' reader executions coverage features
 for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx; do
   name=${h%%:*}; seeds=${h##*:}
   log=build-fuzz/fuzz_$name.log
-  if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
+  if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
        -timeout=20 -artifact_prefix=build-fuzz/crashes/"$name"- -print_final_stats=1 > "$log" 2>&1; then
     echo "fuzz_$name: FAILED (input in build-fuzz/crashes/, log $log)"; tail -30 "$log"; status=1
   fi
