@@ -72,11 +72,6 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "detected " << frames << " frame(s) into " << a.out << std::fixed << std::setprecision(2) << " ("
             << (frames ? timer.total("detect") / frames : 0) << " ms per frame of detection, " << seconds << " s in all)\n";
-  if (InterruptGuard::received()) {
-    std::cerr << "vkmocap: interrupted (signal " << InterruptGuard::received() << ") after " << frames
-              << " frame(s); every file written is complete\n";
-    return InterruptGuard::exit_code();
-  }
   return finish_status(source, frames);
 }
 

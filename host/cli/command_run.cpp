@@ -62,6 +62,11 @@ void progress(int done, int total, double seconds) {
 
 // Exit 0 only when every requested frame was processed (shared with `detect`).
 int finish_status(const host::io::FrameSource& source, int frames) {
+  if (InterruptGuard::received()) {
+    std::cerr << "vkmocap: interrupted (signal " << InterruptGuard::received() << ") after " << frames
+              << " frame(s); every file written is complete\n";
+    return InterruptGuard::exit_code();
+  }
   if (frames == 0) {
     std::cerr << "vkmocap: error: " << source.input() << ": no frame could be decoded\n";
     return kRuntimeError;
@@ -172,11 +177,6 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::cerr << "\n";
   }
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
-  if (InterruptGuard::received()) {
-    std::cerr << "vkmocap: interrupted (signal " << InterruptGuard::received() << ") after " << frames
-              << " frame(s); every file written is complete\n";
-    return InterruptGuard::exit_code();
-  }
   return finish_status(source, frames);
 }
 

@@ -39,9 +39,10 @@ Command add_infer_command(CLI::App& app, const GlobalOptions& global);
 Command add_detect_command(CLI::App& app, const GlobalOptions& global);
 Command add_wrist_command(CLI::App& app, const GlobalOptions& global);
 
-// The exit code of a command that read `frames` frames from `source`: 0 only
-// when every requested frame was processed; otherwise 1 with a message
-// naming the input (nothing decodable, skipped frames, an input that ended early).
+// The exit code of a command that read `frames` frames from `source`: 128 +
+// the signal after an interrupt (InterruptGuard); 0 only when every requested
+// frame was processed; otherwise 1 with a message naming the input (nothing
+// decodable, skipped frames, an input that ended early).
 int finish_status(const host::io::FrameSource& source, int frames);
 
 // `vkmocap inspect` on a .tflite file: inputs, outputs, operator counts.

@@ -4,7 +4,7 @@
 
 namespace vkm::host::integrate {
 
-void CopyPasteIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
+void paste_hands(std::vector<PersonResult>& people, StageTimer& timer) {
   ScopedStage s(timer, "integration");
   for (PersonResult& p : people)
     if (p.estimates) p.params = copy_paste(*p.estimates);

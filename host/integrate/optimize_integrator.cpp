@@ -1,6 +1,6 @@
 #include "host/integrate/optimize_integrator.hpp"
 
-#include "host/integrate/copy_paste.hpp"
+#include "host/integrate/copy_paste_integrator.hpp"
 #include "host/regress/weak_perspective.hpp"
 
 namespace vkm::host::integrate {
@@ -9,11 +9,7 @@ OptimizeIntegrator::OptimizeIntegrator(const smplx::Model& model, const fit::Fit
     : fitter_(model), options_(options) {}
 
 void OptimizeIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
-  {
-    ScopedStage s(timer, "integration");  // the start: copy-paste's body where the regression ran
-    for (PersonResult& p : people)
-      if (p.estimates) p.params = copy_paste(*p.estimates);
-  }
+  paste_hands(people, timer);  // the start: copy-paste's body where the regression ran
   ScopedStage s(timer, "optimisation");
   for (PersonResult& r : people) {
     fit::FitInput in;

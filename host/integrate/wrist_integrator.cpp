@@ -1,6 +1,6 @@
 #include "host/integrate/wrist_integrator.hpp"
 
-#include "host/integrate/copy_paste.hpp"
+#include "host/integrate/copy_paste_integrator.hpp"
 #include "host/regress/weak_perspective.hpp"
 
 namespace vkm::host::integrate {
@@ -9,11 +9,7 @@ WristIntegrator::WristIntegrator(Context& ctx, const smplx::Model& model, const 
     : network_(ctx, model, weights) {}
 
 void WristIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
-  {
-    ScopedStage s(timer, "integration");
-    for (PersonResult& p : people)
-      if (p.estimates) p.params = copy_paste(*p.estimates);
-  }
+  paste_hands(people, timer);  // the start: copy-paste's body where the regression ran
   ScopedStage s(timer, "wrist network");
   struct Arm {
     std::size_t person;
