@@ -3,6 +3,7 @@
 #include <zip.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <memory>
 
@@ -199,6 +200,9 @@ NpzFile read_npz(const std::string& path) {
     zip_error_fini(&ze);
     fail(path, "cannot open as .npz (zip): " + msg);
   }
+  std::error_code size_error;
+  const uint64_t archive_bytes = std::filesystem::file_size(path, size_error);
+  if (size_error) fail(path, "cannot read the file's size");
   NpzFile arrays;
   zip_int64_t entries = zip_get_num_entries(archive.get(), 0);
   for (zip_int64_t i = 0; i < entries; ++i) {
@@ -208,6 +212,11 @@ NpzFile read_npz(const std::string& path) {
     std::string name = st.name;
     if (name.size() > 4 && name.substr(name.size() - 4) == ".npy") name.resize(name.size() - 4);
     if (st.size > (uint64_t(1) << 34)) fail(path + ":" + name, "entry is implausibly large");
+    // Deflate expands at most 1032:1, so a size the archive cannot hold is a
+    // lie (the fuzzer's 4 GB allocation from a small file).
+    if (st.size > 1032 * archive_bytes + 4096)
+      fail(path + ":" + name, "entry claims " + std::to_string(st.size) + " bytes, more than the " +
+                                  std::to_string(archive_bytes) + "-byte archive can hold");
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), i, 0), &zip_fclose);
     if (!file) fail(path + ":" + name, "cannot open zip entry: " + std::string(zip_strerror(archive.get())));
     std::string bytes(st.size, '\0');

@@ -92,3 +92,21 @@ TEST(Npy, MalformedHeadersNameWhatIsWrong) {
 
 }  // namespace
 }  // namespace vkm::formats
+
+namespace vkm::formats {
+namespace {
+
+// The fuzzer's find (tests/fuzz, fuzz_npz): a small archive whose entry
+// claims gigabytes; reading it allocated them (out of memory).
+TEST(Npz, AnEntryLargerThanTheArchiveCanHoldIsAnError) {
+  const std::string path = VKMOCAP_SOURCE_DIR "/tests/models/formats/npz_claims_4gb.npz";
+  try {
+    read_npz(path);
+    FAIL() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vkm::formats
