@@ -35,7 +35,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); a bad command line is a usage
+    // error (exit 2) whatever CLI11's own code for it (106 for a missing
+    // option), and --help is a success.
+    const int cli_code = app.exit(e);
+    return cli_code == 0 ? kOk : kUsageError;
   }
   try {
     for (const Command& command : commands)

@@ -41,6 +41,13 @@ expect(run("--input", video, "--start-frame", "-5", "--end-frame", "-1"), 2, "ne
 expect(run("--input", video, "--end-frame", "-3"), 2, "negative")
 expect(run("--input", "webcam:x"), 2, "webcam:N")
 
+# A bad command line is a usage error (2), whatever the parser's own code; --help is a success.
+bare = lambda *a: subprocess.run([vkmocap, *a], capture_output=True, text=True, timeout=60)
+expect(bare("run", "--out", os.path.join(work, "o")), 2, "--input is required")
+expect(bare("run", "--input", video, "--no-such-option"), 2, "--no-such-option")
+expect(bare("frobnicate"), 2)
+expect(bare("run", "--help"), 0)
+
 # A video cut to 100 KB: the frames it holds are written, and the exit code says it ended early.
 cut = os.path.join(work, "cut.avi")
 with open(video, "rb") as f, open(cut, "wb") as g:
