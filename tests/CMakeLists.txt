@@ -55,7 +55,7 @@ foreach(width 128 256 512)
     ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_FIXTURES=${VKMOCAP_FIXTURE_DIR};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
-add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/integrate/test_integration.cpp host/integrate/test_wrist.cpp host/render/test_renderer.cpp
+add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/regress/test_hand_wrist.cpp host/integrate/test_integration.cpp host/integrate/test_wrist.cpp host/render/test_renderer.cpp
   host/detect/test_detection.cpp host/fit/test_fitting.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
@@ -207,6 +208,15 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--wrist-weights", a->options.integration_options.wrist_weights,
                   "wrist network weights (--integration wrist; `vkmocap wrist train` makes them)")
       ->default_val("data/wrist_default.npz");
+  sub->add_option("--wrist-target", a->options.integration_options.wrist_target,
+                  "where --integration wrist moves each wrist: auto (the detected wrist, else the hand module's), "
+                  "keypoints (detected only) or hand-module (the hand module's crop camera, as the paper)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, host::integrate::WristTarget>{{"auto", host::integrate::WristTarget::automatic},
+                                                             {"keypoints", host::integrate::WristTarget::keypoints},
+                                                             {"hand-module", host::integrate::WristTarget::hand_module}},
+          CLI::ignore_case))
+      ->default_str("auto");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

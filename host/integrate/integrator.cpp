@@ -18,9 +18,9 @@ const std::vector<IntegrationMode>& integration_modes() {
        [](Context&, const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
          return std::make_unique<OptimizeIntegrator>(model, o.fit);
        }},
-      {"wrist", "FM-WI: copy-paste, then the wrist network moves each arm toward its detected wrist", true,
+      {"wrist", "FM-WI: copy-paste, then the wrist network moves each arm toward its hand's wrist", true,
        [](Context& ctx, const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
-         return std::make_unique<WristIntegrator>(ctx, model, o.wrist_weights);
+         return std::make_unique<WristIntegrator>(ctx, model, o.wrist_weights, o.wrist_target);
        }},
   };
   return modes;

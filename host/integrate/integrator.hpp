@@ -18,9 +18,17 @@
 
 namespace vkm::host::integrate {
 
+// Where FM-WI moves each arm's wrist to.
+enum class WristTarget {
+  automatic,    // the detected wrist where a detector saw it (confidence above 0.3), else the hand module's
+  keypoints,    // only detected wrists (arms without one keep copy-paste's pose)
+  hand_module,  // always the hand module's wrist (its crop camera), as the paper
+};
+
 struct IntegrationOptions {
   fit::FitOptions fit;                                   // optimize
   std::string wrist_weights = "data/wrist_default.npz";  // wrist (`vkmocap wrist train` makes them)
+  WristTarget wrist_target = WristTarget::automatic;     // wrist
 };
 
 class Integrator {

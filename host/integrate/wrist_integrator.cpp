@@ -1,12 +1,13 @@
 #include "host/integrate/wrist_integrator.hpp"
 
 #include "host/integrate/copy_paste_integrator.hpp"
+#include "host/regress/hand_wrist.hpp"
 #include "host/regress/weak_perspective.hpp"
 
 namespace vkm::host::integrate {
 
-WristIntegrator::WristIntegrator(Context& ctx, const smplx::Model& model, const std::string& weights)
-    : network_(ctx, model, weights) {}
+WristIntegrator::WristIntegrator(Context& ctx, const smplx::Model& model, const std::string& weights, WristTarget target)
+    : model_(model), network_(ctx, model, weights), target_(target) {}
 
 void WristIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& timer) {
   paste_hands(people, timer);  // the start: copy-paste's body where the regression ran
@@ -24,12 +25,19 @@ void WristIntegrator::integrate(std::vector<PersonResult>& people, StageTimer& t
         p.body_camera, p.body_crop.scale_ratio, Eigen::Vector2d(p.body_crop.top_left.x, p.body_crop.top_left.y));
     for (smplx::Side side : {smplx::Side::right, smplx::Side::left}) {
       const bool left = side == smplx::Side::left;
-      if (!(left ? p.estimates->left : p.estimates->right)) continue;  // no hand module estimate
+      const std::optional<HandEstimate>& hand = left ? p.estimates->left : p.estimates->right;
+      if (!hand) continue;  // no hand module estimate
       const std::size_t wrist = left ? kLeftHandFirst : kRightHandFirst;
-      if (p.detection.keypoints.size() <= wrist || p.detection.keypoints[wrist].confidence <= 0.3f) continue;
-      const Keypoint& k = p.detection.keypoints[wrist];
+      const bool detected = p.detection.keypoints.size() > wrist && p.detection.keypoints[wrist].confidence > 0.3f;
+      Eigen::Vector2d target;
+      if (detected && target_ != WristTarget::hand_module)
+        target = Eigen::Vector2d(p.detection.keypoints[wrist].x, p.detection.keypoints[wrist].y);
+      else if (target_ != WristTarget::keypoints && hand->crop_scale_ratio > 0)
+        target = regress::hand_wrist_in_image(model_, *hand, left);
+      else
+        continue;
       arms.push_back({i, side});
-      queries.push_back({p.params, camera, side, Eigen::Vector2d(k.x, k.y)});
+      queries.push_back({p.params, camera, side, target});
     }
   }
   if (queries.empty()) return;

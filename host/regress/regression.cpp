@@ -7,20 +7,20 @@
 #include "models/formats/checkpoint.hpp"
 
 namespace vkm::host::regress {
-namespace {
-
-// Left hands go through the network mirrored: x of the translation and y, z of every axis-angle negate back.
-HandEstimate unmirror(const models::RowMatrixF& out, Eigen::Index row, bool left) {
+// The 61 outputs are [camera 3, pose 48, betas 10]. Left hands go through the
+// network mirrored: x of the translation and y, z of every axis-angle negate back.
+HandEstimate hand_estimate_from_output(const models::RowMatrixF& out, Eigen::Index row, bool left) {
   HandEstimate h;
   Eigen::Matrix<float, 48, 1> pose = out.row(row).segment(3, 48).transpose();
   if (left)
     for (int k = 0; k < 16; ++k) pose[3 * k + 1] = -pose[3 * k + 1], pose[3 * k + 2] = -pose[3 * k + 2];
   h.global_orient = pose.head<3>();
   h.fingers = pose.tail<45>();
+  h.camera = out.row(row).head(3).transpose();
+  if (left) h.camera[1] = -h.camera[1];
+  h.betas = out.row(row).segment(51, 10).transpose();
   return h;
 }
-
-}  // namespace
 
 namespace {
 
@@ -96,6 +96,8 @@ void Regression::hands(cv::Size image_size, std::vector<PersonResult>& people, S
   struct HandRef {
     std::size_t person;
     bool left;
+    double scale_ratio;
+    Eigen::Vector2d top_left;
   };
   std::vector<HandRef> hands;
   std::vector<CropWindow> windows;
@@ -105,7 +107,7 @@ void Regression::hands(cv::Size image_size, std::vector<PersonResult>& people, S
       HandCrop hc;
       if (!box || !hand_crop_geometry(image_size, *box, left, hc)) continue;
       windows.push_back(hand_window(hc));
-      hands.push_back({p, left});
+      hands.push_back({p, left, hc.scale_ratio, Eigen::Vector2d(hc.top_left.x, hc.top_left.y)});
     }
   if (hands.empty()) return;
   {
@@ -119,7 +121,10 @@ void Regression::hands(cv::Size image_size, std::vector<PersonResult>& people, S
   }
   for (std::size_t h = 0; h < hands.size(); ++h) {
     Estimates& e = *people[hands[h].person].estimates;
-    (hands[h].left ? e.left : e.right) = unmirror(out.output_61, Eigen::Index(h), hands[h].left);
+    HandEstimate hand = hand_estimate_from_output(out.output_61, Eigen::Index(h), hands[h].left);
+    hand.crop_scale_ratio = hands[h].scale_ratio;
+    hand.crop_top_left = hands[h].top_left;
+    (hands[h].left ? e.left : e.right) = hand;
   }
 }
 

@@ -43,6 +43,11 @@ class Regression {
 };
 
 // Throws unless `path` names a file: "missing WHAT (WHERE)" or "PATH: no such file; ...".
+// One hand network output row ([camera 3, pose 48, betas 10]) as a
+// HandEstimate, un-mirrored for left hands as the reference does (the crop
+// geometry is left for the caller).
+HandEstimate hand_estimate_from_output(const models::RowMatrixF& out, Eigen::Index row, bool left);
+
 void require_file(const std::string& path, const std::string& what, const std::string& where);
 
 }  // namespace vkm::host::regress

@@ -337,6 +337,11 @@ TEST(RunCli, WristNetworkMovesTheArmsTowardTheDetectedHands) {
   // still takes them most of the way.
   EXPECT_LT(wi_wrist, cp_wrist / 2);
   EXPECT_LT(wi_hand, cp_hand * 0.8);
+  // Toward the hand module's own wrists instead (the random hand network's
+  // cameras put them elsewhere than the detector): the arms go somewhere else.
+  const auto [hm_wrist, hm_hand] = errors("wrist", " --wrist-weights " + weights + " --wrist-target hand-module");
+  std::cout << "FM-WI toward the hand module's wrists: " << hm_wrist << " px from the detected ones\n";
+  EXPECT_GT(std::abs(hm_wrist - wi_wrist), 1.0);
   // Without the modules FM-WI says so and exits 2.
   const std::string bare = std::string(VKMOCAP_BINARY) + " run --integration wrist --input " + kMessi + " --keypoints " +
                            keypoints.string() + " --out " + (fs::temp_directory_path() / "vkmocap_wrist_bare").string() +

@@ -9,7 +9,11 @@
 #include <filesystem>
 #include <random>
 
+#include "host/integrate/copy_paste.hpp"
+#include "host/integrate/wrist_integrator.hpp"
 #include "host/integrate/wrist_training.hpp"
+#include "host/regress/hand_wrist.hpp"
+#include "host/regress/weak_perspective.hpp"
 #include "models/rotations.hpp"
 #include "smplx/default_model.hpp"
 #include "tests/vulkan_test.hpp"
@@ -50,9 +54,11 @@ TEST(WristArm, WithArmKeepsTheHandsGlobalRotationAndChangesNothingElse) {
     EXPECT_LT((hand_global(moved, side) - hand).cwiseAbs().maxCoeff(), 1e-5f);
     EXPECT_LT((arm_of(moved, side).shoulder_global - arm.shoulder_global).norm(), 1e-5f);
     const ArmJoints j = arm_joints(side);
-    for (int k = 1; k <= 21; ++k)
-      if (k != j.shoulder && k != j.elbow && k != j.wrist)
+    for (int k = 1; k <= 21; ++k) {
+      if (k != j.shoulder && k != j.elbow && k != j.wrist) {
         EXPECT_EQ(moved.body_pose.segment<3>(3 * (k - 1)), b.body_pose.segment<3>(3 * (k - 1))) << k;
+      }
+    }
     EXPECT_EQ(mirror(mirror(arm)).shoulder_global, arm.shoulder_global);
   }
 }
@@ -72,9 +78,11 @@ TEST(WristArm, TheArmOnlyOptimisationFollowsTheShiftedHand) {
     EXPECT_LT(after, before);
     close += after < 0.25 * before;
     // Only the right shoulder and elbow move.
-    for (int j = 1; j <= 21; ++j)
-      if (j != smplx::kRightShoulder && j != smplx::kRightElbow)
+    for (int j = 1; j <= 21; ++j) {
+      if (j != smplx::kRightShoulder && j != smplx::kRightElbow) {
         EXPECT_EQ(fitted.body_pose.segment<3>(3 * (j - 1)), b.body_pose.segment<3>(3 * (j - 1)));
+      }
+    }
   }
   EXPECT_GE(close, 15);
 }
@@ -128,6 +136,90 @@ TEST_F(WristNetworkTest, TheDefaultWeightsMoveUnseenArmsToAThirdOfTheDistance) {
     EXPECT_LT(e.network_mean, e.before_mean / 3);
     EXPECT_LT(e.network_median, e.before_median / 3);
   }
+}
+
+// A person as the regression stage leaves it: the body module's rotations of
+// a sampled body, and a right hand whose module sees it `shift` away from
+// where copy-paste puts the wrist (its crop placed so that its camera says so).
+PersonResult regressed_person(const smplx::Model& m, const fit::ArmFitter& arms, const BodyParams& body,
+                              const Eigen::Vector2d& shift, Eigen::Vector2d& hand_module_wrist) {
+  PersonResult p;
+  Estimates e;
+  for (int j = 0; j < 24; ++j)
+    e.body.rotmat[j] = j < 22 ? models::axis_angle_to_matrix(body.body_pose_72.segment<3>(3 * j)) : Eigen::Matrix3f::Identity();
+  e.body.betas.setZero();
+  e.body.camera = Eigen::Vector3f(0.9f, 0.05f, -0.1f);
+  p.body_camera = e.body.camera;
+  p.body_crop.scale_ratio = 0.5;
+  p.body_crop.top_left = cv::Point(40, 30);
+  HandEstimate hand;
+  hand.global_orient = models::matrix_to_axis_angle(hand_global(body, smplx::Side::right));
+  hand.fingers.setZero();
+  hand.camera = Eigen::Vector3f(1.1f, 0.02f, 0.03f);
+  hand.crop_scale_ratio = 2.0;
+  e.right = hand;
+  const BodyParams pasted = copy_paste(e);
+  const fit::Camera camera = regress::body_camera_in_image(e.body.camera, 0.5, Eigen::Vector2d(40, 30));
+  hand_module_wrist = arms.wrist(pasted, camera, smplx::Side::right) + shift;
+  e.right->crop_top_left = hand_module_wrist - regress::hand_wrist_in_image(m, *e.right, false);
+  EXPECT_LT((regress::hand_wrist_in_image(m, *e.right, false) - hand_module_wrist).norm(), 1e-6);
+  p.estimates = e;
+  p.detection.keypoints.resize(kOpenPoseKeypoints);
+  return p;
+}
+
+TEST_F(WristNetworkTest, TheIntegratorMovesEachWristToTheChosenTarget) {
+  const std::string weights = VKMOCAP_SOURCE_DIR "/data/wrist_default.npz";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "no " << weights << " (scripts/setup.sh trains it)";
+  const smplx::Model m = smplx::load_model(VKMOCAP_SOURCE_DIR "/data/smplx_default.npz");
+  WristNetwork net(ctx(), m, weights);
+  const fit::ArmFitter& arms = net.arms();
+  const fit::Camera camera = regress::body_camera_in_image(Eigen::Vector3f(0.9f, 0.05f, -0.1f), 0.5, Eigen::Vector2d(40, 30));
+  auto wrist = [&](const BodyParams& b) { return arms.wrist(b, camera, smplx::Side::right); };
+  std::mt19937 rng(31);
+  StageTimer timer;
+  double before = 0, after_hand = 0, after_detected = 0;
+  const int n = 12;
+  for (int k = 0; k < n; ++k) {
+    const BodyParams body = sample_body(rng);
+    const double reach = camera[0] * arms.arm_length(body, smplx::Side::right);
+    const Eigen::Vector2d shift = 0.25 * reach * Eigen::Vector2d(std::cos(0.7 * k), std::sin(0.7 * k));
+    Eigen::Vector2d hand_module;
+    const PersonResult person = regressed_person(m, arms, body, shift, hand_module);
+    const BodyParams pasted = copy_paste(*person.estimates);
+    const Eigen::Vector2d pasted_wrist = wrist(pasted), detected = pasted_wrist - shift;  // the other way
+    ASSERT_LT((pasted_wrist + shift - hand_module).norm(), 1e-3);
+    PersonResult seen = person;
+    seen.detection.keypoints[kRightHandFirst] = {float(detected.x()), float(detected.y()), 0.9f};
+    auto integrated = [&](WristTarget target, const PersonResult& p) {
+      WristIntegrator integrator(ctx(), m, weights, target);
+      std::vector<PersonResult> people = {p};
+      integrator.integrate(people, timer);
+      return people[0].params;
+    };
+    // What the network does with one target: the integrator's result must be exactly that.
+    auto network_to = [&](const Eigen::Vector2d& target) {
+      return net.apply({{pasted, camera, smplx::Side::right, target}})[0];
+    };
+    const BodyParams to_hand = network_to(hand_module), to_detected = network_to(detected);
+    auto same = [](const BodyParams& a, const BodyParams& b) { return (a.body_pose - b.body_pose).cwiseAbs().maxCoeff() < 1e-6f; };
+    // Without a detected wrist: auto and hand-module follow the hand module, keypoints leaves copy-paste's arm.
+    EXPECT_TRUE(same(integrated(WristTarget::automatic, person), to_hand)) << k;
+    EXPECT_TRUE(same(integrated(WristTarget::hand_module, person), to_hand)) << k;
+    EXPECT_EQ(integrated(WristTarget::keypoints, person).body_pose, pasted.body_pose) << k;
+    // With one: auto and keypoints follow the detector, hand-module still the hand module.
+    EXPECT_TRUE(same(integrated(WristTarget::automatic, seen), to_detected)) << k;
+    EXPECT_TRUE(same(integrated(WristTarget::keypoints, seen), to_detected)) << k;
+    EXPECT_TRUE(same(integrated(WristTarget::hand_module, seen), to_hand)) << k;
+    before += shift.norm() / n;
+    after_hand += (wrist(to_hand) - hand_module).norm() / n;
+    after_detected += (wrist(to_detected) - detected).norm() / n;
+  }
+  // And the arms do go there: on average within half the distance (some targets are out of the arm's reach).
+  std::cout << "wrist to target: copy-paste " << before << " px, FM-WI to the hand module's " << after_hand
+            << " px, to the detected " << after_detected << " px\n";
+  EXPECT_LT(after_hand, 0.5 * before);
+  EXPECT_LT(after_detected, 0.5 * before);
 }
 
 }  // namespace
