@@ -29,3 +29,8 @@ add_executable(bench_wrist bench_wrist.cpp)
 target_compile_definitions(bench_wrist PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_wrist PRIVATE vkmocap_host benchmark::benchmark)
 set_target_properties(bench_wrist PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_face bench_face.cpp)
+target_compile_definitions(bench_face PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_face PRIVATE vkmocap_host benchmark::benchmark)
+set_target_properties(bench_face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

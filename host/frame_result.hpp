@@ -16,6 +16,13 @@
 
 namespace vkm::host {
 
+// What the face stage (host/face/) made of a person's face points.
+struct FaceResult {
+  std::string status = "not run";  // "fitted", or why the face was kept as integration gave it
+  int points = 0;                  // face points used
+  double error_px = -1;            // their mean distance to the fitted face's landmarks (-1: not fitted)
+};
+
 struct PersonResult {
   PersonDetection detection;
   regress::BodyCrop body_crop;        // geometry (the pixels are made on the device)
@@ -26,6 +33,7 @@ struct PersonResult {
   smplx::RowMatrix<float> joints_3d;  // OpenPose order (118), model space (metres, camera-aligned)
   smplx::RowMatrix<float> joints_2d;  // OpenPose order, image pixels
   double fit_error_px = -1;           // optimisation: mean 2D keypoint error after the fit (-1: not fitted)
+  FaceResult face;
   double image_scale = 0;             // pixels per model unit in the original image
   Eigen::Vector2d image_translation;  // image position of the model origin
 };

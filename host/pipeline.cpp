@@ -20,6 +20,7 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
   model_f_ = model_.cast<float>();
   if (use_regression) regression_ = std::make_unique<regress::Regression>(ctx, rf);
   integrator_ = mode.make(ctx, model_, options_.integration_options);
+  if (options_.face) face_ = std::make_unique<face::FaceStage>(model_);
 }
 
 Pipeline::~Pipeline() = default;
@@ -32,6 +33,8 @@ smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, boo
     params.global_orient.row(b) = c.global_orient.transpose();
     params.body_pose.row(b) = c.body_pose.transpose();
     params.jaw_pose.row(b) = c.jaw_pose.transpose();
+    const int ne = std::min(10, model_f_.num_expression());
+    params.expression.row(b).head(ne) = c.expression.head(ne).transpose();
     if (with_hands) {
       params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
       params.right_hand_pose.row(b) = c.right_hand_pose.transpose();
@@ -95,6 +98,7 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
     regression_->hands(image.size(), results, timer);
   }
   integrator_->integrate(results, timer);
+  if (face_) face_->fit(results, timer);
   {
     ScopedStage s(timer, "skinning");
     smplx::Output<float> out = skin(results, true);

@@ -1,7 +1,8 @@
 #pragma once
 // One frame through the system: people (boxes, keypoints) -> crops ->
 // regression (every body, then every hand of the frame, batched) ->
-// integration (copy-paste, optimisation: integrate/) -> SMPL-X skinning ->
+// integration (copy-paste, optimisation, wrist network: integrate/) -> the
+// face (face/) -> SMPL-X skinning ->
 // projection to the image. The stages live in their folders; this class only
 // composes them in that order.
 #include <memory>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "compute/context.hpp"
+#include "host/face/face_stage.hpp"
 #include "host/frame_result.hpp"
 #include "host/integrate/integrator.hpp"
 #include "host/regress/regression.hpp"
@@ -30,6 +32,8 @@ struct PipelineOptions {
   // checkpoints it starts from the mean pose).
   std::string integration = "copy-paste";
   integrate::IntegrationOptions integration_options;
+  // The face stage (jaw, expression and head from the face points) after integration.
+  bool face = true;
 };
 
 class Pipeline {
@@ -47,6 +51,7 @@ class Pipeline {
   PipelineOptions options_;
   std::unique_ptr<regress::Regression> regression_;  // none when the integration runs without it
   std::unique_ptr<integrate::Integrator> integrator_;
+  std::unique_ptr<face::FaceStage> face_;  // none with PipelineOptions::face off
 
   void fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& timer) const;
   smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;

@@ -221,6 +221,8 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");
   sub->add_flag("--no-overlay", a->no_overlay, "skip the rendered overlays");
+  sub->add_flag("--no-face", [a](std::int64_t) { a->options.face = false; },
+                "skip the face stage (jaw, expression and head from the face points)");
   return {sub, [&global, a]() { return run(global, *a); }};
 }
 

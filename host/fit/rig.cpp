@@ -12,7 +12,9 @@ Rig::Rig(const smplx::Model& m) {
   for (int j = 0; j < kJoints; ++j) r.parents[j] = m.parents[j];
   const int nb = std::min(kBetas, m.num_betas());
   const Eigen::MatrixXd J = m.joint_regressor * m.v_template;  // 55 x 3
+  const int ne = std::min(kExpressions, m.num_expression());
   r.joint_dirs.setZero();
+  r.joint_expression_dirs.setZero();
   for (int j = 0; j < kJoints; ++j)
     for (int c = 0; c < 3; ++c) {
       r.joints0[j * 3 + c] = J(j, c);
@@ -21,6 +23,12 @@ Rig::Rig(const smplx::Model& m) {
         for (smplx::Model::Sparse::InnerIterator it(m.joint_regressor, j); it; ++it)
           s += it.value() * m.shapedirs(it.col() * 3 + c, b);
         r.joint_dirs(j * 3 + c, b) = s;
+      }
+      for (int e = 0; e < ne; ++e) {
+        double s = 0;
+        for (smplx::Model::Sparse::InnerIterator it(m.joint_regressor, j); it; ++it)
+          s += it.value() * m.exprdirs(it.col() * 3 + c, e);
+        r.joint_expression_dirs(j * 3 + c, e) = s;
       }
     }
   r.hand_mean_left = m.hands_mean_left, r.hand_mean_right = m.hands_mean_right;
@@ -48,7 +56,7 @@ Rig::Rig(const smplx::Model& m) {
 
 int Rig::add_point(const smplx::Model& m, const std::vector<int>& corners, const std::vector<double>& bary) {
   Vertex x;
-  const int nb = std::min(kBetas, m.num_betas());
+  const int nb = std::min(kBetas, m.num_betas()), ne = std::min(kExpressions, m.num_expression());
   for (std::size_t i = 0; i < corners.size(); ++i) {
     const int v = corners[i];
     std::vector<std::pair<int, double>> weights;
@@ -59,15 +67,18 @@ int Rig::add_point(const smplx::Model& m, const std::vector<int>& corners, const
     for (auto& w : weights) total += w.second;
     Eigen::Matrix<double, 3, kBetas> dirs = Eigen::Matrix<double, 3, kBetas>::Zero();
     for (int c = 0; c < 3; ++c) dirs.row(c).head(nb) = m.shapedirs.row(v * 3 + c).head(nb);
+    Eigen::Matrix<double, 3, kExpressions> expression = Eigen::Matrix<double, 3, kExpressions>::Zero();
+    for (int c = 0; c < 3; ++c) expression.row(c).head(ne) = m.exprdirs.row(v * 3 + c).head(ne);
     const Vec3 rest = m.v_template.row(v).transpose();
     for (auto [j, w] : weights) {
       const double weight = bary[i] * w / total;
       auto e = std::find_if(x.entries.begin(), x.entries.end(), [&](const Entry& e) { return e.joint == j; });
       if (e == x.entries.end()) {
-        x.entries.push_back({j, 0, Vec3::Zero(), Eigen::Matrix<double, 3, kBetas>::Zero()});
+        x.entries.push_back({j, 0, Vec3::Zero(), Eigen::Matrix<double, 3, kBetas>::Zero(),
+                             Eigen::Matrix<double, 3, kExpressions>::Zero()});
         e = x.entries.end() - 1;
       }
-      e->w += weight, e->rest += weight * rest, e->dirs += weight * dirs;
+      e->w += weight, e->rest += weight * rest, e->dirs += weight * dirs, e->expression_dirs += weight * expression;
     }
   }
   vertices.push_back(std::move(x));

@@ -19,7 +19,7 @@
 
 namespace vkm::host::fit {
 
-constexpr int kJoints = smplx::kJoints, kBetas = 10;
+constexpr int kJoints = smplx::kJoints, kBetas = 10, kExpressions = 10;
 constexpr int kPoints = 118;  // OpenPose order without the 17 face-contour points
 constexpr int kHandSampleStep = 8;
 constexpr int kHandSamples = (smplx::kHandVertices + kHandSampleStep - 1) / kHandSampleStep;  // 98
@@ -36,6 +36,9 @@ struct Rig {
   std::array<int, kJoints> parents{};
   Eigen::Matrix<double, kJoints * 3, 1> joints0;
   Eigen::Matrix<double, kJoints * 3, kBetas> joint_dirs;
+  // The expression moves the joints too (the smplx package regresses them
+  // from the mesh with shape and expression blended in).
+  Eigen::Matrix<double, kJoints * 3, kExpressions> joint_expression_dirs;
   Eigen::Matrix<double, 45, 1> hand_mean_left, hand_mean_right;
   // A skinned point: per influencing joint j, its weight w and the weighted
   // rest position w v(beta) = rest + dirs beta, so that the posed point is
@@ -47,6 +50,7 @@ struct Rig {
     double w;
     Vec3 rest;
     Eigen::Matrix<double, 3, kBetas> dirs;
+    Eigen::Matrix<double, 3, kExpressions> expression_dirs;  // zero where the model has fewer expressions
   };
   struct Vertex {
     std::vector<Entry> entries;
@@ -96,9 +100,11 @@ constexpr std::array<bool, kJoints> all_joints() {
   return a;
 }
 
+// `expression` (kExpressions values) may be null: the neutral face.
 template <class T>
 Posed<T> pose_rig(const Rig& rig, const T* global, const T* body, const T* left, const T* right,
-                  const T* jaw, const T* betas, const std::array<bool, kJoints>& need = all_joints()) {
+                  const T* jaw, const T* betas, const std::array<bool, kJoints>& need = all_joints(),
+                  const T* expression = nullptr) {
   Posed<T> p;
   for (int j = 0; j < kJoints; ++j) {
     if (!need[j]) continue;
@@ -106,6 +112,8 @@ Posed<T> pose_rig(const Rig& rig, const T* global, const T* body, const T* left,
     for (int c = 0; c < 3; ++c) {
       T v = T(rig.joints0[j * 3 + c]);
       for (int b = 0; b < kBetas; ++b) v += T(rig.joint_dirs(j * 3 + c, b)) * betas[b];
+      if (expression)
+        for (int e = 0; e < kExpressions; ++e) v += T(rig.joint_expression_dirs(j * 3 + c, e)) * expression[e];
       r[c] = v;
     }
     p.rest[j] = r;
@@ -134,14 +142,17 @@ Posed<T> pose_rig(const Rig& rig, const T* global, const T* body, const T* left,
   return p;
 }
 
+// `expression` (kExpressions values) may be null: the neutral face.
 template <class T>
-V3<T> skin_vertex(const Rig& rig, const Posed<T>& p, int v, const T* betas) {
+V3<T> skin_vertex(const Rig& rig, const Posed<T>& p, int v, const T* betas, const T* expression = nullptr) {
   V3<T> out = V3<T>::Zero();
   for (const Rig::Entry& e : rig.vertices[v].entries) {
     V3<T> weighted;
     for (int c = 0; c < 3; ++c) {
       T s = T(e.rest[c]);
       for (int b = 0; b < kBetas; ++b) s += T(e.dirs(c, b)) * betas[b];
+      if (expression)
+        for (int x = 0; x < kExpressions; ++x) s += T(e.expression_dirs(c, x)) * expression[x];
       weighted[c] = s - T(e.w) * p.rest[e.joint][c];
     }
     out += p.R[e.joint] * weighted + T(e.w) * p.t[e.joint];

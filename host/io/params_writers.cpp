@@ -55,6 +55,7 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
                        {"jaw_pose", list(c.jaw_pose)},
                        {"betas", list(c.betas)},
                        {"expression", list(c.expression)}};
+    person["face"] = {{"status", p.face.status}, {"points", p.face.points}, {"error_px", p.face.error_px}};
     person["body_box"] = box(p.detection.body);
     person["left_hand_box"] = box(p.detection.left_hand);
     person["right_hand_box"] = box(p.detection.right_hand);
@@ -102,6 +103,8 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
   add("betas", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.betas); });
   add("expression", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.expression); });
   add("camera_crop", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.body_camera); });
+  add("face_error_px", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.error_px))); });
+  add("face_points", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.points))); });
   const std::size_t J = P ? std::size_t(people[0].joints_3d.rows()) : 118;
   add("joints_3d", {P, J, 3}, [](const PersonResult& p) { return p.joints_3d; });
   add("joints_2d", {P, J, 2}, [](const PersonResult& p) { return p.joints_2d; });

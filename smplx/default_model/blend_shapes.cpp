@@ -15,7 +15,9 @@ Vec3 expression_displacement(int e, const Vertex& v, double jaw_weight) {
     return Vec3(front * r);
   };
   const Vec3 corner(0.024, 0.612, 0.075), brow(0.032, 0.702, 0.075), cheek(0.045, 0.63, 0.065),
-      eyelid(0.032, 0.683, 0.075), nose_side(0.012, 0.655, 0.09);
+      eyelid(0.033, 0.682, 0.095), nose_side(0.012, 0.643, 0.099);  // on the surface at the landmarks
+  // (the face stage needs every direction to move some of the 68 face
+  // landmarks by millimetres: tests/host/face/test_face.cpp)
   switch (e) {
     case 0: {  // jaw opens: lower face turns about the jaw's x axis by 0.2 rad per unit
       const Vec3 jaw = rest_joints()[kJaw], r = p - jaw;
@@ -28,7 +30,7 @@ Vec3 expression_displacement(int e, const Vertex& v, double jaw_weight) {
     case 5: return bump(cheek, 0.016, {0.006, 0, 0.004}, true);
     case 6: return bump(corner, 0.01, {0.003, 0.006, 0}, false);
     case 7: return bump(mirror(corner), 0.01, {-0.003, 0.006, 0}, false);
-    case 8: return bump(eyelid, 0.007, {0, -0.004, 0}, true);
+    case 8: return bump(eyelid, 0.008, {0, -0.004, 0}, true);
     case 9: return bump(nose_side, 0.008, {0, 0.004, 0.001}, true);
   }
   return Vec3::Zero();

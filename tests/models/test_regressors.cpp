@@ -317,6 +317,11 @@ TEST(RunCli, WristNetworkMovesTheArmsTowardTheDetectedHands) {
     nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "messi5.json"));
     EXPECT_EQ(j["people"].size(), 1u);
     const auto& p = j["people"][0];
+    // Every mode gets the face stage's jaw and expression from the detected face points.
+    EXPECT_EQ(p["face"]["status"], "fitted") << integration;
+    double expression = 0;
+    for (const auto& e : p["smplx"]["expression"]) expression += std::abs(e.get<double>());
+    EXPECT_GT(expression, 0.1) << integration;
     double wrists = 0, hands = 0;
     int nw = 0, nh = 0;
     for (int k = 25; k < 67; ++k) {  // both hands' 21 points, OpenPose order

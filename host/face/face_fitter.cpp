@@ -1,0 +1,167 @@
+#include "host/face/face_fitter.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "host/face/face_costs.hpp"
+#include "host/fit/costs.hpp"
+#include "smplx/forward.hpp"
+
+namespace vkm::host::face {
+namespace {
+
+// Every joint's local rotation as the forward pass poses it (the hands relative to their mean, eyes at rest).
+std::array<Eigen::Matrix3d, smplx::kJoints> local_rotations(const fit::Rig& rig, const BodyParams& b) {
+  std::array<Eigen::Matrix3d, smplx::kJoints> R;
+  for (Eigen::Matrix3d& r : R) r.setIdentity();
+  auto rot = [](const Eigen::Vector3d& aa) { return smplx::rodrigues<double>(aa); };
+  R[0] = rot(b.global_orient.cast<double>());
+  for (int j = 1; j <= smplx::kBodyJoints; ++j) R[j] = rot(b.body_pose.segment<3>(3 * (j - 1)).cast<double>());
+  R[smplx::kJaw] = rot(b.jaw_pose.cast<double>());
+  for (int k = 0; k < smplx::kHandJoints; ++k) {
+    R[smplx::kLeftHandFirst + k] = rot(b.left_hand_pose.segment<3>(3 * k).cast<double>() + rig.hand_mean_left.segment<3>(3 * k));
+    R[smplx::kRightHandFirst + k] = rot(b.right_hand_pose.segment<3>(3 * k).cast<double>() + rig.hand_mean_right.segment<3>(3 * k));
+  }
+  return R;
+}
+
+struct Pose {
+  std::array<double, 3> global{}, head{}, jaw{};
+  std::array<double, 63> body{};
+  std::array<double, fit::kBetas> betas{};
+  std::array<double, fit::kExpressions> expression{};
+};
+
+Pose pose_of(const BodyParams& b) {
+  Pose p;
+  for (int i = 0; i < 3; ++i) p.global[i] = b.global_orient[i], p.jaw[i] = b.jaw_pose[i];
+  for (int i = 0; i < 63; ++i) p.body[i] = b.body_pose[i];
+  for (int i = 0; i < fit::kBetas; ++i) p.betas[i] = b.betas[i];
+  for (int i = 0; i < fit::kExpressions; ++i) p.expression[i] = b.expression[i];
+  for (int i = 0; i < 3; ++i) p.head[i] = p.body[(smplx::kHead - 1) * 3 + i];
+  return p;
+}
+
+}  // namespace
+
+const char* to_string(FaceStatus s) {
+  switch (s) {
+    case FaceStatus::fitted: return "fitted";
+    case FaceStatus::too_few_points: return "too few face points: kept the face integration gave";
+    case FaceStatus::no_face_points: return "no face points: kept the face integration gave";
+  }
+  return "?";
+}
+
+FaceFitter::FaceFitter(const smplx::Model& model, FaceFitOptions options) : points_(model), options_(options) {}
+
+Eigen::Matrix<double, kFacePoints, 2> FaceFitter::project(const BodyParams& body, const fit::Camera& camera) const {
+  const Pose p = pose_of(body);
+  const auto local = local_rotations(points_.rig(), body);
+  const int row = FacePoints::contour_row_for(local);
+  const std::vector<Eigen::Vector3d> offsets = points_.corrective_offsets(local);
+  const std::array<double, 45> flat{};  // the hands do not move the face
+  const fit::Posed<double> posed = fit::pose_rig(points_.rig(), p.global.data(), p.body.data(), flat.data(), flat.data(),
+                                                 p.jaw.data(), p.betas.data(), fit::all_joints(), p.expression.data());
+  std::array<double, kFreeFeatures> features;
+  free_features(p.head.data(), p.jaw.data(), features.data());
+  Eigen::Matrix<double, kFacePoints, 2> out;
+  for (int k = 0; k < kFacePoints; ++k) {
+    const FaceLandmark* l = points_.landmark(k, row);
+    if (!l) {
+      out.row(k).setConstant(std::nan(""));
+      continue;
+    }
+    const fit::V3<double> X = posed_landmark(points_, posed, *l, p.betas.data(), p.expression.data(), offsets, features.data());
+    out.row(k) << camera[0] * X[0] + camera[1], camera[0] * X[1] + camera[2];
+  }
+  return out;
+}
+
+FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face) const {
+  const auto start = std::chrono::steady_clock::now();
+  FaceFit result;
+  result.head_local = body.body_pose.segment<3>(3 * (smplx::kHead - 1));
+  result.jaw = body.jaw_pose;
+  result.expression = body.expression;
+  result.camera = camera;
+  const auto local = local_rotations(points_.rig(), body);
+  const int row = FacePoints::contour_row_for(local);
+  // The usable points and their extent (the noise scale follows the face's size in the image).
+  std::vector<int> used;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e30), hi = Eigen::Vector2d::Constant(-1e30);
+  for (int k = 0; k < kFacePoints && k < int(face.size()); ++k) {
+    const Keypoint& q = face[std::size_t(k)];
+    if (!(q.confidence > options_.confidence) || !std::isfinite(q.x) || !std::isfinite(q.y) || !points_.landmark(k, row))
+      continue;
+    used.push_back(k);
+    lo = lo.cwiseMin(Eigen::Vector2d(q.x, q.y)), hi = hi.cwiseMax(Eigen::Vector2d(q.x, q.y));
+  }
+  result.points = int(used.size());
+  if (used.empty()) return result;
+  if (int(used.size()) < options_.min_points) {
+    result.status = FaceStatus::too_few_points;
+    return result;
+  }
+  const double sigma = std::max(1.0, 0.015 * (hi - lo).maxCoeff());
+  std::vector<FacePointCost::Point> targets;
+  for (int k : used) {
+    const Keypoint& q = face[std::size_t(k)];
+    targets.push_back({points_.landmark(k, row), Eigen::Vector2d(q.x, q.y), q.confidence / (sigma * sigma)});
+  }
+
+  Pose x = pose_of(body);
+  // The jaw's limits (below); integration's jaw is brought inside them first.
+  constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
+  for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(x.jaw[i], kJawLow[i], kJawHigh[i]);
+  const std::array<double, 3> head0 = x.head, jaw0 = x.jaw;
+  std::array<double, 3> cam = {camera[0], camera[1], camera[2]};
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      FacePointCost::Create(points_, targets, points_.corrective_offsets(local), x.global.data(), x.body.data(), x.betas.data(),
+                            3.0 * sigma),
+      nullptr,
+      x.head.data(), x.jaw.data(), x.expression.data(), cam.data());
+  using V3 = Eigen::Vector3d;
+  using VE = Eigen::Matrix<double, fit::kExpressions, 1>;
+  const double h = 1 / (options_.head_sigma * options_.head_sigma);
+  problem.AddResidualBlock(fit::DeviationCost<3>::Create(Eigen::Map<const V3>(head0.data()), h), nullptr, x.head.data());
+  const double jo = 1 / (options_.jaw_open_sigma * options_.jaw_open_sigma), js = 1 / (options_.jaw_side_sigma * options_.jaw_side_sigma);
+  problem.AddResidualBlock(fit::DeviationCost<3>::Create(Eigen::Map<const V3>(jaw0.data()), V3(jo, js, js)), nullptr,
+                           x.jaw.data());
+  problem.AddResidualBlock(
+      fit::DeviationCost<fit::kExpressions>::Create(VE::Zero(), 1 / (options_.expression_sigma * options_.expression_sigma)),
+      nullptr, x.expression.data());
+  // The jaw within what a jaw does: it opens (x) up to about 35 degrees and
+  // closes hardly past rest; it turns sideways (y, z) a little.
+  for (int i = 0; i < 3; ++i)
+    problem.SetParameterLowerBound(x.jaw.data(), i, kJawLow[i]), problem.SetParameterUpperBound(x.jaw.data(), i, kJawHigh[i]);
+  // The body's camera, kept: the face is read where the body put it, so the
+  // result is consistent with the body's mesh and keypoints.
+  problem.SetParameterBlockConstant(cam.data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options_.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  result.status = FaceStatus::fitted;
+  result.iterations = int(summary.iterations.size());
+  for (int i = 0; i < 3; ++i) result.head_local[i] = float(x.head[i]), result.jaw[i] = float(x.jaw[i]);
+  for (int i = 0; i < fit::kExpressions; ++i) result.expression[i] = float(x.expression[i]);
+  result.camera = fit::Camera(cam[0], cam[1], cam[2]);
+  BodyParams fitted = body;
+  fitted.body_pose.segment<3>(3 * (smplx::kHead - 1)) = result.head_local;
+  fitted.jaw_pose = result.jaw, fitted.expression = result.expression;
+  const Eigen::Matrix<double, kFacePoints, 2> projected = project(fitted, result.camera);
+  double total = 0;
+  for (int k : used) total += (projected.row(k) - Eigen::RowVector2d(face[std::size_t(k)].x, face[std::size_t(k)].y)).norm();
+  result.error_px = total / double(used.size());
+  result.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace vkm::host::face

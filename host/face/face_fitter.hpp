@@ -1,0 +1,66 @@
+#pragma once
+// The face module: one small Ceres problem per face that turns OpenPose's 70
+// face points (from keypoint JSON, or built-in detection's face mesh mapped
+// to them) into SMPL-X jaw_pose and expression, with the head's local
+// rotation refined, for a body that integration has already placed:
+//   min  sum_k c_k/sigma^2 rho(|s X_k(head, jaw, psi)_xy + t - x_k|)
+//        + |psi / sigma_psi|^2 + |(jaw - jaw0) / sigma_jaw|^2
+//        + |(head - head0) / sigma_head|^2
+// X_k the model's landmark for point k (face_points.hpp) skinned through the
+// body's chain, rho Geman-McClure, sigma the points' noise scale (1.5% of the
+// face's size, at least 1 px). The camera (s, t) is the body's and stays
+// fixed, so the face is consistent with the body's mesh and keypoints (the
+// head's rotation absorbs a head a little off). Faces with too few confident
+// points are left as integration made them (status says which).
+#include <Eigen/Dense>
+
+#include <vector>
+
+#include "host/body_params.hpp"
+#include "host/face/face_points.hpp"
+#include "host/fit/arm_fitter.hpp"
+#include "host/person.hpp"
+
+namespace vkm::host::face {
+
+struct FaceFitOptions {
+  double expression_sigma = 1.0;  // each coefficient ~ N(0, sigma^2): the model's directions are unit-variance
+  double jaw_open_sigma = 0.35;   // rad, about the jaw's x axis (the mouth opening)
+  double jaw_side_sigma = 0.05;   // rad, about y and z (the jaw hardly turns sideways)
+  double head_sigma = 0.5;        // rad, around the head rotation integration gave
+  double confidence = 0.3;        // points below it are not used
+  int min_points = 30;            // of the 68 with a landmark; fewer: not fitted
+  int max_iterations = 40;
+};
+
+enum class FaceStatus { fitted, too_few_points, no_face_points };
+const char* to_string(FaceStatus status);
+
+struct FaceFit {
+  FaceStatus status = FaceStatus::no_face_points;
+  int points = 0;  // the points used
+  Eigen::Vector3f head_local = Eigen::Vector3f::Zero();  // joint 15's local rotation (axis-angle)
+  Eigen::Vector3f jaw = Eigen::Vector3f::Zero();
+  Eigen::Matrix<float, fit::kExpressions, 1> expression = Eigen::Matrix<float, fit::kExpressions, 1>::Zero();
+  fit::Camera camera = fit::Camera::Zero();  // the face's camera after the fit
+  double error_px = -1;  // mean distance of the used points to the fitted landmarks
+  double milliseconds = 0;
+  int iterations = 0;  // the solver's
+};
+
+class FaceFitter {
+ public:
+  explicit FaceFitter(const smplx::Model& model, FaceFitOptions options = {});
+
+  // `face` holds OpenPose's 70 face points (image pixels, confidence).
+  FaceFit fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face) const;
+  // The 68 landmarks of a body with that head, jaw and expression, projected (rows of points without a landmark: NaN).
+  Eigen::Matrix<double, kFacePoints, 2> project(const BodyParams& body, const fit::Camera& camera) const;
+  const FacePoints& points() const { return points_; }
+
+ private:
+  FacePoints points_;
+  FaceFitOptions options_;
+};
+
+}  // namespace vkm::host::face

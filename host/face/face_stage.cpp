@@ -1,0 +1,27 @@
+#include "host/face/face_stage.hpp"
+
+#include "host/regress/weak_perspective.hpp"
+
+namespace vkm::host::face {
+
+FaceStage::FaceStage(const smplx::Model& model, FaceFitOptions options) : fitter_(model, options) {}
+
+void FaceStage::fit(std::vector<PersonResult>& people, StageTimer& timer) const {
+  ScopedStage s(timer, "face");
+  for (PersonResult& p : people) {
+    const std::vector<Keypoint>& k = p.detection.keypoints;
+    std::vector<Keypoint> face;
+    if (k.size() >= kOpenPoseKeypoints) face.assign(k.begin() + kFaceFirst, k.begin() + kFaceFirst + kFaceKeypoints);
+    const fit::Camera camera = regress::body_camera_in_image(
+        p.body_camera, p.body_crop.scale_ratio, Eigen::Vector2d(p.body_crop.top_left.x, p.body_crop.top_left.y));
+    const FaceFit f = fitter_.fit(p.params, camera, face);
+    p.face = {to_string(f.status), f.points, f.error_px};
+    if (f.status != FaceStatus::fitted) continue;
+    p.params.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
+    p.params.body_pose_72.segment<3>(3 * smplx::kHead) = f.head_local;
+    p.params.jaw_pose = f.jaw;
+    p.params.expression = f.expression;
+  }
+}
+
+}  // namespace vkm::host::face

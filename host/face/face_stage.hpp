@@ -1,0 +1,25 @@
+#pragma once
+// The face stage, after integration: every person with face points (OpenPose
+// JSON, or built-in detection) gets jaw_pose, expression and the head's
+// rotation from the face fitter, in every integration mode (the paper copies
+// its face module's jaw and expression into SMPL-X; the optimiser's own jaw
+// is the starting point here). People without usable face points keep what
+// integration gave; PersonResult::face says which happened.
+#include <vector>
+
+#include "host/face/face_fitter.hpp"
+#include "host/frame_result.hpp"
+#include "host/stage_timer.hpp"
+
+namespace vkm::host::face {
+
+class FaceStage {
+ public:
+  explicit FaceStage(const smplx::Model& model, FaceFitOptions options = {});
+  void fit(std::vector<PersonResult>& people, StageTimer& timer) const;
+
+ private:
+  FaceFitter fitter_;
+};
+
+}  // namespace vkm::host::face

@@ -1,0 +1,210 @@
+// The face stage on synthetic faces, per model (the generated default model
+// and the golden SMPL-X file): every expression direction is observable in
+// the 68 landmarks; random expressions, jaws and head turns rendered to
+// OpenPose's face points by the exact forward pass (the smplx package's
+// landmarks, contour included) with 1 px noise are recovered: expression
+// cosine similarity, reprojection error and the face mesh's vertices after
+// aligning the head, printed and bounded; too few points keep the face.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "host/face/face_fitter.hpp"
+#include "models/rotations.hpp"
+#include "smplx/default_model.hpp"
+#include "smplx/forward.hpp"
+#include "tests/golden.hpp"
+
+namespace vkm::host::face {
+namespace {
+
+const smplx::Model& model(bool official) {
+  static const smplx::Model d = smplx::make_default_model();
+  static const smplx::Model g = smplx::load_model((test::golden_dir() / "smplx" / "SMPLX_NEUTRAL.npz").string());
+  return official ? g : d;
+}
+
+smplx::Params<double> params_of(const smplx::Model& m, const BodyParams& b) {
+  smplx::Params<double> p = smplx::Params<double>::zeros(1, m.num_betas(), m.num_expression(), 45);
+  p.global_orient.row(0) = b.global_orient.cast<double>().transpose();
+  p.body_pose.row(0) = b.body_pose.cast<double>().transpose();
+  p.jaw_pose.row(0) = b.jaw_pose.cast<double>().transpose();
+  for (int k = 0; k < std::min(10, m.num_betas()); ++k) p.betas(0, k) = b.betas[k];
+  for (int k = 0; k < std::min(10, m.num_expression()); ++k) p.expression(0, k) = b.expression[k];
+  return p;
+}
+
+smplx::Output<double> forward(const smplx::Model& m, const BodyParams& b) {
+  smplx::ForwardOptions o;
+  o.use_pca = false;
+  o.use_face_contour = m.has_contour();
+  return smplx::forward(m, params_of(m, b), o);
+}
+
+// OpenPose's 68 face points from the forward pass's landmark rows: contour (0..16), then the 51.
+Eigen::Matrix<double, kFacePoints, 3> landmarks(const smplx::Model& m, const smplx::Output<double>& out) {
+  const int first = smplx::kJoints + int(smplx::kExtraJointVertices.size());
+  Eigen::Matrix<double, kFacePoints, 3> l;
+  for (int k = 0; k < smplx::kStaticLandmarks; ++k) l.row(kContourPoints + k) = out.joints[0].row(first + k);
+  for (int k = 0; k < kContourPoints; ++k) l.row(k) = out.joints[0].row(first + smplx::kStaticLandmarks + k);
+  return l;
+}
+
+BodyParams upright_body(std::mt19937& rng) {
+  std::normal_distribution<float> n(0, 1);
+  BodyParams b;
+  b.global_orient = Eigen::Vector3f(float(M_PI), 0, 0);  // upright, facing the camera (image y down)
+  b.body_pose.setZero();
+  for (int j : {smplx::kSpine3, smplx::kNeck}) b.body_pose.segment<3>(3 * (j - 1)) = 0.08f * Eigen::Vector3f(n(rng), n(rng), n(rng));
+  b.body_pose_72.setZero();
+  b.betas = 0.5f * Eigen::Matrix<float, 10, 1>::NullaryExpr([&] { return n(rng); });
+  b.left_hand_pose.setZero(), b.right_hand_pose.setZero();
+  return b;
+}
+
+TEST(FaceModel, EveryExpressionDirectionMovesSomeLandmark) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    std::mt19937 rng(1);
+    const BodyParams body = upright_body(rng);
+    const auto rest = landmarks(m, forward(m, body));
+    for (int e = 0; e < std::min(10, m.num_expression()); ++e) {
+      BodyParams moved = body;
+      moved.expression[e] = 1;
+      const double most = (landmarks(m, forward(m, moved)) - rest).rowwise().norm().maxCoeff();
+      std::cout << (official ? "golden SMPL-X" : "default model") << " expression " << e << ": up to " << 1000 * most
+                << " mm at the landmarks\n";
+      EXPECT_GT(most, 0.002) << (official ? "golden" : "default") << " expression " << e;
+    }
+  }
+}
+
+// Truth: a random face on a random upright body, seen by a camera that makes the head ~300 px tall.
+struct Case {
+  BodyParams truth;
+  fit::Camera camera;
+  std::vector<Keypoint> points;  // OpenPose's 70
+};
+
+Case make_case(const smplx::Model& m, std::mt19937& rng) {
+  std::normal_distribution<float> n(0, 1);
+  std::uniform_real_distribution<float> u(0, 1);
+  Case c;
+  c.truth = upright_body(rng);
+  c.truth.body_pose.segment<3>(3 * (smplx::kHead - 1)) = Eigen::Vector3f(0.15f * n(rng), 0.3f * n(rng), 0.1f * n(rng));
+  c.truth.jaw_pose = Eigen::Vector3f(0.3f * u(rng), 0.02f * n(rng), 0.02f * n(rng));
+  c.truth.expression = 0.8f * Eigen::Matrix<float, 10, 1>::NullaryExpr([&] { return n(rng); });
+  c.camera = fit::Camera(1400, 640, 900);
+  const auto l = landmarks(m, forward(m, c.truth));
+  std::normal_distribution<double> noise(0, 1);
+  c.points.resize(70);
+  for (int k = 0; k < kFacePoints; ++k)
+    c.points[k] = {float(c.camera[0] * l(k, 0) + c.camera[1] + noise(rng)), float(c.camera[0] * l(k, 1) + c.camera[2] + noise(rng)), 0.9f};
+  return c;
+}
+
+// Head and jaw vertices (largest skinning weight on the head, jaw or eyes) after rigid alignment (Kabsch), mean metres.
+double aligned_face_error(const smplx::Model& m, const BodyParams& a, const BodyParams& b) {
+  const auto va = forward(m, a).vertices[0], vb = forward(m, b).vertices[0];
+  std::vector<int> face;
+  for (int v = 0; v < m.num_vertices; ++v) {
+    int best = -1;
+    double w = 0;
+    for (smplx::Model::Sparse::InnerIterator it(m.weights, v); it; ++it)
+      if (it.value() > w) w = it.value(), best = int(it.col());
+    if (best == smplx::kHead || best == smplx::kJaw || best == smplx::kLeftEye || best == smplx::kRightEye) face.push_back(v);
+  }
+  Eigen::Matrix3Xd A(3, face.size()), B(3, face.size());
+  for (std::size_t i = 0; i < face.size(); ++i) A.col(i) = va.row(face[i]).transpose(), B.col(i) = vb.row(face[i]).transpose();
+  const Eigen::Vector3d ca = A.rowwise().mean(), cb = B.rowwise().mean();
+  A.colwise() -= ca, B.colwise() -= cb;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(B * A.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = -1;
+    R = svd.matrixU() * d * svd.matrixV().transpose();
+  }
+  return ((R * A) - B).colwise().norm().mean();
+}
+
+TEST(FaceFit, RecoversSyntheticExpressionsJawsAndHeads) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m);
+    std::mt19937 rng(official ? 22 : 11);
+    const int n = 20;
+    double cosine = 0, error = 0, vertices = 0, neutral_vertices = 0, ms = 0, jaw = 0;
+    for (int i = 0; i < n; ++i) {
+      const Case c = make_case(m, rng);
+      // The stage's input: integration's body with a neutral face and the head as the body left it.
+      BodyParams start = c.truth;
+      start.expression.setZero(), start.jaw_pose.setZero();
+      start.body_pose.segment<3>(3 * (smplx::kHead - 1)).setZero();
+      const FaceFit f = fitter.fit(start, c.camera, c.points);
+      ASSERT_EQ(f.status, FaceStatus::fitted);
+      EXPECT_EQ(f.points, 68);
+      BodyParams got = start;
+      got.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
+      got.jaw_pose = f.jaw, got.expression = f.expression;
+      const int ne = std::min(10, m.num_expression());
+      cosine += double(f.expression.head(ne).dot(c.truth.expression.head(ne))) /
+                (f.expression.head(ne).norm() * c.truth.expression.head(ne).norm() + 1e-12) / n;
+      error += f.error_px / n;
+      jaw += std::abs(f.jaw.x() - c.truth.jaw_pose.x()) / n;
+      vertices += aligned_face_error(m, got, c.truth) / n;
+      neutral_vertices += aligned_face_error(m, start, c.truth) / n;
+      ms += f.milliseconds / n;
+    }
+    std::cout << (official ? "golden SMPL-X" : "default model") << ", 20 faces, 68 points with 1 px noise: expression "
+              << "cosine " << cosine << ", reprojection " << error << " px, jaw opening off by " << jaw
+              << " rad, face vertices after aligning the head " << 1000 * vertices << " mm (neutral face: "
+              << 1000 * neutral_vertices << " mm), " << ms << " ms per face\n";
+    EXPECT_GT(cosine, 0.8);
+    EXPECT_LT(error, 1.5);
+    EXPECT_LT(vertices, 0.5 * neutral_vertices);
+    EXPECT_LT(vertices, 0.003);
+  }
+}
+
+TEST(FaceFit, TheFittersLandmarksAreTheForwardPasses) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m);
+    std::mt19937 rng(5);
+    double worst = 0;
+    for (int i = 0; i < 10; ++i) {
+      const Case c = make_case(m, rng);
+      const auto exact = landmarks(m, forward(m, c.truth));
+      const auto mine = fitter.project(c.truth, fit::Camera(1, 0, 0));
+      worst = std::max(worst, (mine - exact.leftCols(2)).rowwise().norm().maxCoeff());
+    }
+    std::cout << (official ? "golden SMPL-X" : "default model") << ": fitter's landmarks within " << 1000 * worst
+              << " mm of the forward pass's\n";
+    EXPECT_LT(worst, 0.001);
+  }
+}
+
+TEST(FaceFit, TooFewOrNoPointsKeepTheFace) {
+  const smplx::Model& m = model(false);
+  const FaceFitter fitter(m);
+  std::mt19937 rng(3);
+  Case c = make_case(m, rng);
+  BodyParams start = c.truth;
+  start.expression.setConstant(0.1f);
+  for (int k = 20; k < 70; ++k) c.points[k].confidence = 0;  // a profile: the contour and three brow points only
+  FaceFit f = fitter.fit(start, c.camera, c.points);
+  EXPECT_EQ(f.status, FaceStatus::too_few_points);
+  EXPECT_EQ(f.points, 20);
+  EXPECT_EQ(f.expression, start.expression);
+  EXPECT_EQ(f.jaw, start.jaw_pose);
+  f = fitter.fit(start, c.camera, {});
+  EXPECT_EQ(f.status, FaceStatus::no_face_points);
+  // NaN coordinates and zero confidences are not points.
+  for (Keypoint& k : c.points) k.x = std::nanf("");
+  EXPECT_EQ(fitter.fit(start, c.camera, c.points).status, FaceStatus::no_face_points);
+}
+
+}  // namespace
+}  // namespace vkm::host::face
