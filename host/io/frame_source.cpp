@@ -46,8 +46,14 @@ FrameSource::FrameSource(const std::string& input, int start_frame, int end_fram
   } else if (fs::is_regular_file(input)) {
     if (is_image(input)) {
       images_.push_back(input);
-    } else if (!capture_.open(input)) {
-      throw std::runtime_error(input + ": cannot open as an image or a video");
+    } else {
+      bool opened = false;
+      try {
+        opened = capture_.open(input);
+      } catch (const cv::Exception&) {
+        opened = false;
+      }
+      if (!opened) throw std::runtime_error(input + ": cannot open as an image or a video");
     }
     stem_ = fs::path(input).stem().string();
   } else {
@@ -69,13 +75,25 @@ std::optional<Frame> FrameSource::next() {
     Frame f;
     f.index = next_++;
     if (capture_.isOpened()) {
-      if (!capture_.read(f.image)) return std::nullopt;
+      // A decoder that throws on a damaged frame ends the video there (ended_early() tells).
+      try {
+        if (!capture_.read(f.image)) return std::nullopt;
+      } catch (const cv::Exception& e) {
+        std::cerr << "vkmocap: " << input_ << ": frame " << f.index << " cannot be decoded (" << e.err << ")\n";
+        return std::nullopt;
+      }
       char name[32];
       std::snprintf(name, sizeof name, "_%06d", f.index);
       f.name = stem_ + name;
     } else {
       if (std::size_t(f.index) >= images_.size()) return std::nullopt;
-      f.image = cv::imread(images_[f.index].string(), cv::IMREAD_COLOR);
+      // OpenCV's decoders throw on some damaged files (a BMP header with an
+      // impossible size): that is an undecodable image like any other.
+      try {
+        f.image = cv::imread(images_[f.index].string(), cv::IMREAD_COLOR);
+      } catch (const cv::Exception&) {
+        f.image.release();
+      }
       f.name = images_[f.index].stem().string();
       if (f.image.empty()) {
         std::cerr << "vkmocap: skipping " << images_[f.index] << ": cannot decode the image\n";

@@ -1,6 +1,7 @@
 #include "models/formats/pickle.hpp"
 
 #include <cstring>
+#include <unordered_map>
 
 #include "models/formats/npz.hpp"
 
@@ -108,7 +109,7 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
   // are reference counted, so such a cycle would never be freed. Every
   // insertion checks that the container is not reachable from the value,
   // within a budget of visited nodes for the whole pickle.
-  std::size_t visit_budget = std::size_t(1) << 26;
+  std::size_t visit_budget = std::size_t(1) << 22;  // a ResNet-50 checkpoint needs about 10^4
   auto reaches = [&](const PickleRef& from, const PickleValue* target) {
     std::vector<const PickleValue*> todo{from.get()};
     std::set<const PickleValue*> seen;
@@ -129,7 +130,9 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
   };
   std::vector<PickleRef> stack;
   std::vector<std::size_t> marks;
-  std::vector<PickleRef> memo;
+  // Keyed by index, not a vector: LONG_BINPUT may name any 32-bit index, and
+  // a vector sized by it would be gigabytes for a few bytes of input.
+  std::unordered_map<std::size_t, PickleRef> memo;
   auto pop = [&]() {
     if (stack.empty() || (!marks.empty() && stack.size() <= marks.back())) in.fail("stack underflow");
     PickleRef v = stack.back();
@@ -148,14 +151,11 @@ PickleRef parse_pickle(const std::string& bytes, std::size_t& offset, const std:
     stack.resize(m);
     return items;
   };
-  auto memo_put = [&](std::size_t index) {
-    if (index > (1u << 24)) in.fail("memo index too large");
-    if (memo.size() <= index) memo.resize(index + 1);
-    memo[index] = top();
-  };
+  auto memo_put = [&](std::size_t index) { memo[index] = top(); };
   auto memo_get = [&](std::size_t index) {
-    if (index >= memo.size() || !memo[index]) in.fail("memo entry " + std::to_string(index) + " missing");
-    stack.push_back(memo[index]);
+    const auto it = memo.find(index);
+    if (it == memo.end() || !it->second) in.fail("memo entry " + std::to_string(index) + " missing");
+    stack.push_back(it->second);
   };
   auto push_global = [&](const std::string& module, const std::string& name) {
     std::string full = module + "." + name;

@@ -248,5 +248,28 @@ TEST(HostileCheckpoint, AContainerThatWouldContainItselfIsRefused) {
   EXPECT_NE(load_error(nested).find("reference cycle"), std::string::npos) << load_error(nested);
 }
 
+TEST(HostileCheckpoint, MemoIndicesAnywhereInTheirRangeCostOnlyTheirEntries) {
+  // A fuzz find: LONG_BINPUT with a large index made the memo a vector of
+  // that size (256 MB for a 7 KB pickle at 2^24; "too large" above it). Python's
+  // memo is a dict: any 32-bit index is valid and costs one entry.
+  std::string pickle("\x80\x02", 2);
+  for (uint32_t index : {0xfffffff0u, 0x7fffffffu, 0x00ffffffu}) {
+    pickle += "}r";  // EMPTY_DICT, LONG_BINPUT index
+    for (int b = 0; b < 4; ++b) pickle.push_back(char((index >> (8 * b)) & 0xff));
+    pickle += "0";  // POP
+  }
+  pickle += "j";  // LONG_BINGET 0xfffffff0
+  for (int b = 0; b < 4; ++b) pickle.push_back(char((0xfffffff0u >> (8 * b)) & 0xff));
+  pickle += ".";
+  std::size_t offset = 0;
+  const PickleRef v = parse_pickle(pickle, offset, "memo.pkl");
+  EXPECT_TRUE(v->is(PickleValue::Kind::dict));
+  // MEMOIZE stores at the memo's size, as Python does.
+  // EMPTY_LIST, MEMOIZE (entry 0), POP, BINGET 0, STOP: the list back.
+  std::string memoize("\x80\x04]\x94" "0h\x00.", 8);
+  offset = 0;
+  EXPECT_TRUE(parse_pickle(memoize, offset, "memoize.pkl")->is(PickleValue::Kind::list));
+}
+
 }  // namespace
 }  // namespace vkm::formats

@@ -1,0 +1,45 @@
+// FrameSource on damaged inputs (a libFuzzer find kept as a file): OpenCV's
+// BMP decoder throws on this header instead of returning an empty image; the
+// image is skipped and told, not an exception out of the run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "host/io/frame_source.hpp"
+
+namespace vkm::host::io {
+namespace {
+
+TEST(FrameSource, AnImageWhoseDecoderThrowsIsSkipped) {
+  const std::string bmp = VKMOCAP_SOURCE_DIR "/tests/host/io/bmp_decoder_throws.bmp";
+  FrameSource source(bmp);
+  EXPECT_FALSE(source.next().has_value());
+  EXPECT_EQ(source.skipped(), 1);
+  // In a folder with a good image, the good one is still served.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vkmocap_frame_source_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(bmp, dir / "a.bmp");
+  std::filesystem::copy_file("/usr/share/doc/opencv-doc/examples/data/messi5.jpg", dir / "b.jpg");
+  FrameSource folder(dir.string());
+  const std::optional<Frame> f = folder.next();
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->name, "b");
+  EXPECT_EQ(folder.skipped(), 1);
+  EXPECT_FALSE(folder.next().has_value());
+}
+
+TEST(FrameSource, AVideoContainerThatIsNotOneIsAnErrorNamingTheFile) {
+  const std::filesystem::path fake = std::filesystem::temp_directory_path() / "vkmocap_not_a_video.avi";
+  std::filesystem::copy_file(VKMOCAP_SOURCE_DIR "/tests/host/io/bmp_decoder_throws.bmp", fake,
+                             std::filesystem::copy_options::overwrite_existing);
+  try {
+    FrameSource source(fake.string());
+    FAIL() << "opened";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(fake.string()), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vkm::host::io
