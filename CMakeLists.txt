@@ -12,6 +12,12 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 option(VKMOCAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VKMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(VKMOCAP_FUZZ "Build only the libFuzzer harnesses of the file readers (clang; tests/fuzz/run.sh)" OFF)
+option(VKMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (tests/sanitize/run.sh)" OFF)
+if(VKMOCAP_SANITIZE)
+  # Any UB report aborts (no recovery), so a test that triggers one fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency comes from Debian packages; nothing is downloaded at build time.
 find_package(Vulkan REQUIRED)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the whole test suite (with the Khronos validation
 # layer required; kernel tests also at llvmpipe subgroup sizes 4 and 16; the
-# file readers' libFuzzer harnesses for a short run).
+# 795-frame soak; the suite again in an ASan + UBSan build; the file readers'
+# libFuzzer harnesses for a short run). About an hour on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

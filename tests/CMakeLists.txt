@@ -120,6 +120,19 @@ add_test(NAME cli_contract COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
 set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
+# The soak: all 795 frames of vtest.avi with built-in detection and the
+# optimiser under the validation layer (its object tracker fails the run on
+# any Vulkan object left alive), resident memory and file descriptors sampled
+# every 100 frames (tests/soak/soak.py; about 15 minutes here).
+add_test(NAME soak_vtest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/soak)
+set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The test suite again with ASan and UBSan (tests/sanitize/run.sh: its own
+# build in build-asan/, the validation layer still required).
+add_test(NAME sanitizer_suite COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sanitize/run.sh)
+set_tests_properties(sanitizer_suite PROPERTIES TIMEOUT 3600)
+
 # The file readers under libFuzzer with ASan and UBSan, 20 s each on seeds made
 # from valid files (tests/fuzz/run.sh; an hour each before a release:
 # `bash tests/fuzz/run.sh 3600`).

@@ -1,7 +1,7 @@
 # libFuzzer harnesses for every file reader, built by tests/fuzz/run.sh in a
 # separate clang build (-DVKMOCAP_FUZZ=ON) with ASan and UBSan. The readers
 # are compiled into each harness from their sources, so nothing else of the
-# project (the device, OpenCV) is needed.
+# project (the device) is needed; only the frame-source harness links OpenCV.
 set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 set(FORMATS ${PROJECT_SOURCE_DIR}/models/formats/npz.cpp ${PROJECT_SOURCE_DIR}/models/formats/pickle.cpp
   ${PROJECT_SOURCE_DIR}/models/formats/checkpoint.cpp ${PROJECT_SOURCE_DIR}/models/formats/tflite_model.cpp)
@@ -22,3 +22,7 @@ vkmocap_fuzzer(fuzz_detections_json ${PROJECT_SOURCE_DIR}/host/io/detections_jso
   ${PROJECT_SOURCE_DIR}/host/io/atomic_file.cpp)
 vkmocap_fuzzer(fuzz_smplx_model ${FORMATS} ${PROJECT_SOURCE_DIR}/smplx/model.cpp ${PROJECT_SOURCE_DIR}/smplx/params_file.cpp
   ${PROJECT_SOURCE_DIR}/smplx/forward.cpp)
+find_package(OpenCV REQUIRED core imgproc imgcodecs videoio)
+vkmocap_fuzzer(fuzz_frame_source ${PROJECT_SOURCE_DIR}/host/io/frame_source.cpp ${PROJECT_SOURCE_DIR}/host/io/usage_error.cpp)
+target_include_directories(fuzz_frame_source PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(fuzz_frame_source PRIVATE ${OpenCV_LIBS})

@@ -17,7 +17,7 @@ cmake -S . -B build-fuzz -DVKMOCAP_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_
 rm -f build-fuzz-configure.log
 cmake --build build-fuzz -j"$(nproc)" > /dev/null
 C=build-fuzz/corpus
-rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx} build-fuzz/crashes
+rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames} build-fuzz/crashes
 # Seeds: valid files of each kind (small ones; libFuzzer's -max_len caps the rest).
 for f in "$SHARED"/frankmocap/*.npz "$SHARED"/smplx/*.npz; do [ -f "$f" ] && cp "$f" "$C/npz/"; done
 python3 - "$C" <<'PY'
@@ -44,9 +44,30 @@ for f in data/mediapipe/*.tflite; do [ -f "$f" ] && cp "$f" "$C/tflite/"; done
 for f in "$SHARED"/smplx/case*.npz; do [ -f "$f" ] && cp "$f" "$C/smplx/"; done
 echo '{"body_bbox_list": [[10, 20, 100, 200]], "hand_bbox_list": [{"left_hand": [1, 2, 30, 30], "right_hand": null}]}' > "$C/json/bbox.json"
 python3 -c "import json; print(json.dumps({'people': [{'pose_keypoints_2d': [1.0] * 75, 'hand_left_keypoints_2d': [2.0] * 63, 'face_keypoints_2d': []}]}))" > "$C/json/openpose.json"
+# Frames: small images and the heads of short clips (opencv-doc), each behind
+# the harness's two bytes (extension: png jpg bmp webp tif avi mp4 mkv; start frame).
+python3 - "$C" <<'PY'
+import pathlib, struct, sys
+c = pathlib.Path(sys.argv[1]) / "frames"
+data = pathlib.Path("/usr/share/doc/opencv-doc/examples/data")
+seeds = {"templ.png": 0, "mask.png": 0, "LinuxLogo.jpg": 1, "blox.jpg": 1}
+for name, kind in seeds.items():
+    if (data / name).exists():
+        (c / (name + ".seed")).write_bytes(bytes([kind, 0]) + (data / name).read_bytes())
+for name, kind in (("tree.avi", 5), ("Megamind.avi", 6), ("vtest.avi", 7)):
+    if (data / name).exists():  # the head holds the container's header and the first frames
+        (c / (name + ".seed")).write_bytes(bytes([kind, 1]) + (data / name).read_bytes()[:98304])
+# A 4x2 24-bit BMP, written out.
+w, h = 4, 2
+row = bytes(range(w * 3)) + b"\0" * ((4 - w * 3 % 4) % 4)
+pixels = row * h
+header = b"BM" + struct.pack("<IHHI", 54 + len(pixels), 0, 0, 54)
+info = struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, len(pixels), 2835, 2835, 0, 0)
+(c / "tiny.bmp.seed").write_bytes(bytes([2, 0]) + header + info + pixels)
+PY
 status=0
 printf '%-22s %12s %8s %8s\n' reader executions coverage features
-for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx; do
+for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames; do
   name=${h%%:*}; seeds=${h##*:}
   log=build-fuzz/fuzz_$name.log
   if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The test suite again in a second build with AddressSanitizer and
+# UndefinedBehaviorSanitizer (build-asan/, g++, -DVKMOCAP_SANITIZE=ON), with
+# the Khronos validation layer still required. Any sanitizer report fails the
+# test that triggered it (UBSan does not recover; ASan and LeakSanitizer exit
+# non-zero). Leaks inside the Vulkan driver and loader (lavapipe, LLVM, the
+# validation layer) are not ours and are suppressed in lsan.supp; a leak with
+# any vkmocap frame on its stack is still reported.
+# Left out here, because the normal build already runs them and they add
+# nothing under ASan: the kernels at other vector widths, the fuzz run (its
+# own ASan build) and the long soak.
+#   bash tests/sanitize/run.sh
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+here=$PWD/tests/sanitize
+# -O1 with line tables only: the sanitizers' usual choice (readable stacks,
+# half the compile time of -O2 -g), and asserts on (Eigen's bounds checks too).
+cmake -S . -B build-asan -DVKMOCAP_SANITIZE=ON -DVKMOCAP_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
+  > build-asan-configure.log 2>&1 || { cat build-asan-configure.log; exit 1; }
+rm -f build-asan-configure.log
+cmake --build build-asan -j"$(nproc)" > build-asan/build.log 2>&1 || { tail -50 build-asan/build.log; exit 1; }
+# The Vulkan loader unloads the driver at vkDestroyInstance; a leak report
+# made after that cannot name the driver's frames ("<unknown module>"), so
+# its suppression cannot match. Preloading the driver keeps it mapped (ASan
+# is then not first in the library list, which is fine here).
+icd=$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -1)
+lvp=$(sed -n 's/.*"library_path": *"\([^"]*\)".*/\1/p' "$icd")
+export LD_PRELOAD="$lvp"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:verify_asan_link_order=0"
+export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+cd build-asan
+ctest --output-on-failure -j1 -E '^(kernels_vector_width_.*|fuzz_readers|soak_.*|sanitizer_.*)$'

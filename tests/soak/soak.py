@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""The soak test: the whole of vtest.avi (795 frames) through `vkmocap run`
+with built-in detection and the optimiser, under the Khronos validation layer
+(required: its object tracker reports every Vulkan object still alive when the
+device is destroyed, and any message fails the run). While it runs, the
+process's resident memory and open file descriptors are sampled every 100
+frames. Checks: exit 0; every frame written; the MP4's index holds 795 frames;
+resident memory after frame 100 grows by under 5%; no file descriptor leak.
+Prints the samples (they go into the README).
+Usage: soak.py VKMOCAP MODEL WORKDIR [FRAMES]"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+
+vkmocap, model, work = sys.argv[1:4]
+frames = int(sys.argv[4]) if len(sys.argv) > 4 else 795
+video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi"
+out = os.path.join(work, "out")
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+
+
+def rss_kib(pid):
+    for line in open("/proc/%d/status" % pid):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise RuntimeError("no VmRSS")
+
+
+def open_fds(pid):
+    return len(os.listdir("/proc/%d/fd" % pid))
+
+
+cmd = [vkmocap, "--validation", "run", "--input", video, "--end-frame", str(frames - 1), "--integration", "optimize",
+       "--smplx", model, "--out", out]
+start = time.time()
+proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+samples = []  # (frame, rss KiB, fds, seconds)
+tail = []
+
+
+def watch_progress():
+    # The progress bar is rewritten with \r after each frame: "[###   ] N/795, ...".
+    buf = b""
+    seen = 0
+    while True:
+        c = proc.stderr.read(1)
+        if not c:
+            break
+        if c in b"\r\n":
+            text = buf.decode(errors="replace")
+            tail.append(text)
+            del tail[:-40]
+            m = re.search(r"\] (\d+)/(\d+)", text)
+            if m:
+                n = int(m.group(1))
+                # Every 100 frames while the run is steady (after the last
+                # frame the writers close: that is not steady state).
+                if n > seen and n % 100 == 0 and n < frames:
+                    try:
+                        samples.append((n, rss_kib(proc.pid), open_fds(proc.pid), time.time() - start))
+                    except (OSError, RuntimeError):
+                        pass
+                seen = n
+            buf = b""
+        else:
+            buf += c
+
+
+watcher = threading.Thread(target=watch_progress)
+watcher.start()
+proc.wait()
+watcher.join()
+log = "\n".join(tail)
+assert proc.returncode == 0, (proc.returncode, log[-2000:])
+elapsed = time.time() - start
+
+print("frame  resident MiB  open fds  seconds")
+for n, rss, fds, t in samples:
+    print("%5d  %12.1f  %8d  %7.0f" % (n, rss / 1024, fds, t))
+assert samples and samples[0][0] == 100 and samples[-1][0] >= frames - 1 - (frames - 1) % 100, samples
+
+# Every frame's parameters written, and nothing half-written left.
+written = [n for n in os.listdir(out) if n.endswith(".json") and not n.endswith("_keypoints.json")]
+assert len(written) == frames, (len(written), frames)
+partial = [n for root, _, names in os.walk(out) for n in names if ".partial" in n]
+assert not partial, partial
+
+# Memory: steady after the first 100 frames (pipelines built, caches warm).
+base = samples[0][1]
+peak = max(rss for _, rss, _, _ in samples[1:]) if len(samples) > 1 else base
+growth = (peak - base) / base
+print("resident memory after frame 100: %.1f MiB, peak later %.1f MiB, growth %.2f%% (limit 5%%)" %
+      (base / 1024, peak / 1024, 100 * growth))
+assert growth < 0.05, growth
+# File descriptors: the same number open at every sample.
+fds = sorted({f for _, _, f, _ in samples})
+assert len(fds) == 1, ("file descriptors changed", samples)
+
+# The MP4 is complete: its index says `frames` frames (reading it back past the
+# last one is refused with that count, the last one is served).
+mp4 = os.path.join(out, "vtest.mp4")
+check = lambda first: subprocess.run([vkmocap, "detect", "--input", mp4, "--start-frame", str(first), "--end-frame",
+                                      str(first), "--out", os.path.join(work, "reread")], capture_output=True, text=True)
+r = check(frames - 1)
+assert r.returncode == 0, r.stderr[-800:]
+r = check(frames)
+assert r.returncode == 2 and ("%d frame(s)" % frames) in r.stderr, (r.returncode, r.stderr[-800:])
+print("soak: %d frames in %.0f s (%.2f s/frame), exit 0, no Vulkan object or descriptor leak" %
+      (frames, elapsed, elapsed / frames))
