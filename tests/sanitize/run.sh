@@ -26,6 +26,10 @@ cmake --build build-asan -j"$(nproc)" > build-asan/build.log 2>&1 || { tail -50 
 icd=$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -1)
 lvp=$(sed -n 's/.*"library_path": *"\([^"]*\)".*/\1/p' "$icd")
 export LD_PRELOAD="$lvp"
+# OpenCV's gphoto2 camera backend, asked to open a file that is not a video,
+# leaks libusb's device list (and takes a second): it is not vkmocap's, and
+# not a backend a file needs.
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:verify_asan_link_order=0"
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
