@@ -5,7 +5,9 @@ with built-in detection and the optimiser, under the Khronos validation layer
 device is destroyed, and any message fails the run). While it runs, the
 process's resident memory and open file descriptors are sampled every 100
 frames. Checks: exit 0; every frame written; the MP4's index holds 795 frames;
-resident memory after frame 100 grows by under 5%; no file descriptor leak.
+resident memory after the warm-up (frame 300) grows by under 2% and its
+slope over the samples after it stays under 20 KiB per frame; no file
+descriptor leak.
 Prints the samples (they go into the README).
 Usage: soak.py VKMOCAP MODEL WORKDIR [FRAMES]"""
 import os
@@ -90,13 +92,28 @@ assert len(written) == frames, (len(written), frames)
 partial = [n for root, _, names in os.walk(out) for n in names if ".partial" in n]
 assert not partial, partial
 
-# Memory: steady after the first 100 frames (pipelines built, caches warm).
-base = samples[0][1]
-peak = max(rss for _, rss, _, _ in samples[1:]) if len(samples) > 1 else base
+# Memory. The first few hundred frames are warm-up, not a leak: vtest.avi's
+# crowd grows from 2 to 6 people, and every new person count grows the
+# per-person buffers and adds pipeline variants (CI saw 651 MiB at frame 100,
+# 686 MiB at 300, then 686-689 MiB to the end). A leak is growth that keeps
+# going: measured from frame 300, the peak must stay within 2% and the
+# least-squares slope under 20 KiB per frame (a leak of one 20 KiB buffer
+# per frame would be 10 MiB over the samples; the allocator's noise is ~3 MiB).
+warm = [s for s in samples if s[0] >= 300] or samples
+base = warm[0][1]
+peak = max(rss for _, rss, _, _ in warm)
 growth = (peak - base) / base
-print("resident memory after frame 100: %.1f MiB, peak later %.1f MiB, growth %.2f%% (limit 5%%)" %
-      (base / 1024, peak / 1024, 100 * growth))
-assert growth < 0.05, growth
+xs = [n for n, _, _, _ in warm]
+ys = [rss for _, rss, _, _ in warm]
+if len(warm) > 1:
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+else:
+    slope = 0.0
+print("resident memory at frame %d: %.1f MiB, peak later %.1f MiB, growth %.2f%% (limit 2%%), "
+      "slope %.1f KiB/frame (limit 20)" % (warm[0][0], base / 1024, peak / 1024, 100 * growth, slope))
+assert growth < 0.02, growth
+assert slope < 20.0, slope
 # File descriptors: the same number open at every sample.
 fds = sorted({f for _, _, f, _ in samples})
 assert len(fds) == 1, ("file descriptors changed", samples)
