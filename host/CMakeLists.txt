@@ -4,7 +4,8 @@ find_package(OpenCV REQUIRED core imgproc imgcodecs videoio)
 find_package(Ceres REQUIRED)
 
 add_library(vkmocap_host STATIC
-  person.cpp pipeline.cpp
+  person.cpp body_params.cpp pipeline.cpp
+  track/tracker.cpp smooth/one_euro.cpp smooth/motion_vector.cpp smooth/motion_smoother.cpp smooth/window_smoother.cpp
   detect/holistic_detector.cpp detect/ssd_decoder.cpp detect/image_roi.cpp detect/landmark_rois.cpp
   detect/openpose_keypoints.cpp
   regress/crops.cpp regress/device_crops.cpp regress/weak_perspective.cpp regress/regression.cpp regress/hand_wrist.cpp
@@ -15,7 +16,7 @@ add_library(vkmocap_host STATIC
   face/face_points.cpp face/face_fitter.cpp face/face_stage.cpp
   render/mesh_renderer.cpp render/overlay.cpp render/skeleton_overlay.cpp render/mesh_preview.cpp
   io/frame_source.cpp io/usage_error.cpp io/atomic_file.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
-  io/overlay_writer.cpp)
+  io/overlay_writer.cpp io/tracks_writer.cpp)
 target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
 

@@ -17,4 +17,9 @@ struct BodyParams {
   Eigen::Matrix3f right_wrist_local, left_wrist_local;  // the wrists' local rotations (copy-paste's Eq. 8)
 };
 
+// Every axis-angle of `p` as the same rotation with its angle in [0, pi]
+// (integration can leave angles of many turns; readers expect the short form).
+void wrap_axis_angle(float* axis_angle);
+void wrap_axis_angles(BodyParams& p);
+
 }  // namespace vkm::host

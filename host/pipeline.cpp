@@ -21,6 +21,13 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
   if (use_regression) regression_ = std::make_unique<regress::Regression>(ctx, rf);
   integrator_ = mode.make(ctx, model_, options_.integration_options);
   if (options_.face) face_ = std::make_unique<face::FaceStage>(model_);
+  tracker_ = track::Tracker(options_.tracking);
+  if (options_.smooth == smooth::SmoothLevel::light || options_.smooth == smooth::SmoothLevel::strong) {
+    smooth::SmootherSettings settings = smooth::smoother_settings(options_.smooth);
+    if (options_.smooth_cutoff > 0) settings.motion.min_cutoff = options_.smooth_cutoff;
+    if (options_.smooth_beta >= 0) settings.motion.beta = options_.smooth_beta;
+    smoother_ = std::make_unique<smooth::MotionSmoother>(settings);
+  }
 }
 
 Pipeline::~Pipeline() = default;
@@ -80,10 +87,27 @@ void Pipeline::fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& ti
 }
 
 std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<PersonDetection> people,
-                                            StageTimer& timer) {
-  // Stable order: larger bodies first.
+                                            StageTimer& timer, std::optional<SequenceTime> time) {
+  std::vector<PersonResult> results = estimate(image, std::move(people), timer, time);
+  if (time && smoother_ && !results.empty()) {
+    ScopedStage s(timer, "smooth");
+    smoother_->smooth(results, time->seconds);
+  }
+  pose(results, timer);
+  return results;
+}
+
+std::vector<PersonResult> Pipeline::estimate(const cv::Mat& image, std::vector<PersonDetection> people,
+                                             StageTimer& timer, std::optional<SequenceTime> time) {
+  // Stable order: larger bodies first in a lone image; in a sequence, by
+  // track (the same person in the same place from frame to frame).
   std::stable_sort(people.begin(), people.end(),
                    [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
+  if (time) {
+    ScopedStage s(timer, "track");
+    tracker_.assign(people);
+    std::stable_sort(people.begin(), people.end(), [](const auto& a, const auto& b) { return a.track_id < b.track_id; });
+  }
   std::vector<PersonResult> results;
   for (const PersonDetection& d : people) {
     PersonResult r;
@@ -99,12 +123,15 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
   }
   integrator_->integrate(results, timer);
   if (face_) face_->fit(results, timer);
-  {
-    ScopedStage s(timer, "skinning");
-    smplx::Output<float> out = skin(results, true);
-    for (std::size_t p = 0; p < results.size(); ++p) project(results[p], out, int(p));
-  }
+  for (PersonResult& r : results) wrap_axis_angles(r.params);
   return results;
+}
+
+void Pipeline::pose(std::vector<PersonResult>& people, StageTimer& timer) const {
+  if (people.empty()) return;
+  ScopedStage s(timer, "skinning");
+  smplx::Output<float> out = skin(people, true);
+  for (std::size_t p = 0; p < people.size(); ++p) project(people[p], out, int(p));
 }
 
 }  // namespace vkm::host

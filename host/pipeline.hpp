@@ -1,11 +1,12 @@
 #pragma once
-// One frame through the system: people (boxes, keypoints) -> crops ->
-// regression (every body, then every hand of the frame, batched) ->
-// integration (copy-paste, optimisation, wrist network: integrate/) -> the
-// face (face/) -> SMPL-X skinning ->
-// projection to the image. The stages live in their folders; this class only
+// One frame through the system: people (boxes, keypoints) -> tracking
+// (track/, sequences only) -> crops -> regression (every body, then every hand
+// of the frame, batched) -> integration (copy-paste, optimisation, wrist
+// network: integrate/) -> the face (face/) -> smoothing (smooth/, sequences
+// only) -> SMPL-X skinning -> projection to the image. The stages live in their folders; this class only
 // composes them in that order.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,9 @@
 #include "host/frame_result.hpp"
 #include "host/integrate/integrator.hpp"
 #include "host/regress/regression.hpp"
+#include "host/smooth/motion_smoother.hpp"
 #include "host/stage_timer.hpp"
+#include "host/track/tracker.hpp"
 #include "smplx/forward.hpp"
 #include "smplx/model.hpp"
 
@@ -34,6 +37,18 @@ struct PipelineOptions {
   integrate::IntegrationOptions integration_options;
   // The face stage (jaw, expression and head from the face points) after integration.
   bool face = true;
+  // Sequences (videos, webcams, folders of frames): people tracked across
+  // frames, and their motion smoothed per track.
+  track::TrackerOptions tracking;
+  smooth::SmoothLevel smooth = smooth::SmoothLevel::light;
+  // The One-Euro filter's minimum cut-off (Hz) and speed coefficient instead
+  // of the level's (when > 0 and >= 0).
+  double smooth_cutoff = 0, smooth_beta = -1;
+};
+
+// Where a frame sits in a sequence; a lone image has none.
+struct SequenceTime {
+  double seconds = 0;  // the frame's time from the sequence's start
 };
 
 class Pipeline {
@@ -42,7 +57,15 @@ class Pipeline {
   Pipeline(Context& context, const PipelineFiles& files, PipelineOptions options = {});
   ~Pipeline();
 
-  std::vector<PersonResult> process(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer);
+  // With `time`, the frame is the next of a sequence: tracked and smoothed.
+  std::vector<PersonResult> process(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer,
+                                    std::optional<SequenceTime> time = std::nullopt);
+  // process() in two halves, for a smoother that needs later frames first
+  // (smooth/window_smoother.hpp): everything up to the parameters (tracked
+  // with `time`, not smoothed), then the posed model in the image.
+  std::vector<PersonResult> estimate(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer,
+                                     std::optional<SequenceTime> time = std::nullopt);
+  void pose(std::vector<PersonResult>& people, StageTimer& timer) const;
   const smplx::ModelData<float>& model() const { return model_f_; }
 
  private:
@@ -52,6 +75,8 @@ class Pipeline {
   std::unique_ptr<regress::Regression> regression_;  // none when the integration runs without it
   std::unique_ptr<integrate::Integrator> integrator_;
   std::unique_ptr<face::FaceStage> face_;  // none with PipelineOptions::face off
+  track::Tracker tracker_;
+  std::unique_ptr<smooth::MotionSmoother> smoother_;  // none with SmoothLevel::none
 
   void fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& timer) const;
   smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;

@@ -21,7 +21,9 @@
 #include "host/io/mesh_writer.hpp"
 #include "host/io/overlay_writer.hpp"
 #include "host/io/params_writers.hpp"
+#include "host/io/tracks_writer.hpp"
 #include "host/pipeline.hpp"
+#include "host/smooth/window_smoother.hpp"
 #include "host/render/mesh_renderer.hpp"
 #include "host/render/overlay.hpp"
 
@@ -35,7 +37,8 @@ struct RunArgs {
   host::detect::DetectorOptions detector;
   host::PipelineFiles files;
   int start_frame = 0, end_frame = -1;
-  bool save_mesh = false, profile = false, no_overlay = false;
+  bool save_mesh = false, profile = false, no_overlay = false, independent_frames = false;
+  bool smooth_given = false;  // else: offline for files, light for a webcam (no frames to wait for)
   host::PipelineOptions options;
 };
 
@@ -93,6 +96,11 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   Context ctx(context_options(global));
   host::PipelineOptions options = a.options;
   options.integration = a.integration;
+  if (!a.smooth_given) {
+    // The One-Euro settings given alone ask for the causal filter.
+    const bool tuned = a.options.smooth_cutoff > 0 || a.options.smooth_beta >= 0;
+    options.smooth = source.frame_count() < 0 || tuned ? host::smooth::SmoothLevel::light : host::smooth::SmoothLevel::offline;
+  }
   if (host::integrate::integration_mode(a.integration).needs_regression &&
       (a.files.body_checkpoint.empty() || a.files.hand_checkpoint.empty())) {
     std::cerr << "vkmocap: error: --integration " << a.integration << " needs the body and hand modules: give "
@@ -128,6 +136,35 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   int frames = 0;
   const bool show_progress = source.is_video() || source.frame_count() > 1;
+  const bool sequence = show_progress && !a.independent_frames;
+  const double fps = source.is_video() && source.fps() > 0 ? source.fps() : 30.0;
+  if (sequence) writers.push_back(std::make_unique<host::io::TracksWriter>(a.out, source.stem()));
+  std::unique_ptr<host::smooth::WindowSmoother> window;
+  if (sequence && options.smooth == host::smooth::SmoothLevel::offline)
+    window = std::make_unique<host::smooth::WindowSmoother>(std::max(2, int(std::lround(0.1 * fps))));
+  // A finished frame: posed (unless process() did), rendered, written.
+  auto emit = [&](host::FrameResult& result, bool posed) {
+    if (!posed) pipeline.pose(result.people, timer);
+    if (overlay) {
+      host::ScopedStage s(timer, "render");
+      overlay->write(result);
+    }
+    {
+      host::ScopedStage s(timer, "write");
+      for (const auto& w : writers) w->write(result);
+    }
+    ++frames;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (show_progress) progress(frames, source.frame_count(), seconds);
+    if (a.profile) {
+      std::cerr << (show_progress ? "\n" : "") << std::fixed << std::setprecision(1) << "frame " << result.name << " ("
+                << result.people.size() << " people):";
+      for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
+      for (const host::PersonResult& r : result.people)
+        if (r.fit_error_px >= 0) std::cerr << "; fit: mean keypoint error " << r.fit_error_px << " px";
+      std::cerr << "\n";
+    }
+  };
   InterruptGuard interrupt;
   while (!InterruptGuard::received()) {
     std::optional<host::io::Frame> frame;
@@ -148,27 +185,21 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     } else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) {
       result.detections = host::io::read_bbox_json(*b);
     }
-    result.people = pipeline.process(frame->image, result.detections, timer);
-    if (overlay) {
-      host::ScopedStage s(timer, "render");
-      overlay->write(result);
-    }
-    {
-      host::ScopedStage s(timer, "write");
-      for (const auto& w : writers) w->write(result);
-    }
-    ++frames;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (show_progress) progress(frames, source.frame_count(), seconds);
-    if (a.profile) {
-      std::cerr << (show_progress ? "\n" : "") << std::fixed << std::setprecision(1) << "frame " << frame->name << " ("
-                << result.people.size() << " people):";
-      for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.last(stage) << " ms";
-      for (const host::PersonResult& r : result.people)
-        if (r.fit_error_px >= 0) std::cerr << "; fit: mean keypoint error " << r.fit_error_px << " px";
-      std::cerr << "\n";
+    // A video, webcam or folder of frames is a sequence: people are tracked
+    // and their motion smoothed (folders at 30 frames/s).
+    std::optional<host::SequenceTime> time;
+    if (sequence) time = host::SequenceTime{frame->index / fps};
+    if (window) {  // --offline: the frame comes out half a window later
+      result.people = pipeline.estimate(frame->image, result.detections, timer, time);
+      window->push(std::move(result));
+      while (auto ready = window->pop()) emit(*ready, false);
+    } else {
+      result.people = pipeline.process(frame->image, result.detections, timer, time);
+      emit(result, true);
     }
   }
+  if (window)
+    while (auto ready = window->pop(true)) emit(*ready, false);
   if (overlay) overlay->finish();
   for (const auto& w : writers) w->finish();
   if (show_progress) std::cerr << "\n";
@@ -217,6 +248,28 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
                                                              {"hand-module", host::integrate::WristTarget::hand_module}},
           CLI::ignore_case))
       ->default_str("auto");
+  sub->add_option("--smooth", a->options.smooth,
+                  "videos and folders of frames: per-person motion smoothing (One-Euro filter on the parameters, "
+                  "one shape per track): none, light, strong, or offline (zero-phase: a local quadratic over "
+                  "+-0.1 s of frames, at least 2, around each frame; output lags by that many frames)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, host::smooth::SmoothLevel>{
+                                              {"none", host::smooth::SmoothLevel::none},
+                                              {"light", host::smooth::SmoothLevel::light},
+                                              {"strong", host::smooth::SmoothLevel::strong},
+                                              {"offline", host::smooth::SmoothLevel::offline}},
+                                          CLI::ignore_case))
+      ->default_str("offline for files, light for a webcam")
+      ->each([a](const std::string&) { a->smooth_given = true; });
+  sub->add_flag("--offline", [a](std::int64_t) { a->options.smooth = host::smooth::SmoothLevel::offline, a->smooth_given = true; },
+                "the same as --smooth offline (smoothing that uses later frames too)");
+  sub->add_flag("--independent-frames", a->independent_frames,
+                "each frame on its own: no tracking (person_id -1), no warm starts, no smoothing (unrelated photos)");
+  sub->add_option("--smooth-cutoff", a->options.smooth_cutoff,
+                  "the One-Euro filter's cut-off when still, Hz (lower: smoother, more lag; default: the level's)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--smooth-beta", a->options.smooth_beta,
+                  "how fast the cut-off rises with speed (higher: less lag in fast motion; default: the level's)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

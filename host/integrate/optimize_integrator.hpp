@@ -3,6 +3,13 @@
 // starting from copy-paste's result when the regression modules ran, from the
 // mean pose otherwise. People given by boxes only (no keypoints) keep the
 // copy-paste result.
+// In a sequence, a tracked person without regression estimates starts from
+// their own fit in the previous frame (a warm start): the pose prior then
+// keeps the pose near the last frame's (the temporal term), the fit stays on
+// the branch it was on (2D keypoints of a small person cannot tell facing the
+// camera from facing away; per-frame fits from the mean pose flip between
+// them), and it converges in fewer iterations.
+#include <map>
 #include <memory>
 
 #include "host/fit/body_fitter.hpp"
@@ -16,8 +23,16 @@ class OptimizeIntegrator final : public Integrator {
   void integrate(std::vector<PersonResult>& people, StageTimer& timer) override;
 
  private:
+  struct LastFit {
+    BodyParams params;
+    Eigen::Vector3d camera;  // image space
+    long frame = 0;          // integrate() call it was made in
+  };
   fit::BodyFitter fitter_;
   fit::FitOptions options_;
+  std::map<int, LastFit> last_fit_;  // by track id
+  long frame_ = 0;
+  static constexpr long kForgetAfterFrames = 15;  // the tracker's default patience
 };
 
 }  // namespace vkm::host::integrate

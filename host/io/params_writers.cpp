@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "models/formats/npz.hpp"
@@ -48,6 +49,7 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
   for (const PersonResult& p : people) {
     nlohmann::json person;
     const BodyParams& c = p.params;
+    person["person_id"] = p.detection.track_id;
     person["smplx"] = {{"global_orient", list(c.global_orient)},
                        {"body_pose", list(c.body_pose)},
                        {"left_hand_pose", list(c.left_hand_pose)},
@@ -95,6 +97,7 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
     }
     a[key] = std::move(e);
   };
+  add("person_id", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.detection.track_id))); });
   add("global_orient", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.global_orient); });
   add("body_pose", {P, 63}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); });
   add("left_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); });
@@ -105,6 +108,24 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
   add("camera_crop", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.body_camera); });
   add("face_error_px", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.error_px))); });
   add("face_points", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.points))); });
+  // What the JSON has beside the parameters: boxes (x, y, w, h; NaN for a
+  // hand that has none), the camera's crop geometry and image form, the image size.
+  auto box = [](const std::optional<Box>& b) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    return b ? Eigen::VectorXf(Eigen::Vector4f(float(b->x), float(b->y), float(b->w), float(b->h)))
+             : Eigen::VectorXf(Eigen::Vector4f::Constant(nan));
+  };
+  add("body_box", {P, 4}, [&](const PersonResult& p) { return box(p.detection.body); });
+  add("left_hand_box", {P, 4}, [&](const PersonResult& p) { return box(p.detection.left_hand); });
+  add("right_hand_box", {P, 4}, [&](const PersonResult& p) { return box(p.detection.right_hand); });
+  add("bbox_scale_ratio", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.body_crop.scale_ratio))); });
+  add("bbox_top_left", {P, 2}, [](const PersonResult& p) {
+    return Eigen::VectorXf(Eigen::Vector2f(float(p.body_crop.top_left.x), float(p.body_crop.top_left.y)));
+  });
+  add("image_scale", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.image_scale))); });
+  add("image_translation", {P, 2}, [](const PersonResult& p) { return Eigen::VectorXf(p.image_translation.cast<float>()); });
+  a["image_size"] = formats::NpzEntry{{2}, {double(frame.image.cols), double(frame.image.rows)}, false, true};
+  a["person_id"].as_float32 = false, a["person_id"].as_int64 = true;  // -1: not tracked
   const std::size_t J = P ? std::size_t(people[0].joints_3d.rows()) : 118;
   add("joints_3d", {P, J, 3}, [](const PersonResult& p) { return p.joints_3d; });
   add("joints_2d", {P, J, 2}, [](const PersonResult& p) { return p.joints_2d; });

@@ -1,0 +1,28 @@
+#include "host/body_params.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace vkm::host {
+
+void wrap_axis_angle(float* aa) {
+  Eigen::Map<Eigen::Vector3f> v(aa);
+  const double angle = v.cast<double>().norm();
+  if (angle <= std::numbers::pi) return;
+  // The same rotation with its angle in [0, pi]: angle - 2 pi k about the
+  // axis, negated to a positive angle about the opposite axis when needed.
+  const Eigen::Vector3d axis = v.cast<double>() / angle;
+  double wrapped = std::remainder(angle, 2 * std::numbers::pi);  // in [-pi, pi]
+  v = (axis * wrapped).cast<float>();
+}
+
+void wrap_axis_angles(BodyParams& p) {
+  wrap_axis_angle(p.global_orient.data());
+  for (int j = 0; j < 21; ++j) wrap_axis_angle(p.body_pose.data() + 3 * j);
+  for (int j = 0; j < 15; ++j) wrap_axis_angle(p.left_hand_pose.data() + 3 * j);
+  for (int j = 0; j < 15; ++j) wrap_axis_angle(p.right_hand_pose.data() + 3 * j);
+  wrap_axis_angle(p.jaw_pose.data());
+  for (int j = 0; j < 24; ++j) wrap_axis_angle(p.body_pose_72.data() + 3 * j);
+}
+
+}  // namespace vkm::host

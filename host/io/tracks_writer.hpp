@@ -1,0 +1,38 @@
+#pragma once
+// The per-track file of a sequence, `<stem>_tracks.npz`: one row per tracked
+// person per frame, sorted by person then frame, so that one person's motion
+// is one boolean mask away:
+//   d = np.load("vtest_tracks.npz"); m = d["person_id"] == 3
+//   d["frame"][m], d["body_pose"][m], d["joints_3d"][m] ...
+// Keys: person_id, frame (int64, N); global_orient (N,3), body_pose (N,63),
+// left_hand_pose, right_hand_pose (N,45), jaw_pose (N,3), betas (N,10),
+// expression (N,10), image_scale (N), image_translation (N,2), joints_3d
+// (N,J,3, metres), joints_2d (N,J,2, pixels): float32, as in <frame>.npz.
+// Rows are spooled to a file as frames come (memory stays flat over a long
+// video) and gathered into the .npz by finish(); no file when no one was tracked.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "host/io/frame_writer.hpp"
+
+namespace vkm::host::io {
+
+class TracksWriter final : public FrameWriter {
+ public:
+  // `stem`: the sequence's name (the video's or folder's stem).
+  TracksWriter(std::string out_dir, std::string stem);
+  ~TracksWriter() override;
+  void write(const FrameResult& frame) override;
+  void finish() override;
+
+  static constexpr int kParams = 3 + 63 + 45 + 45 + 3 + 10 + 10 + 1 + 2;  // + image scale, translation
+
+ private:
+  std::string path_, spool_path_;
+  std::FILE* spool_ = nullptr;
+  long rows_ = 0;
+  int joints_ = -1;
+};
+
+}  // namespace vkm::host::io

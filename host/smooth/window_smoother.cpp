@@ -1,0 +1,96 @@
+#include "host/smooth/window_smoother.hpp"
+
+#include <algorithm>
+
+#include "host/smooth/motion_vector.hpp"
+
+namespace vkm::host::smooth {
+
+Eigen::VectorXd WindowSmoother::center_weights(const std::vector<int>& offsets) {
+  const int n = int(offsets.size());
+  const int columns = std::min(3, n);
+  Eigen::MatrixXd X(n, columns);
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < columns; ++c) X(i, c) = std::pow(double(offsets[std::size_t(i)]), c);
+  // w = X (X^T X)^-1 e1: the fitted polynomial's constant term is w . y.
+  const Eigen::MatrixXd XtX = X.transpose() * X;
+  Eigen::VectorXd e1 = Eigen::VectorXd::Zero(columns);
+  e1[0] = 1;
+  return X * XtX.ldlt().solve(e1);
+}
+
+void WindowSmoother::push(FrameResult frame) {
+  Entry e;
+  for (const PersonResult& p : frame.people) {
+    const int id = p.detection.track_id;
+    if (id < 0) continue;
+    if (!scale_ref_.count(id)) scale_ref_[id] = image_scale(p);
+    auto& [sum, count] = betas_.try_emplace(id, Eigen::Matrix<double, 10, 1>::Zero(), 0).first->second;
+    sum += p.params.betas.cast<double>();
+    ++count;
+    e.raw[id] = {rotation_quaternions(p.params), p.params.expression.cast<double>(), camera_coordinates(p, scale_ref_[id])};
+  }
+  e.frame = std::move(frame);
+  entries_.push_back(std::move(e));
+}
+
+std::optional<FrameResult> WindowSmoother::pop(bool flushing) {
+  const auto next = std::find_if(entries_.begin(), entries_.end(), [](const Entry& e) { return !e.returned; });
+  if (next == entries_.end()) return std::nullopt;
+  const std::size_t index = std::size_t(next - entries_.begin());
+  if (!flushing && entries_.size() - index - 1 < std::size_t(half_window_)) return std::nullopt;
+  smooth(*next, index);
+  next->returned = true;
+  FrameResult out = std::move(next->frame);
+  next->frame = FrameResult{};
+  // Returned entries are a prefix; keep the last half_window_ of them (a
+  // later window reaches back that far).
+  for (std::size_t returned = index + 1; returned > std::size_t(half_window_); --returned) entries_.pop_front();
+  return out;
+}
+
+void WindowSmoother::smooth(Entry& entry, std::size_t index) {
+  for (PersonResult& person : entry.frame.people) {
+    const int id = person.detection.track_id;
+    const auto centre = entry.raw.find(id);
+    if (id < 0 || centre == entry.raw.end()) continue;
+    // The track's raw samples in the window, by offset from this frame.
+    std::vector<int> offsets;
+    std::vector<const Sample*> samples;
+    const int first = std::max(0, int(index) - half_window_);
+    const int last = std::min(int(entries_.size()) - 1, int(index) + half_window_);
+    for (int i = first; i <= last; ++i) {
+      const auto s = entries_[std::size_t(i)].raw.find(id);
+      if (s == entries_[std::size_t(i)].raw.end()) continue;
+      offsets.push_back(i - int(index));
+      samples.push_back(&s->second);
+    }
+    const Eigen::VectorXd w = center_weights(offsets);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(4 * kRotations), x = Eigen::VectorXd::Zero(centre->second.expression.size());
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      Eigen::VectorXd aligned = samples[k]->rotations;
+      for (int r = 0; r < kRotations; ++r)
+        if (aligned.segment<4>(4 * r).dot(centre->second.rotations.segment<4>(4 * r)) < 0)
+          aligned.segment<4>(4 * r) *= -1;
+      q += w[Eigen::Index(k)] * aligned;
+      x += w[Eigen::Index(k)] * samples[k]->expression;
+    }
+    set_rotations(person.params, q);
+    person.params.expression = x.cast<float>();
+    // The camera: the same fit over the samples that have one.
+    std::vector<int> camera_offsets;
+    std::vector<Eigen::Vector3d> cameras;
+    for (std::size_t k = 0; k < samples.size(); ++k)
+      if (samples[k]->camera) camera_offsets.push_back(offsets[k]), cameras.push_back(*samples[k]->camera);
+    if (centre->second.camera && !cameras.empty()) {
+      const Eigen::VectorXd wc = center_weights(camera_offsets);
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (std::size_t k = 0; k < cameras.size(); ++k) c += wc[Eigen::Index(k)] * cameras[k];
+      set_camera(person, c, scale_ref_[id]);
+    }
+    const auto& [sum, count] = betas_[id];
+    person.params.betas = (sum / count).cast<float>();
+  }
+}
+
+}  // namespace vkm::host::smooth

@@ -1,0 +1,275 @@
+// Smoothing: the One-Euro filter's behaviour, axis-angle wrapping, the
+// per-track smoother, and a synthetic sequence through the whole pipeline
+// where the smoothed fit must be closer to the truth than per-frame fits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <random>
+
+#include "host/body_params.hpp"
+#include "host/fit/body_fitter.hpp"
+#include "host/pipeline.hpp"
+#include "host/regress/weak_perspective.hpp"
+#include "host/smooth/motion_smoother.hpp"
+#include "host/smooth/one_euro.hpp"
+#include "host/smooth/window_smoother.hpp"
+#include "tests/vulkan_test.hpp"
+
+namespace vkm::host::smooth {
+namespace {
+
+Eigen::VectorXd scalar(double v) { return Eigen::VectorXd::Constant(1, v); }
+
+Eigen::Matrix3d rotation(const Eigen::Vector3d& v) {
+  const double angle = v.norm();
+  return angle < 1e-12 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
+}
+
+TEST(OneEuroFilter, PassesAConstantAndTheFirstSample) {
+  OneEuroFilter f({1.0, 0.5, 1.0});
+  EXPECT_DOUBLE_EQ(f.filter(scalar(3.5), 0.0)[0], 3.5);
+  for (int i = 1; i < 50; ++i) EXPECT_NEAR(f.filter(scalar(3.5), i / 30.0)[0], 3.5, 1e-12);
+}
+
+TEST(OneEuroFilter, RemovesMostNoiseAtRestAndFollowsARampWithLittleLag) {
+  // Noise the size of a fit's frame-to-frame scatter in quaternion
+  // components (0.01, about 1 degree): too little speed to raise the cut-off.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.01);
+  OneEuroFilter f({1.0, 0.5, 1.0});
+  double raw_sq = 0, out_sq = 0;
+  for (int i = 0; i < 600; ++i) {
+    const double x = noise(rng), y = f.filter(scalar(x), i / 30.0)[0];
+    if (i >= 30) raw_sq += x * x, out_sq += y * y;
+  }
+  EXPECT_LT(std::sqrt(out_sq / raw_sq), 0.35) << "at rest, 1 Hz at 30 fps keeps about a third of white noise";
+  // A ramp of 2 units/s: a fixed 1 Hz low-pass lags by 1/(2 pi fc) s (0.32 units);
+  // the speed term raises the cut-off and shortens the lag.
+  OneEuroFilter ramp({1.0, 0.5, 1.0});
+  double lag = 0;
+  for (int i = 0; i < 120; ++i) lag = 2 * i / 30.0 - ramp.filter(scalar(2 * i / 30.0), i / 30.0)[0];
+  EXPECT_GT(lag, 0);
+  EXPECT_LT(lag, 0.2);
+}
+
+TEST(OneEuroFilter, RestartsWhenTimeDoesNotAdvance) {
+  OneEuroFilter f;
+  f.filter(scalar(0), 0.0);
+  f.filter(scalar(0), 0.1);
+  EXPECT_DOUBLE_EQ(f.filter(scalar(7), 0.1)[0], 7.0);
+}
+
+TEST(AxisAngle, WrapsToTheShortFormOfTheSameRotation) {
+  for (const Eigen::Vector3f& v : {Eigen::Vector3f(0, 0, 135), Eigen::Vector3f(3.5f, -1, 0.2f),
+                                   Eigen::Vector3f(-20, 5, 3), Eigen::Vector3f(0.1f, 0.2f, 0.3f)}) {
+    Eigen::Vector3f w = v;
+    host::wrap_axis_angle(w.data());
+    EXPECT_LE(w.norm(), float(std::numbers::pi) + 1e-5f);
+    const Eigen::Matrix3d a = rotation(v.cast<double>()),
+                          b = rotation(w.cast<double>());
+    EXPECT_LT((a - b).norm(), 2e-4) << v.transpose();
+  }
+}
+
+PersonResult still_person(const Eigen::Vector3f& orient, double tx) {
+  PersonResult p;
+  p.detection.track_id = 3;
+  p.body_crop.scale_ratio = 1.0;
+  p.body_crop.top_left = {0, 0};
+  p.params.global_orient = orient;
+  p.params.body_pose.setZero();
+  p.params.body_pose_72.setZero();
+  p.params.left_hand_pose.setZero(), p.params.right_hand_pose.setZero();
+  p.params.betas.setZero();
+  p.body_camera = regress::body_camera_from_image(Eigen::Vector3d(400, tx, 200), 1.0, {0, 0});
+  return p;
+}
+
+TEST(MotionSmoother, SmoothsAcrossTheAxisAngleFlipAtPi) {
+  // A body turned half round, its fit alternating between the two axis-angle
+  // forms of nearly the same rotation (axis z and -z at ~pi): the filtered
+  // rotation must stay next to both, not average them to the identity.
+  MotionSmoother smoother(smoother_settings(SmoothLevel::strong));
+  for (int f = 0; f < 30; ++f) {
+    const float angle = float(std::numbers::pi) - 0.02f;
+    std::vector<PersonResult> people{still_person(Eigen::Vector3f(0, 0, f % 2 ? angle : -angle), 300)};
+    smoother.smooth(people, f / 30.0);
+    const Eigen::Matrix3d out = rotation(people[0].params.global_orient.cast<double>());
+    const Eigen::Matrix3d truth = rotation(Eigen::Vector3d(0, 0, angle));
+    EXPECT_LT(Eigen::AngleAxisd(out.transpose() * truth).angle(), 0.05) << "frame " << f;
+    EXPECT_LE(people[0].params.global_orient.norm(), float(std::numbers::pi) + 1e-5f);
+  }
+}
+
+TEST(MotionSmoother, OneShapePerTrackAndLessCameraNoise) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0, 3);
+  MotionSmoother smoother(smoother_settings(SmoothLevel::light));
+  double raw_sq = 0, out_sq = 0;
+  Eigen::Matrix<float, 10, 1> betas_sum = Eigen::Matrix<float, 10, 1>::Zero();
+  for (int f = 0; f < 90; ++f) {
+    const double tx = 300 + noise(rng);
+    std::vector<PersonResult> people{still_person(Eigen::Vector3f(float(std::numbers::pi), 0, 0), tx)};
+    people[0].params.betas.setConstant(float(noise(rng)));
+    betas_sum += people[0].params.betas;
+    smoother.smooth(people, f / 30.0);
+    const Eigen::Vector3d S_T = regress::body_camera_in_image(people[0].body_camera, 1.0, {0, 0});
+    EXPECT_NEAR(S_T[0], 400, 1e-3) << "a steady scale stays";
+    if (f >= 10) raw_sq += (tx - 300) * (tx - 300), out_sq += (S_T[1] - 300) * (S_T[1] - 300);
+    EXPECT_LT((people[0].params.betas - betas_sum / float(f + 1)).norm(), 1e-4) << "betas: the track's running mean";
+  }
+  EXPECT_LT(std::sqrt(out_sq / raw_sq), 0.7);
+}
+
+TEST(WindowSmoother, WeightsAreSavitzkyGolayAndKeepAQuadratic) {
+  // +-3 frames, quadratic: (-2, 3, 6, 7, 6, 3, -2) / 21.
+  const Eigen::VectorXd w = WindowSmoother::center_weights({-3, -2, -1, 0, 1, 2, 3});
+  const double expected[] = {-2, 3, 6, 7, 6, 3, -2};
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(w[i], expected[i] / 21, 1e-12);
+  // At a track's end (no future frames) the fit still passes through a quadratic.
+  const std::vector<int> end = {-3, -2, -1, 0};
+  const Eigen::VectorXd we = WindowSmoother::center_weights(end);
+  double value = 0;
+  for (std::size_t i = 0; i < end.size(); ++i) value += we[Eigen::Index(i)] * (1 + 2 * end[i] + 0.5 * end[i] * end[i]);
+  EXPECT_NEAR(value, 1.0, 1e-9);
+  EXPECT_NEAR(WindowSmoother::center_weights({0})[0], 1.0, 1e-12);
+}
+
+TEST(WindowSmoother, DelaysByHalfAWindowAndReturnsEveryFrameInOrder) {
+  WindowSmoother window(2);
+  std::vector<int> out;
+  for (int f = 0; f < 7; ++f) {
+    FrameResult frame;
+    frame.index = f;
+    // Track 4 in every frame, track 5 from frame 3 on.
+    frame.people.push_back(still_person(Eigen::Vector3f(3.0f, 0, 0.01f * float(f)), 300 + f));
+    frame.people.back().detection.track_id = 4;
+    if (f >= 3) frame.people.push_back(still_person(Eigen::Vector3f(3.0f, 0.1f, 0), 100)),
+                frame.people.back().detection.track_id = 5;
+    window.push(std::move(frame));
+    while (auto ready = window.pop()) {
+      EXPECT_EQ(ready->index, f - 2) << "out half a window (2 frames) later";
+      out.push_back(ready->index);
+      // A steady translation ramp is a quadratic: kept exactly.
+      const Eigen::Vector3d S_T = regress::body_camera_in_image(ready->people[0].body_camera, 1.0, {0, 0});
+      EXPECT_NEAR(S_T[1], 300 + ready->index, 1e-4);
+      EXPECT_NEAR(ready->people[0].params.global_orient[2], 0.01f * float(ready->index), 1e-5);
+    }
+  }
+  while (auto ready = window.pop(true)) out.push_back(ready->index);
+  EXPECT_EQ(out, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+}
+
+// The synthetic sequence: the default model walks in place facing the
+// camera, arms and legs swinging at 1 Hz, turning slowly, for 2 s at 30 fps.
+// As the built-in detector does, each frame gives 2D keypoints (2 px noise)
+// and BlazePose-like 3D body points relative to the mid-hip (3 cm noise):
+// without those, a limb's swing toward or away from the camera is a guess
+// that noise flips from frame to frame, and the test would measure that
+// ambiguity instead of noise. The whole pipeline fits every frame (FM-OPT
+// from the keypoints alone) without and with smoothing.
+class SyntheticSequence : public test::VulkanTest {};
+
+BodyParams walking_pose(double t) {
+  BodyParams c{};
+  // Upright (model y up is image y down), facing the camera, turning +- 0.2 rad.
+  const Eigen::AngleAxisd orient(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(0.2 * std::sin(0.5 * t), Eigen::Vector3d::UnitY()));
+  c.global_orient = (orient.axis() * orient.angle()).cast<float>();
+  c.body_pose.setZero();
+  c.left_hand_pose.setZero(), c.right_hand_pose.setZero();
+  c.betas.setZero();
+  c.betas[0] = 0.5f;
+  const float s = float(std::sin(2 * std::numbers::pi * t)), k = float(std::cos(2 * std::numbers::pi * t));
+  auto set = [&](int joint, Eigen::Vector3f aa) { c.body_pose.segment<3>((joint - 1) * 3) = aa; };
+  set(1, {0.5f * s, 0, 0.05f});                   // left hip
+  set(2, {-0.5f * s, 0, -0.05f});                 // right hip
+  set(4, {0.4f + 0.3f * k, 0, 0});                // left knee
+  set(5, {0.4f - 0.3f * k, 0, 0});                // right knee
+  set(16, {-0.4f * s, 0, -1.1f});                 // left shoulder: arm down, swinging
+  set(17, {0.4f * s, 0, 1.1f});                   // right shoulder
+  set(18, {0, -0.4f - 0.2f * s, 0});              // left elbow
+  set(19, {0, 0.4f - 0.2f * s, 0});               // right elbow
+  c.body_pose_72.setZero();
+  c.body_pose_72.head<3>() = c.global_orient;
+  c.body_pose_72.segment<63>(3) = c.body_pose;
+  return c;
+}
+
+TEST_F(SyntheticSequence, SmoothedFitIsCloserToTheTruthThanPerFrameFits) {
+  const std::string model_path = std::string(VKMOCAP_SOURCE_DIR) + "/data/smplx_default.npz";
+  const smplx::Model model = smplx::load_model(model_path);
+  const fit::BodyFitter projector(model);
+  const Eigen::Vector3d camera(500, 320, 240);  // pixels per metre, image position of the origin
+  const int frames = 60;
+  const double fps = 30;
+  std::vector<std::vector<PersonDetection>> detections;
+  std::vector<Eigen::MatrixXd> truth;  // BODY_25 in model space, root-relative
+  std::mt19937 rng(2026);
+  std::normal_distribution<double> noise(0, 2.0), metres(0, 0.03);
+  for (int f = 0; f < frames; ++f) {
+    const BodyParams c = walking_pose(f / fps);
+    const auto points = projector.project(c, camera);
+    std::vector<Keypoint> kp(kOpenPoseKeypoints);
+    for (int k = 0; k < points.rows(); ++k)
+      kp[std::size_t(fit::BodyFitter::keypoint_index(k))] = {float(points(k, 0) + noise(rng)),
+                                                            float(points(k, 1) + noise(rng)), 0.9f};
+    PersonDetection d = *detection_from_keypoints(kp);
+    Eigen::MatrixXd j = projector.points_3d(c).topRows(25);
+    j = j.rowwise() - j.row(8).eval();
+    for (int k = 0; k < 25; ++k)
+      d.world.push_back(j.row(k).transpose().cast<float>() +
+                        Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
+    detections.push_back({d});
+    truth.push_back(j);
+  }
+  const cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  auto run = [&](smooth::SmoothLevel level) {
+    PipelineOptions options;
+    options.integration = "optimize";
+    options.face = false;
+    options.smooth = level;
+    Pipeline pipeline(ctx(), {model_path, "", "", ""}, options);
+    StageTimer timer;
+    double error = 0;
+    int count = 0;
+    auto score = [&](const FrameResult& frame) {
+      const int f = frame.index;
+      EXPECT_EQ(frame.people.size(), 1u);
+      if (frame.people.empty()) return;
+      EXPECT_EQ(frame.people[0].detection.track_id, 0);
+      Eigen::MatrixXd j = frame.people[0].joints_3d.topRows(25).cast<double>();
+      j = j.rowwise() - j.row(8).eval();
+      if (f >= 5) error += (j - truth[std::size_t(f)]).rowwise().norm().mean(), ++count;
+    };
+    WindowSmoother window(3);  // --offline at 30 fps
+    for (int f = 0; f < frames; ++f) {
+      FrameResult frame;
+      frame.index = f;
+      if (level == SmoothLevel::offline) {
+        frame.people = pipeline.estimate(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
+        window.push(std::move(frame));
+        while (auto ready = window.pop()) pipeline.pose(ready->people, timer), score(*ready);
+      } else {
+        frame.people = pipeline.process(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
+        score(frame);
+      }
+    }
+    while (auto ready = window.pop(true)) pipeline.pose(ready->people, timer), score(*ready);
+    EXPECT_EQ(count, frames - 5);
+    return error / count;
+  };
+  const double per_frame = run(SmoothLevel::none), light = run(SmoothLevel::light), offline = run(SmoothLevel::offline);
+  std::cout << "synthetic walk, 2 px noise: mean BODY_25 error (root-relative) per-frame " << per_frame * 1000
+            << " mm, light " << light * 1000 << " mm, offline " << offline * 1000 << " mm\n";
+  // Zero-phase smoothing removes noise without lag: closer to the truth.
+  EXPECT_LT(offline, per_frame);
+  // A causal filter lags a 1 Hz swing: it trades accuracy for less jitter
+  // (bench/README.md); it must not wreck the fit.
+  EXPECT_LT(light, 1.5 * per_frame);
+}
+
+}  // namespace
+}  // namespace vkm::host::smooth
