@@ -1,0 +1,100 @@
+#!/usr/bin/python3
+"""Motion quality of a `vkmocap run` over a video: reads the per-frame JSON of
+an output folder and prints, per track (person_id) and overall:
+  frames      - frames the track was seen in
+  jumps       - consecutive frames where the track's body box centre moved by
+                more than half the box's height (an identity switch looks like
+                this; a walking person moves a few % of it per frame)
+  jitter      - mean 2D acceleration of the BODY_25 joints, |p[t+1] - 2 p[t] +
+                p[t-1]| over consecutive frames, in % of the body box's height
+                per frame^2
+  kp_error    - mean distance of the fit's BODY_25 joints to the detected
+                keypoints (confidence > 0.3), % of the body box's height
+  betas_std   - the standard deviation of betas over the track (mean of 10)
+Usage: motion_quality.py OUT_DIR [--json]"""
+import glob
+import json
+import math
+import os
+import re
+import sys
+
+out = sys.argv[1]
+files = [f for f in glob.glob(os.path.join(out, "*.json")) if not f.endswith("_keypoints.json")]
+frame_of = lambda f: int(re.search(r"_(\d+)\.json$", f).group(1))
+files.sort(key=frame_of)
+tracks = {}
+order_changes, pairs, previous_ids = 0, 0, None
+for f in files:
+    j = json.load(open(f))
+    n = frame_of(f)
+    ids = [p.get("person_id", -1) for p in j["people"]]
+    if previous_ids is not None:
+        common = [i for i in ids if i in previous_ids]
+        pairs += 1
+        if [i for i in previous_ids if i in common] != common:
+            order_changes += 1
+    previous_ids = ids
+    for k, p in enumerate(j["people"]):
+        tid = p.get("person_id", -1)
+        if tid < 0:
+            tid = "untracked-%d" % k  # by position in the frame (what a user without ids gets)
+        tracks.setdefault(tid, []).append((n, p))
+
+summary = {"frames": len(files), "tracks": 0, "jumps": 0, "order_changes": order_changes, "frame_pairs": pairs}
+acc_all, err_all, betas_all = [], [], []
+rows = []
+for tid, seq in sorted(tracks.items(), key=lambda t: str(t[0])):
+    jumps, acc, err = 0, [], []
+    for (n0, a), (n1, b) in zip(seq, seq[1:]):
+        if n1 == n0 + 1:
+            ax, ay, aw, ah = a["body_box"]
+            bx, by, bw, bh = b["body_box"]
+            if math.hypot(ax + aw / 2 - bx - bw / 2, ay + ah / 2 - by - bh / 2) > 0.5 * ah:
+                jumps += 1
+    for (n0, a), (n1, b), (n2, c) in zip(seq, seq[1:], seq[2:]):
+        if n1 != n0 + 1 or n2 != n1 + 1:
+            continue
+        h = b["body_box"][3]
+        for k in range(25):
+            ddx = a["joints_2d"][k][0] - 2 * b["joints_2d"][k][0] + c["joints_2d"][k][0]
+            ddy = a["joints_2d"][k][1] - 2 * b["joints_2d"][k][1] + c["joints_2d"][k][1]
+            acc.append(100 * math.hypot(ddx, ddy) / h)
+    for n, p in seq:
+        if "keypoints_2d" not in p:
+            continue
+        h = p["body_box"][3]
+        for k in range(25):
+            x, y, conf = p["keypoints_2d"][k]
+            if conf > 0.3:
+                err.append(100 * math.hypot(p["joints_2d"][k][0] - x, p["joints_2d"][k][1] - y) / h)
+    betas = [p["smplx"]["betas"] for _, p in seq]
+    std = 0.0
+    if len(betas) > 1:
+        for i in range(10):
+            col = [b[i] for b in betas]
+            m = sum(col) / len(col)
+            std += math.sqrt(sum((v - m) ** 2 for v in col) / len(col)) / 10
+    mean = lambda v: sum(v) / len(v) if v else float("nan")
+    rows.append((tid, len(seq), jumps, mean(acc), mean(err), std))
+    summary["tracks"] += 1
+    summary["jumps"] += jumps
+    acc_all += acc
+    err_all += err
+    if len(seq) >= 10:
+        betas_all.append(std)
+
+mean = lambda v: sum(v) / len(v) if v else float("nan")
+summary["jitter_pct_height"] = mean(acc_all)
+summary["kp_error_pct_height"] = mean(err_all)
+summary["betas_std"] = mean(betas_all)
+if "--json" in sys.argv:
+    print(json.dumps(summary))
+else:
+    print("%-14s %6s %5s %9s %9s %9s" % ("track", "frames", "jumps", "jitter%", "kp_err%", "betas_sd"))
+    for r in rows:
+        print("%-14s %6d %5d %9.2f %9.2f %9.3f" % r)
+    print("all: %d frames, %d tracks, %d jumps, order changed in %d of %d frame pairs, jitter %.2f%%, "
+          "keypoint error %.2f%%, betas std %.3f (tracks of 10+ frames)" %
+          (summary["frames"], summary["tracks"], summary["jumps"], order_changes, pairs, summary["jitter_pct_height"],
+           summary["kp_error_pct_height"], summary["betas_std"]))
