@@ -36,6 +36,10 @@ struct PersonResult {
   FaceResult face;
   double image_scale = 0;             // pixels per model unit in the original image
   Eigen::Vector2d image_translation;  // image position of the model origin
+  // The body's translation in metres in the camera frame (regress/world_translation.hpp):
+  // joints_3d + transl is where the joints are seen from a pinhole camera of `focal_px`.
+  Eigen::Vector3d transl = Eigen::Vector3d::Zero();
+  double focal_px = 0;
 };
 
 struct FrameResult {

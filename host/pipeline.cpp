@@ -55,7 +55,7 @@ smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, boo
   return smplx::forward(model_f_, params, options);
 }
 
-void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b) const {
+void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b, const regress::PinholeCamera& camera) const {
   static const std::vector<int> openpose = smplx::openpose_joint_map(false);
   const double ratio = r.body_crop.scale_ratio;
   const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
@@ -68,6 +68,8 @@ void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b) 
   const Eigen::Vector3d image_camera = regress::body_camera_in_image(r.body_camera, ratio, tl);
   r.image_scale = image_camera[0];
   r.image_translation = image_camera.tail<2>();
+  r.transl = regress::world_translation(r.image_scale, r.image_translation, r.joints_3d(8, 2), camera);  // the mid-hip
+  r.focal_px = camera.focal_px;
 }
 
 void Pipeline::fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& timer) const {
@@ -76,7 +78,7 @@ void Pipeline::fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& ti
   for (PersonResult& p : people) p.params = integrate::copy_paste(*p.estimates);  // the body alone
   smplx::Output<float> out = skin(people, false);
   for (std::size_t p = 0; p < people.size(); ++p) {
-    project(people[p], out, int(p));
+    project(people[p], out, int(p), regress::PinholeCamera{});  // only joints_2d is read
     std::vector<Keypoint> pts;
     for (Eigen::Index k = 0; k < people[p].joints_2d.rows(); ++k)
       pts.push_back({people[p].joints_2d(k, 0), people[p].joints_2d(k, 1), 1.f});
@@ -93,7 +95,7 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
     ScopedStage s(timer, "smooth");
     smoother_->smooth(results, time->seconds);
   }
-  pose(results, timer);
+  pose(results, image.size(), timer);
   return results;
 }
 
@@ -127,11 +129,12 @@ std::vector<PersonResult> Pipeline::estimate(const cv::Mat& image, std::vector<P
   return results;
 }
 
-void Pipeline::pose(std::vector<PersonResult>& people, StageTimer& timer) const {
+void Pipeline::pose(std::vector<PersonResult>& people, cv::Size image_size, StageTimer& timer) const {
   if (people.empty()) return;
   ScopedStage s(timer, "skinning");
   smplx::Output<float> out = skin(people, true);
-  for (std::size_t p = 0; p < people.size(); ++p) project(people[p], out, int(p));
+  const regress::PinholeCamera camera = regress::pinhole_camera(image_size.width, image_size.height, options_.focal_px);
+  for (std::size_t p = 0; p < people.size(); ++p) project(people[p], out, int(p), camera);
 }
 
 }  // namespace vkm::host

@@ -15,6 +15,7 @@
 #include "host/frame_result.hpp"
 #include "host/integrate/integrator.hpp"
 #include "host/regress/regression.hpp"
+#include "host/regress/world_translation.hpp"
 #include "host/smooth/motion_smoother.hpp"
 #include "host/stage_timer.hpp"
 #include "host/track/tracker.hpp"
@@ -44,6 +45,8 @@ struct PipelineOptions {
   // The One-Euro filter's minimum cut-off (Hz) and speed coefficient instead
   // of the level's (when > 0 and >= 0).
   double smooth_cutoff = 0, smooth_beta = -1;
+  // The pinhole camera behind `transl`: focal length in pixels (<= 0: a 60-degree horizontal field of view).
+  double focal_px = 0;
 };
 
 // Where a frame sits in a sequence; a lone image has none.
@@ -65,7 +68,7 @@ class Pipeline {
   // with `time`, not smoothed), then the posed model in the image.
   std::vector<PersonResult> estimate(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer,
                                      std::optional<SequenceTime> time = std::nullopt);
-  void pose(std::vector<PersonResult>& people, StageTimer& timer) const;
+  void pose(std::vector<PersonResult>& people, cv::Size image_size, StageTimer& timer) const;
   const smplx::ModelData<float>& model() const { return model_f_; }
 
  private:
@@ -80,7 +83,7 @@ class Pipeline {
 
   void fast_hand_boxes(std::vector<PersonResult>& people, StageTimer& timer) const;
   smplx::Output<float> skin(const std::vector<PersonResult>& people, bool with_hands) const;
-  void project(PersonResult& person, const smplx::Output<float>& out, int b) const;
+  void project(PersonResult& person, const smplx::Output<float>& out, int b, const regress::PinholeCamera& camera) const;
 };
 
 }  // namespace vkm::host

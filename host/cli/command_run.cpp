@@ -144,7 +144,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     window = std::make_unique<host::smooth::WindowSmoother>(std::max(2, int(std::lround(0.1 * fps))));
   // A finished frame: posed (unless process() did), rendered, written.
   auto emit = [&](host::FrameResult& result, bool posed) {
-    if (!posed) pipeline.pose(result.people, timer);
+    if (!posed) pipeline.pose(result.people, result.image.size(), timer);
     if (overlay) {
       host::ScopedStage s(timer, "render");
       overlay->write(result);
@@ -262,6 +262,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->each([a](const std::string&) { a->smooth_given = true; });
   sub->add_flag("--offline", [a](std::int64_t) { a->options.smooth = host::smooth::SmoothLevel::offline, a->smooth_given = true; },
                 "the same as --smooth offline (smoothing that uses later frames too)");
+  sub->add_option("--focal", a->options.focal_px,
+                  "the camera's focal length in pixels, for `transl` (default: a 60-degree horizontal field of view)")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--independent-frames", a->independent_frames,
                 "each frame on its own: no tracking (person_id -1), no warm starts, no smoothing (unrelated photos)");
   sub->add_option("--smooth-cutoff", a->options.smooth_cutoff,

@@ -65,7 +65,10 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
                         {"bbox_scale_ratio", p.body_crop.scale_ratio},
                         {"bbox_top_left", {p.body_crop.top_left.x, p.body_crop.top_left.y}},
                         {"image_scale", p.image_scale},
-                        {"image_translation", {p.image_translation.x(), p.image_translation.y()}}};
+                        {"image_translation", {p.image_translation.x(), p.image_translation.y()}},
+                        {"focal_px", p.focal_px},
+                        {"principal_point", {0.5 * frame.image.cols, 0.5 * frame.image.rows}}};
+    person["transl"] = {p.transl.x(), p.transl.y(), p.transl.z()};
     person["joints_3d"] = rows(p.joints_3d);
     person["joints_2d"] = rows(p.joints_2d);
     if (!p.detection.keypoints.empty()) {
@@ -123,6 +126,8 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
     return Eigen::VectorXf(Eigen::Vector2f(float(p.body_crop.top_left.x), float(p.body_crop.top_left.y)));
   });
   add("image_scale", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.image_scale))); });
+  add("transl", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.transl.cast<float>()); });
+  add("focal_px", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.focal_px))); });
   add("image_translation", {P, 2}, [](const PersonResult& p) { return Eigen::VectorXf(p.image_translation.cast<float>()); });
   a["image_size"] = formats::NpzEntry{{2}, {double(frame.image.cols), double(frame.image.rows)}, false, true};
   a["person_id"].as_float32 = false, a["person_id"].as_int64 = true;  // -1: not tracked

@@ -40,7 +40,7 @@ void TracksWriter::write(const FrameResult& frame) {
     const BodyParams& c = p.params;
     put(row, c.global_orient), put(row, c.body_pose), put(row, c.left_hand_pose), put(row, c.right_hand_pose);
     put(row, c.jaw_pose), put(row, c.betas), put(row, c.expression);
-    row.push_back(float(p.image_scale)), put(row, p.image_translation);
+    row.push_back(float(p.image_scale)), put(row, p.image_translation), put(row, p.transl);
     put(row, p.joints_3d), put(row, p.joints_2d);  // row-major: per joint (x, y, z), (x, y)
     if (std::fwrite(row.data(), sizeof(float), row.size(), spool_) != row.size())
       throw std::runtime_error(spool_path_ + ": cannot write");
@@ -79,7 +79,7 @@ void TracksWriter::finish() {
   take("person_id", {}, 1, true), take("frame", {}, 1, true);
   take("global_orient", {3}, 3), take("body_pose", {63}, 63), take("left_hand_pose", {45}, 45);
   take("right_hand_pose", {45}, 45), take("jaw_pose", {3}, 3), take("betas", {10}, 10), take("expression", {10}, 10);
-  take("image_scale", {}, 1), take("image_translation", {2}, 2);
+  take("image_scale", {}, 1), take("image_translation", {2}, 2), take("transl", {3}, 3);
   take("joints_3d", {J, 3}, 3 * J), take("joints_2d", {J, 2}, 2 * J);
   formats::write_npz(partial_path(path_), npz);
   commit(path_);

@@ -2,7 +2,7 @@
 """Video as motion through the CLI: 20 frames of vtest.avi, detected once,
 then fitted (FM-OPT, default model) per frame (--smooth none), with the
 default (offline) smoothing and with --independent-frames. Checks: stable
-ids in id order, no track jumps, the per-track file equal to the per-frame
+ids in id order, transl placing the joints where a pinhole camera sees them, no track jumps, the per-track file equal to the per-frame
 files, betas constant per track, rotations wrapped to <= pi, smoothing lowers
 the jitter, independent frames carry no ids and no per-track file; a lone
 image gets no per-track file.
@@ -56,10 +56,25 @@ for name in ("none", "default"):
             for key in ("global_orient", "body_pose", "jaw_pose"):
                 aa = np.array(p["smplx"][key]).reshape(-1, 3)
                 assert (np.linalg.norm(aa, axis=1) <= math.pi + 1e-4).all(), (key, aa)
+            # transl: the pinhole camera sees the mid-hip of joints_3d + transl exactly
+            # where joints_2d has it, the other joints off by at most their depth
+            # around it over the distance, times their distance from the centre.
+            cam = p["camera"]
+            X = np.array(p["joints_3d"])[:25] + np.array(p["transl"])
+            assert X[:, 2].min() > 0, p["transl"]
+            c = np.array(cam["principal_point"])
+            seen = cam["focal_px"] * X[:, :2] / X[:, 2:3] + c
+            j2 = np.array(p["joints_2d"])[:25]
+            off = np.linalg.norm(seen - j2, axis=1)
+            assert off[8] < 0.01, off[8]
+            bound = np.abs(X[:, 2] - X[8, 2]) / X[:, 2] * np.linalg.norm(j2 - c, axis=1) + 0.01
+            assert (off <= bound * 1.01).all(), (off, bound)
+            assert np.allclose(npz["transl"][k], p["transl"], atol=1e-4)
             m = (tracks["person_id"] == ids[k]) & (tracks["frame"] == f)
             assert m.sum() == 1, (f, ids[k])
             assert np.allclose(tracks["joints_3d"][m][0], npz["joints_3d"][k], atol=1e-6)
             assert np.allclose(tracks["body_pose"][m][0], npz["body_pose"][k], atol=1e-6)
+            assert np.allclose(tracks["transl"][m][0], npz["transl"][k], atol=1e-6)
             rows += 1
     assert rows == len(tracks["frame"]), (rows, len(tracks["frame"]))
     # Sorted by person, then frame.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "host/regress/weak_perspective.hpp"
+#include "host/regress/world_translation.hpp"
 #include "tests/frankmocap_golden.hpp"
 
 namespace vkm::host::regress {
@@ -27,6 +28,24 @@ TEST(WeakPerspective, BodyAndHandConversionsReproduceTheReference) {
       EXPECT_LE((o - want_o).cwiseAbs().maxCoeff(), 1e-6f * (1 + want_o.cwiseAbs().maxCoeff())) << p << c;
     }
   }
+}
+
+TEST(WorldTranslation, InvertsThePinholeProjectionOfABodyAtOneDepth) {
+  const PinholeCamera camera = pinhole_camera(640, 480, 0);
+  EXPECT_NEAR(camera.focal_px, 320 / std::tan(M_PI / 6), 1e-9) << "60 degrees across the width";
+  EXPECT_EQ(camera.principal, Eigen::Vector2d(320, 240));
+  EXPECT_EQ(pinhole_camera(640, 480, 1000).focal_px, 1000);
+  // Points at depth 0 in model space, the body at transl: the pinhole image
+  // is exactly a weak perspective S p + T; world_translation finds transl.
+  const Eigen::Vector3d transl(0.4, -0.2, 6.5);
+  const Eigen::Vector2d p0(0.1, 0.3), p1(-0.2, -0.5);
+  auto pinhole = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(camera.focal_px * (p + transl.head<2>()) / transl.z() + camera.principal); };
+  const double S = (pinhole(p0) - pinhole(p1)).norm() / (p0 - p1).norm();
+  const Eigen::Vector2d T = pinhole(p0) - S * p0;
+  EXPECT_LT((world_translation(S, T, 0.0, camera) - transl).norm(), 1e-9);
+  // With the anchor at model depth 0.25, it (not the origin) is put at f / S.
+  EXPECT_NEAR(world_translation(S, T, 0.25, camera).z() + 0.25, transl.z(), 1e-9);
+  EXPECT_TRUE(world_translation(-S, T, 0.0, camera).array().isNaN().all()) << "a mirrored fit has no place in the world";
 }
 
 }  // namespace

@@ -251,13 +251,13 @@ TEST_F(SyntheticSequence, SmoothedFitIsCloserToTheTruthThanPerFrameFits) {
       if (level == SmoothLevel::offline) {
         frame.people = pipeline.estimate(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
         window.push(std::move(frame));
-        while (auto ready = window.pop()) pipeline.pose(ready->people, timer), score(*ready);
+        while (auto ready = window.pop()) pipeline.pose(ready->people, image.size(), timer), score(*ready);
       } else {
         frame.people = pipeline.process(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
         score(frame);
       }
     }
-    while (auto ready = window.pop(true)) pipeline.pose(ready->people, timer), score(*ready);
+    while (auto ready = window.pop(true)) pipeline.pose(ready->people, image.size(), timer), score(*ready);
     EXPECT_EQ(count, frames - 5);
     return error / count;
   };
