@@ -12,9 +12,43 @@
 namespace vkm::host::io {
 namespace {
 
-// One spooled row: person id, frame index, kParams parameters, then the joints.
-void put(std::vector<float>& row, const auto& v) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) row.push_back(float(v.data()[i]));
+// The file's columns, in the spool's order: each row holds a person's values
+// of every column, one after the other (float32), and finish() cuts them
+// back out by the same table.
+struct Column {
+  const char* key;
+  std::size_t width;   // values per row, per joint for a per-joint column
+  bool per_joint;      // shape (J, width) per row
+  bool integer;        // written as int64
+  Eigen::VectorXf (*get)(const FrameResult&, const PersonResult&);
+};
+
+Eigen::VectorXf one(double v) { return Eigen::VectorXf::Constant(1, float(v)); }
+Eigen::VectorXf flat(const smplx::RowMatrix<float>& m) { return Eigen::Map<const Eigen::VectorXf>(m.data(), m.size()); }
+
+const Column kColumns[] = {
+    {"person_id", 1, false, true, [](const FrameResult&, const PersonResult& p) { return one(p.detection.track_id); }},
+    {"frame", 1, false, true, [](const FrameResult& f, const PersonResult&) { return one(f.index); }},
+    {"global_orient", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.global_orient); }},
+    {"body_pose", 63, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); }},
+    {"left_hand_pose", 45, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); }},
+    {"right_hand_pose", 45, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.right_hand_pose); }},
+    {"jaw_pose", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.jaw_pose); }},
+    {"betas", 10, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.betas); }},
+    {"expression", 10, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.expression); }},
+    {"image_scale", 1, false, false, [](const FrameResult&, const PersonResult& p) { return one(p.image_scale); }},
+    {"image_translation", 2, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.image_translation.cast<float>()); }},
+    {"transl", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.transl.cast<float>()); }},
+    {"joints_3d", 3, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_3d); }},
+    {"joints_2d", 2, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_2d); }},
+};
+
+std::size_t values(const Column& c, std::size_t joints) { return c.per_joint ? c.width * joints : c.width; }
+
+std::size_t row_width(std::size_t joints) {
+  std::size_t w = 0;
+  for (const Column& c : kColumns) w += values(c, joints);
+  return w;
 }
 
 }  // namespace
@@ -35,13 +69,11 @@ void TracksWriter::write(const FrameResult& frame) {
     if (J != joints_ || p.joints_2d.rows() != J) throw std::runtime_error(path_ + ": joint count changed within the run");
     if (!spool_ && !(spool_ = std::fopen(spool_path_.c_str(), "w+b"))) throw std::runtime_error(spool_path_ + ": cannot write");
     std::vector<float> row;
-    row.reserve(std::size_t(2 + kParams + 5 * J));
-    row.push_back(float(p.detection.track_id)), row.push_back(float(frame.index));
-    const BodyParams& c = p.params;
-    put(row, c.global_orient), put(row, c.body_pose), put(row, c.left_hand_pose), put(row, c.right_hand_pose);
-    put(row, c.jaw_pose), put(row, c.betas), put(row, c.expression);
-    row.push_back(float(p.image_scale)), put(row, p.image_translation), put(row, p.transl);
-    put(row, p.joints_3d), put(row, p.joints_2d);  // row-major: per joint (x, y, z), (x, y)
+    row.reserve(row_width(std::size_t(J)));
+    for (const Column& c : kColumns) {
+      const Eigen::VectorXf v = c.get(frame, p);
+      row.insert(row.end(), v.data(), v.data() + v.size());
+    }
     if (std::fwrite(row.data(), sizeof(float), row.size(), spool_) != row.size())
       throw std::runtime_error(spool_path_ + ": cannot write");
     ++rows_;
@@ -50,7 +82,7 @@ void TracksWriter::write(const FrameResult& frame) {
 
 void TracksWriter::finish() {
   if (!spool_) return;  // no one tracked: no file
-  const std::size_t width = std::size_t(2 + kParams + 5 * joints_), N = std::size_t(rows_);
+  const std::size_t J = std::size_t(joints_), width = row_width(J), N = std::size_t(rows_);
   std::vector<float> rows(width * N);
   std::rewind(spool_);
   if (std::fread(rows.data(), sizeof(float), rows.size(), spool_) != rows.size())
@@ -66,21 +98,18 @@ void TracksWriter::finish() {
   });
   std::map<std::string, formats::NpzEntry> npz;
   std::size_t column = 0;
-  auto take = [&](const std::string& key, std::vector<std::size_t> shape, std::size_t count, bool integer = false) {
-    shape.insert(shape.begin(), N);
-    formats::NpzEntry e{shape, {}, !integer, integer};
+  for (const Column& c : kColumns) {
+    std::vector<std::size_t> shape{N};
+    if (c.per_joint) shape.push_back(J);
+    if (c.per_joint || c.width > 1) shape.push_back(c.width);
+    const std::size_t count = values(c, J);
+    formats::NpzEntry e{shape, {}, !c.integer, c.integer};
     e.values.reserve(N * count);
     for (std::size_t r : order)
       for (std::size_t i = 0; i < count; ++i) e.values.push_back(double(rows[r * width + column + i]));
-    npz[key] = std::move(e);
+    npz[c.key] = std::move(e);
     column += count;
-  };
-  const std::size_t J = std::size_t(joints_);
-  take("person_id", {}, 1, true), take("frame", {}, 1, true);
-  take("global_orient", {3}, 3), take("body_pose", {63}, 63), take("left_hand_pose", {45}, 45);
-  take("right_hand_pose", {45}, 45), take("jaw_pose", {3}, 3), take("betas", {10}, 10), take("expression", {10}, 10);
-  take("image_scale", {}, 1), take("image_translation", {2}, 2), take("transl", {3}, 3);
-  take("joints_3d", {J, 3}, 3 * J), take("joints_2d", {J, 2}, 2 * J);
+  }
   formats::write_npz(partial_path(path_), npz);
   commit(path_);
 }

@@ -26,8 +26,6 @@ class TracksWriter final : public FrameWriter {
   void write(const FrameResult& frame) override;
   void finish() override;
 
-  static constexpr int kParams = 3 + 63 + 45 + 45 + 3 + 10 + 10 + 1 + 2 + 3;  // + image scale, translation, transl
-
  private:
   std::string path_, spool_path_;
   std::FILE* spool_ = nullptr;

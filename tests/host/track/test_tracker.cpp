@@ -48,6 +48,13 @@ TEST(Tracker, KeepsIdsOfTwoPeopleWhoCrossEachOther) {
   }
 }
 
+void frames_without_anyone(Tracker& tracker, int frames) {
+  for (int f = 0; f < frames; ++f) {
+    std::vector<PersonDetection> none;
+    tracker.assign(none);
+  }
+}
+
 TEST(Tracker, SurvivesAShortOcclusionAndEndsALongOne) {
   TrackerOptions options;
   options.max_missed = 10;
@@ -61,17 +68,11 @@ TEST(Tracker, SurvivesAShortOcclusionAndEndsALongOne) {
     tracker.assign(people);
     EXPECT_EQ(people[0].track_id, id);
   }
-  for (int f = 4; f < 10; ++f) {
-    people.clear();
-    tracker.assign(people);
-  }
+  frames_without_anyone(tracker, 6);  // frames 4..9
   people = {person(100 + 4.0 * 10, 50, 60, 160)};
   tracker.assign(people);
   EXPECT_EQ(people[0].track_id, id) << "a 6-frame occlusion keeps the id";
-  for (int f = 11; f < 23; ++f) {
-    people.clear();
-    tracker.assign(people);
-  }
+  frames_without_anyone(tracker, 12);  // frames 11..22
   people = {person(100 + 4.0 * 23, 50, 60, 160)};
   tracker.assign(people);
   EXPECT_NE(people[0].track_id, id) << "a 12-frame absence (limit 10) starts a new track";
