@@ -2,7 +2,8 @@
 # Installs, builds and runs the whole test suite (with the Khronos validation
 # layer required; kernel tests also at llvmpipe subgroup sizes 4 and 16; the
 # 795-frame soak; the suite again in an ASan + UBSan build; the file readers'
-# libFuzzer harnesses for a short run). About an hour on 2 cores.
+# libFuzzer harnesses for a short run; the exports loaded by Blender and the
+# Khronos glTF validator). About an hour on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -20,5 +21,20 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+# The clients the export tests load vkmocap's files with: Blender (headless)
+# and the Khronos glTF validator (npm, into build/test-tools/).
+if ! command -v blender > /dev/null; then
+  echo "test: installing blender"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends blender
+fi
+if [ ! -d build/test-tools/node_modules/gltf-validator ]; then
+  echo "test: installing gltf-validator (npm) into build/test-tools"
+  mkdir -p build/test-tools
+  npm install --prefix build/test-tools --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10
+fi
+export VKMOCAP_REQUIRE_TEST_TOOLS=1
 cd build
 ctest --output-on-failure -j1

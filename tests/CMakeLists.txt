@@ -57,7 +57,7 @@ endforeach()
 
 add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/regress/test_hand_wrist.cpp host/integrate/test_integration.cpp host/integrate/test_wrist.cpp host/render/test_renderer.cpp
   host/detect/test_detection.cpp host/fit/test_fitting.cpp host/face/test_face.cpp host/io/test_frame_source.cpp
-  host/track/test_tracker.cpp host/smooth/test_smoothing.cpp vulkan_test.cpp)
+  host/track/test_tracker.cpp host/smooth/test_smoothing.cpp host/animation/test_animation.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_pipeline_tests PRIVATE vkmocap_host GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -125,6 +125,14 @@ set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 add_test(NAME cli_video_motion COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/video_motion.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/video_motion)
 set_tests_properties(cli_video_motion PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# Animation export (glb, bvh, fbx), loaded by the Khronos glTF validator and
+# by Blender headless, which the test command installs (test-tools/: npm).
+add_test(NAME cli_animation_export COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/animation_export.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/animation_export
+  ${PROJECT_BINARY_DIR}/test-tools)
+set_tests_properties(cli_animation_export PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" SKIP_RETURN_CODE 77
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on

@@ -10,6 +10,7 @@
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
+#include "host/animation/exporter.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
 #include "host/cli/interrupt.hpp"
@@ -33,7 +34,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
-  std::string input, out = "out", boxes, keypoints, integration = "copy-paste";
+  std::string input, out = "out", boxes, keypoints, integration = "copy-paste", export_formats;
   host::detect::DetectorOptions detector;
   host::PipelineFiles files;
   int start_frame = 0, end_frame = -1;
@@ -93,6 +94,17 @@ namespace {
 int run(const GlobalOptions& global, const RunArgs& a) {
   host::io::FrameSource source(a.input, a.start_frame, a.end_frame);  // unreadable input: clear error first
   host::io::make_output_folder(a.out);
+  const bool sequence = (source.is_video() || source.frame_count() > 1) && !a.independent_frames;
+  if (!a.export_formats.empty()) {
+    try {
+      host::animation::parse_formats(a.export_formats);
+    } catch (const std::invalid_argument& e) {
+      throw host::io::UsageError(std::string("--export: ") + e.what());
+    }
+    if (!sequence)
+      throw host::io::UsageError("--export needs a video or a folder of frames with tracking (not a single image, "
+                                 "not --independent-frames)");
+  }
   Context ctx(context_options(global));
   host::PipelineOptions options = a.options;
   options.integration = a.integration;
@@ -136,9 +148,8 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   int frames = 0;
   const bool show_progress = source.is_video() || source.frame_count() > 1;
-  const bool sequence = show_progress && !a.independent_frames;
   const double fps = source.is_video() && source.fps() > 0 ? source.fps() : 30.0;
-  if (sequence) writers.push_back(std::make_unique<host::io::TracksWriter>(a.out, source.stem()));
+  if (sequence) writers.push_back(std::make_unique<host::io::TracksWriter>(a.out, source.stem(), fps));
   std::unique_ptr<host::smooth::WindowSmoother> window;
   if (sequence && options.smooth == host::smooth::SmoothLevel::offline)
     window = std::make_unique<host::smooth::WindowSmoother>(std::max(2, int(std::lround(0.1 * fps))));
@@ -209,7 +220,17 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::cerr << "\n";
   }
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
-  return finish_status(source, frames);
+  const int status = finish_status(source, frames);
+  if (!a.export_formats.empty() && frames > 0 && !InterruptGuard::received()) {
+    const fs::path tracks = fs::path(a.out) / (source.stem() + "_tracks.npz");
+    if (!fs::is_regular_file(tracks)) {
+      std::cerr << "vkmocap: error: --export: no one was tracked in " << a.input << ", nothing to export\n";
+      return status == kOk ? kRuntimeError : status;
+    }
+    const int exported = export_animation(tracks.string(), a.files.smplx_model, a.export_formats, a.out);
+    return status == kOk ? exported : status;
+  }
+  return status;
 }
 
 }  // namespace
@@ -273,6 +294,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--smooth-beta", a->options.smooth_beta,
                   "how fast the cut-off rises with speed (higher: less lag in fast motion; default: the level's)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--export", a->export_formats,
+                  "videos and folders: also write each tracked person's animation (glb, bvh and/or fbx, "
+                  "comma-separated; fbx through Blender): <stem>_person<ID>.<format>, as `vkmocap export` does");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

@@ -38,6 +38,12 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global);
 Command add_infer_command(CLI::App& app, const GlobalOptions& global);
 Command add_detect_command(CLI::App& app, const GlobalOptions& global);
 Command add_wrist_command(CLI::App& app, const GlobalOptions& global);
+Command add_export_command(CLI::App& app, const GlobalOptions& global);
+
+// The export stage over a per-track file (`vkmocap export`, `run --export`):
+// `formats` as "glb,bvh,fbx"; `out_dir` empty: beside the tracks file.
+int export_animation(const std::string& tracks_path, const std::string& smplx_model, const std::string& formats,
+                     const std::string& out_dir);
 
 // The exit code of a command that read `frames` frames from `source`: 128 +
 // the signal after an interrupt (InterruptGuard); 0 only when every requested

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
       add_infer_command(app, global),
       add_detect_command(app, global),
       add_wrist_command(app, global),
+      add_export_command(app, global),
   };
 
   try {

@@ -53,9 +53,10 @@ std::size_t row_width(std::size_t joints) {
 
 }  // namespace
 
-TracksWriter::TracksWriter(std::string out_dir, std::string stem)
+TracksWriter::TracksWriter(std::string out_dir, std::string stem, double fps)
     : path_((std::filesystem::path(out_dir) / (stem + "_tracks.npz")).string()),
-      spool_path_((std::filesystem::path(out_dir) / (stem + "_tracks.partial.rows")).string()) {}
+      spool_path_((std::filesystem::path(out_dir) / (stem + "_tracks.partial.rows")).string()),
+      fps_(fps) {}
 
 TracksWriter::~TracksWriter() {
   if (spool_) std::fclose(spool_), std::filesystem::remove(spool_path_);
@@ -110,6 +111,7 @@ void TracksWriter::finish() {
     npz[c.key] = std::move(e);
     column += count;
   }
+  npz["fps"] = formats::NpzEntry{{}, {fps_}};
   formats::write_npz(partial_path(path_), npz);
   commit(path_);
 }

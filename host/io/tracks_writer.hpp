@@ -7,7 +7,7 @@
 // Keys: person_id, frame (int64, N); global_orient (N,3), body_pose (N,63),
 // left_hand_pose, right_hand_pose (N,45), jaw_pose (N,3), betas (N,10),
 // expression (N,10), image_scale (N), image_translation (N,2), transl (N,3), joints_3d
-// (N,J,3, metres), joints_2d (N,J,2, pixels): float32, as in <frame>.npz.
+// (N,J,3, metres), joints_2d (N,J,2, pixels): float32, as in <frame>.npz; fps (float64 scalar).
 // Rows are spooled to a file as frames come (memory stays flat over a long
 // video) and gathered into the .npz by finish(); no file when no one was tracked.
 #include <cstdio>
@@ -20,8 +20,8 @@ namespace vkm::host::io {
 
 class TracksWriter final : public FrameWriter {
  public:
-  // `stem`: the sequence's name (the video's or folder's stem).
-  TracksWriter(std::string out_dir, std::string stem);
+  // `stem`: the sequence's name (the video's or folder's stem); `fps`: its frame rate (written as `fps`).
+  TracksWriter(std::string out_dir, std::string stem, double fps);
   ~TracksWriter() override;
   void write(const FrameResult& frame) override;
   void finish() override;
@@ -31,6 +31,7 @@ class TracksWriter final : public FrameWriter {
   std::FILE* spool_ = nullptr;
   long rows_ = 0;
   int joints_ = -1;
+  double fps_ = 0;
 };
 
 }  // namespace vkm::host::io

@@ -1,0 +1,102 @@
+#include "host/animation/track_motion.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "models/formats/npz.hpp"
+
+namespace vkm::host::animation {
+namespace {
+
+struct Reader {
+  const std::string& path;
+  const formats::NpzFile& npz;
+  std::size_t rows = 0;
+
+  [[noreturn]] void fail(const std::string& what) const { throw formats::FormatError(path + ": " + what); }
+
+  // Key `key` with `rows` rows of `width` values each (width 1: a column).
+  const formats::NpyArray& column(const char* key, std::size_t width) const {
+    auto it = npz.find(key);
+    if (it == npz.end()) fail(std::string("no '") + key + "' array (is this a vkmocap <stem>_tracks.npz?)");
+    const formats::NpyArray& a = it->second;
+    if (a.values.size() != rows * width || a.dim(0) != rows)
+      fail(std::string("'") + key + "' should hold " + std::to_string(rows) + " rows of " + std::to_string(width) +
+           " values");
+    for (double v : a.values)
+      if (!std::isfinite(v)) fail(std::string("'") + key + "' holds a value that is not finite");
+    return a;
+  }
+
+  template <int N>
+  Eigen::Matrix<float, N, 1> row(const formats::NpyArray& a, std::size_t r) const {
+    Eigen::Matrix<float, N, 1> v;
+    for (int i = 0; i < N; ++i) v[i] = float(a.values[r * N + std::size_t(i)]);
+    return v;
+  }
+};
+
+}  // namespace
+
+TracksFile read_tracks(const std::string& path) {
+  const formats::NpzFile npz = formats::read_npz(path);
+  Reader in{path, npz};
+  auto id_it = npz.find("person_id");
+  if (id_it == npz.end()) in.fail("no 'person_id' array (is this a vkmocap <stem>_tracks.npz?)");
+  in.rows = id_it->second.values.size();
+  TracksFile file;
+  auto fps_it = npz.find("fps");
+  if (fps_it == npz.end() || fps_it->second.values.size() != 1 || !(fps_it->second.values[0] > 0) ||
+      !std::isfinite(fps_it->second.values[0]))
+    in.fail("no positive 'fps' (files from before vkmocap wrote it: run the video again)");
+  file.fps = fps_it->second.values[0];
+  const auto& ids = in.column("person_id", 1);
+  const auto& frames = in.column("frame", 1);
+  const auto& global_orient = in.column("global_orient", 3);
+  const auto& body_pose = in.column("body_pose", 63);
+  const auto& left_hand = in.column("left_hand_pose", 45);
+  const auto& right_hand = in.column("right_hand_pose", 45);
+  const auto& jaw = in.column("jaw_pose", 3);
+  const auto& betas = in.column("betas", 10);
+  const auto& expression = in.column("expression", 10);
+  const auto& transl = in.column("transl", 3);
+  auto joints_it = npz.find("joints_3d");
+  if (joints_it == npz.end() || joints_it->second.shape.size() != 3 || joints_it->second.dim(2) != 3)
+    in.fail("no 'joints_3d' array of shape (rows, joints, 3)");
+  const std::size_t J = joints_it->second.dim(1);
+  const auto& joints = in.column("joints_3d", J * 3);
+  for (std::size_t r = 0; r < in.rows; ++r) {
+    const double id = ids.values[r], f = frames.values[r];
+    if (id < 0 || f < 0 || id != std::floor(id) || f != std::floor(f) || id > 2e9 || f > 2e9)
+      in.fail("row " + std::to_string(r) + ": person_id and frame must be whole numbers >= 0");
+    if (file.tracks.empty() || file.tracks.back().person_id != int(id)) {
+      if (!file.tracks.empty() && file.tracks.back().person_id > int(id))
+        in.fail("rows are not sorted by person_id");
+      file.tracks.push_back({int(id), {}});
+    }
+    TrackMotion& t = file.tracks.back();
+    if (!t.frames.empty() && t.frames.back().frame >= int(f))
+      in.fail("person " + std::to_string(int(id)) + ": frames out of order or repeated at frame " +
+              std::to_string(int(f)));
+    TrackFrame tf;
+    tf.frame = int(f);
+    tf.params.body_pose_72.setZero();  // what integration alone uses
+    tf.params.right_wrist_local.setIdentity();
+    tf.params.left_wrist_local.setIdentity();
+    tf.params.global_orient = in.row<3>(global_orient, r);
+    tf.params.body_pose = in.row<63>(body_pose, r);
+    tf.params.left_hand_pose = in.row<45>(left_hand, r);
+    tf.params.right_hand_pose = in.row<45>(right_hand, r);
+    tf.params.jaw_pose = in.row<3>(jaw, r);
+    tf.params.betas = in.row<10>(betas, r);
+    tf.params.expression = in.row<10>(expression, r);
+    tf.transl = in.row<3>(transl, r).cast<double>();
+    tf.joints_3d.resize(Eigen::Index(J), 3);
+    for (std::size_t j = 0; j < J; ++j)
+      for (int c = 0; c < 3; ++c) tf.joints_3d(Eigen::Index(j), c) = joints.values[(r * J + j) * 3 + std::size_t(c)];
+    t.frames.push_back(std::move(tf));
+  }
+  return file;
+}
+
+}  // namespace vkm::host::animation
