@@ -29,7 +29,8 @@ struct PersonResult {
   std::optional<Estimates> estimates;  // the regression modules' output (none without checkpoints)
   Eigen::Vector3f body_camera;        // (s, tx, ty) in crop terms
   BodyParams params;
-  smplx::RowMatrix<float> vertices;   // V x 3, image coordinates (x, y pixels; z relative depth)
+  smplx::RowMatrix<float> vertices;   // V x 3, image coordinates (x, y pixels; z relative depth): what the overlay draws
+  smplx::RowMatrix<float> vertices_model;  // V x 3, model space (metres, camera-aligned, as joints_3d)
   smplx::RowMatrix<float> joints_3d;  // OpenPose order (118), model space (metres, camera-aligned)
   smplx::RowMatrix<float> joints_2d;  // OpenPose order, image pixels
   double fit_error_px = -1;           // optimisation: mean 2D keypoint error after the fit (-1: not fitted)

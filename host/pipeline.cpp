@@ -61,6 +61,7 @@ void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b, 
   const Eigen::Vector2d tl(r.body_crop.top_left.x, r.body_crop.top_left.y);
   using regress::CameraModel;
   r.vertices = regress::crop_to_image(regress::camera_to_crop(out.vertices[b], r.body_camera, CameraModel::body), ratio, tl);
+  r.vertices_model = out.vertices[b];
   r.joints_3d.resize(Eigen::Index(openpose.size()), 3);
   for (std::size_t k = 0; k < openpose.size(); ++k) r.joints_3d.row(Eigen::Index(k)) = out.joints[b].row(openpose[k]);
   r.joints_2d =

@@ -9,5 +9,8 @@ layout(push_constant) uniform Params { float width, height, z_near, z_far; } p;
 void main() {
   const float depth = (position.z - p.z_near) / max(p.z_far - p.z_near, 1e-6);
   gl_Position = vec4(2.0 * position.x / p.width - 1.0, 2.0 * position.y / p.height - 1.0, clamp(depth, 0.0, 1.0), 1.0);
-  shade = 0.35 + 0.65 * abs(normalize(normal).z);  // lit from the camera
+  // Lit from the camera: |n.z| / |n|, with a division and sqrt() rather than
+  // normalize(): LLVM 15 crashes compiling lavapipe's 16-wide vertex code for
+  // the reciprocal square root on some AVX-512 CPUs (AMD Zen 5).
+  shade = 0.35 + 0.65 * abs(normal.z) / max(sqrt(dot(normal, normal)), 1e-12);
 }

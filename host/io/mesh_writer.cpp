@@ -50,9 +50,18 @@ MeshWriter::MeshWriter(const std::string& out_dir, MeshFaces faces)
 
 void MeshWriter::write(const FrameResult& frame) {
   for (std::size_t i = 0; i < frame.people.size(); ++i) {
-    const MeshVertices v = frame.people[i].vertices.cast<double>();
-    const std::string base = (std::filesystem::path(dir_) / (frame.name + "_person" + std::to_string(i))).string();
-    write_obj(base + ".obj", v, faces_, "SMPL-X mesh from vkmocap, image coordinates (x, y pixels, z relative depth)");
+    const PersonResult& p = frame.people[i];
+    // Metres, y up, the camera at the origin looking down -z: E (v + transl), E = diag(1, -1, -1),
+    // the frame the animation exports use (host/animation/animated_body.hpp).
+    MeshVertices v = p.vertices_model.cast<double>();
+    v.rowwise() += p.transl.transpose();
+    v.col(1) *= -1;
+    v.col(2) *= -1;
+    // Tracked people by their id, others by their place in the frame.
+    const std::string who = "_person" + std::to_string(p.detection.track_id >= 0 ? std::size_t(p.detection.track_id) : i);
+    const std::string base = (std::filesystem::path(dir_) / (frame.name + who)).string();
+    write_obj(base + ".obj", v, faces_,
+              "SMPL-X mesh from vkmocap: metres, y up, camera at the origin looking down -z ((x, -y, -z) of the camera frame)");
     write_ply(base + ".ply", v, faces_);
   }
 }

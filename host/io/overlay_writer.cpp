@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 
 #include "host/io/atomic_file.hpp"
@@ -24,7 +25,15 @@ void OverlayWriter::write(const FrameResult& frame) {
   if (!source_.is_video()) return;
   if (!video_.isOpened()) {
     video_path_ = (fs::path(dir_) / (source_.stem() + ".mp4")).string();
-    video_.open(partial_path(video_path_), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), source_.fps(), picture.size());
+    // H.264 (what browsers and phones play) where OpenCV's FFmpeg has an
+    // encoder for it, else MPEG-4 Part 2, which every FFmpeg build can write.
+    const double fps = source_.fps() > 0 ? source_.fps() : 30.0;
+    video_.open(partial_path(video_path_), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, picture.size());
+    if (!video_.isOpened()) {
+      std::cerr << "vkmocap: note: no H.264 encoder in this OpenCV/FFmpeg; " << video_path_
+                << " is MPEG-4 Part 2 (mp4v), which browsers may not play\n";
+      video_.open(partial_path(video_path_), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, picture.size());
+    }
   }
   if (video_.isOpened()) video_.write(picture);
 }

@@ -90,7 +90,7 @@ def reference_joints(tracks, m, tag):
 # 1. A short clip, exported in all three formats.
 clip = os.path.join(work, "clip")
 r = run("run", "--input", os.path.join(samples, "vtest.avi"), "--end-frame", "11", "--integration", "optimize",
-        "--no-overlay", "--smplx", model, "--out", clip, "--export", "glb,bvh,fbx")
+        "--no-overlay", "--smplx", model, "--out", clip, "--export", "glb,bvh,fbx", "--save-mesh")
 print(r.stderr.strip().splitlines()[-6:])
 tracks = np.load(os.path.join(clip, "vtest_tracks.npz"))
 fps = float(tracks["fps"])
@@ -138,6 +138,17 @@ print("Blender bone heads vs vkmocap's SMPL-X joints of the exported motion, wor
                                                              worst["fbx"] * 1e3))
 print("one shape per track vs the run's per-frame joints (body joints): %.1f mm" % (shape_gap * 1e3))
 assert shape_gap < 0.05, shape_gap
+
+# --save-mesh writes the same frame: metres, y up; the mesh holds the exported skeleton.
+for p in exported[:2]:
+    m = tracks["person_id"] == p
+    f = int(tracks["frame"][m][3])
+    v = np.array([[float(x) for x in line.split()[1:4]] for line in
+                  open(os.path.join(clip, "mesh", "vtest_%06d_person%d.obj" % (f, p))) if line.startswith("v ")])
+    joints = reference_joints(tracks, m, "mesh%d" % p)[3]
+    assert 1.0 < v[:, 1].max() - v[:, 1].min() < 2.3, v[:, 1].ptp()  # a person's height, upright
+    assert (joints.min(0) > v.min(0) - 0.02).all() and (joints.max(0) < v.max(0) + 0.02).all(), (joints, v.min(0), v.max(0))
+    assert joints[15, 1] > joints[0, 1] + 0.3  # head above pelvis: y up
 
 # `vkmocap export` from the finished run equals what --export wrote.
 again = os.path.join(work, "again")
