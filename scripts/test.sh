@@ -35,6 +35,6 @@ if [ ! -d build/test-tools/node_modules/gltf-validator ]; then
   mkdir -p build/test-tools
   npm install --prefix build/test-tools --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10
 fi
-export VKMOCAP_REQUIRE_TEST_TOOLS=1
+export VKMOCAP_REQUIRE_TEST_TOOLS=1 VKMOCAP_TEST_TOOLS=$PWD/build/test-tools
 cd build
 ctest --output-on-failure -j1

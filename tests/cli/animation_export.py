@@ -11,8 +11,8 @@ pass equal to the smplx package) after the documented transform
 the face stage gives expression morph targets. Bad inputs: clear messages,
 exit codes, nothing half-written.
 Usage: animation_export.py VKMOCAP MODEL WORKDIR TOOLS_DIR
-(TOOLS_DIR holds node_modules/gltf-validator; Blender is `blender` on the
-PATH. Without them the test is skipped (exit 77) unless
+(TOOLS_DIR, or $VKMOCAP_TEST_TOOLS, holds node_modules/gltf-validator;
+Blender is `blender` on the PATH. Without them the test is skipped (exit 77) unless
 VKMOCAP_REQUIRE_TEST_TOOLS=1, which the test command sets.)"""
 import glob
 import json
@@ -24,6 +24,7 @@ import sys
 import numpy as np
 
 vkmocap, model, work, tools = sys.argv[1:5]
+tools = os.environ.get("VKMOCAP_TEST_TOOLS", tools)  # the test command's (one copy for both builds)
 here = os.path.dirname(os.path.abspath(__file__))
 samples = "/usr/share/doc/opencv-doc/examples/data"
 validator_env = dict(os.environ, NODE_PATH=os.path.join(tools, "node_modules"))
