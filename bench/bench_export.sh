@@ -28,10 +28,30 @@ if command -v blender > /dev/null; then
   if [ -n "${RENDER:-}" ]; then
     mkdir -p "$RENDER"
     focal=$(/usr/bin/python3 -c "import numpy as np; print(float(np.load('$work/run/vtest_$(printf %06d $((frames / 2))).npz')['focal_px'][0]))")
-    blender -b --factory-startup --python "$(dirname "$0")/../scripts/blender/render_animation.py" -- 10 $((frames / 2)) \
+    blender -b --factory-startup --python-exit-code 1 --python "$(dirname "$0")/../scripts/blender/render_animation.py" -- 10 $((frames / 2)) \
         768 576 "$focal" "$RENDER/vtest_blender" "$work/gb"/*.glb > "$RENDER/render.log" 2>&1
-    cp "$work/run/vtest_tracks.npz" "$RENDER/"
-    echo "rendered $RENDER/vtest_blender_camera.png and _side.png"
+    # The video frame itself: the left half of a one-frame run's side-by-side overlay.
+    "$build/vkmocap" run --input "$video" --start-frame $((frames / 2)) --end-frame $((frames / 2)) \
+        --integration optimize --out "$work/frame" > /dev/null 2>&1
+    /usr/bin/python3 - "$work/frame/overlay/vtest_$(printf %06d $((frames / 2))).png" "$RENDER" <<'PY'
+import sys
+from PIL import Image
+overlay, out = sys.argv[1], sys.argv[2]
+both = Image.open(overlay).convert("RGB")
+frame = both.crop((0, 0, both.width // 2, both.height))
+camera = Image.open(out + "/vtest_blender_camera.png").convert("RGBA")
+side = Image.open(out + "/vtest_blender_side.png").convert("RGBA")
+over = frame.convert("RGBA")
+over.alpha_composite(camera)
+white = Image.new("RGBA", side.size, (255, 255, 255, 255))
+white.alpha_composite(side)
+picture = Image.new("RGB", (frame.width * 3, frame.height))
+picture.paste(frame, (0, 0))
+picture.paste(over.convert("RGB"), (frame.width, 0))
+picture.paste(white.convert("RGB"), (2 * frame.width, 0))
+picture.save(out + "/export_blender_vtest.png")
+PY
+    echo "rendered $RENDER/export_blender_vtest.png (the frame, Blender's render from the video's camera over it, a side view)"
   fi
 else
   echo "fbx: skipped (no Blender)"

@@ -23,7 +23,14 @@ scene = bpy.context.scene
 scene.render.fps = max(1, round(fps))
 scene.render.fps_base = scene.render.fps / fps
 for path in args[6:]:
+    before = set(scene.objects)
     bpy.ops.import_scene.gltf(filepath=path)
+    added = [o for o in scene.objects if o not in before]
+    # A person not seen at this frame is not drawn (Blender would hold their first or last pose).
+    ranges = [o.animation_data.action.frame_range for o in added if o.animation_data and o.animation_data.action]
+    if ranges and not any(a - 0.5 <= frame <= b + 0.5 for a, b in ranges):
+        for o in added:
+            o.hide_render = True
 scene.frame_set(frame)
 
 # Blender's frame is z up: the export frame's (x, y, z) is Blender's (x, -z, y).
@@ -56,6 +63,7 @@ for o in meshes:
 scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
 scene.cycles.samples = 16
+scene.cycles.use_denoising = False  # Debian builds Cycles without OpenImageDenoise
 scene.render.film_transparent = True
 scene.render.resolution_x, scene.render.resolution_y = width, height
 scene.render.image_settings.file_format = "PNG"
@@ -68,7 +76,7 @@ bpy.ops.render.render(write_still=True)
 centre = Vector((0, 0, 0))
 bones = []
 for o in scene.objects:
-    if o.type == "ARMATURE":
+    if o.type == "ARMATURE" and not o.hide_render:
         for b in o.pose.bones:
             bones.append(o.matrix_world @ b.head)
 for b in bones:
