@@ -130,6 +130,23 @@ std::vector<PersonResult> Pipeline::estimate(const cv::Mat& image, std::vector<P
   return results;
 }
 
+std::vector<smplx::RowMatrix<float>> Pipeline::openpose_joints(const std::vector<BodyParams>& params) const {
+  static const std::vector<int> openpose = smplx::openpose_joint_map(false);
+  std::vector<smplx::RowMatrix<float>> joints;
+  constexpr std::size_t kChunk = 32;  // bodies per forward pass: bounded memory
+  for (std::size_t first = 0; first < params.size(); first += kChunk) {
+    std::vector<PersonResult> people(std::min(kChunk, params.size() - first));
+    for (std::size_t k = 0; k < people.size(); ++k) people[k].params = params[first + k];
+    const smplx::Output<float> out = skin(people, true);
+    for (std::size_t k = 0; k < people.size(); ++k) {
+      smplx::RowMatrix<float> j(Eigen::Index(openpose.size()), 3);
+      for (std::size_t i = 0; i < openpose.size(); ++i) j.row(Eigen::Index(i)) = out.joints[k].row(openpose[i]);
+      joints.push_back(std::move(j));
+    }
+  }
+  return joints;
+}
+
 void Pipeline::pose(std::vector<PersonResult>& people, cv::Size image_size, StageTimer& timer) const {
   if (people.empty()) return;
   ScopedStage s(timer, "skinning");

@@ -70,6 +70,9 @@ class Pipeline {
                                      std::optional<SequenceTime> time = std::nullopt);
   void pose(std::vector<PersonResult>& people, cv::Size image_size, StageTimer& timer) const;
   const smplx::ModelData<float>& model() const { return model_f_; }
+  // The model's points in OpenPose order (118 x 3, model space, as joints_3d)
+  // for each parameter set: what the per-track file re-poses with one shape.
+  std::vector<smplx::RowMatrix<float>> openpose_joints(const std::vector<BodyParams>& params) const;
 
  private:
   smplx::Model model_;

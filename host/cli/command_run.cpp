@@ -149,7 +149,9 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   int frames = 0;
   const bool show_progress = source.is_video() || source.frame_count() > 1;
   const double fps = source.is_video() && source.fps() > 0 ? source.fps() : 30.0;
-  if (sequence) writers.push_back(std::make_unique<host::io::TracksWriter>(a.out, source.stem(), fps));
+  if (sequence)
+    writers.push_back(std::make_unique<host::io::TracksWriter>(
+        a.out, source.stem(), fps, [&pipeline](const std::vector<host::BodyParams>& p) { return pipeline.openpose_joints(p); }));
   std::unique_ptr<host::smooth::WindowSmoother> window;
   if (sequence && options.smooth == host::smooth::SmoothLevel::offline)
     window = std::make_unique<host::smooth::WindowSmoother>(std::max(2, int(std::lround(0.1 * fps))));

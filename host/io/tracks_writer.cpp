@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <numeric>
+#include <string_view>
 #include <stdexcept>
 #include <vector>
 
@@ -51,12 +52,28 @@ std::size_t row_width(std::size_t joints) {
   return w;
 }
 
+// Where column `key` starts in a row.
+std::size_t offset(const char* key, std::size_t joints) {
+  std::size_t o = 0;
+  for (const Column& c : kColumns) {
+    if (std::string_view(c.key) == key) return o;
+    o += values(c, joints);
+  }
+  throw std::logic_error(std::string("tracks file: no column ") + key);
+}
+
+template <int N>
+Eigen::Matrix<float, N, 1> read(const float* row, std::size_t at) {
+  return Eigen::Map<const Eigen::Matrix<float, N, 1>>(row + at);
+}
+
 }  // namespace
 
-TracksWriter::TracksWriter(std::string out_dir, std::string stem, double fps)
+TracksWriter::TracksWriter(std::string out_dir, std::string stem, double fps, Reposer repose)
     : path_((std::filesystem::path(out_dir) / (stem + "_tracks.npz")).string()),
       spool_path_((std::filesystem::path(out_dir) / (stem + "_tracks.partial.rows")).string()),
-      fps_(fps) {}
+      fps_(fps),
+      repose_(std::move(repose)) {}
 
 TracksWriter::~TracksWriter() {
   if (spool_) std::fclose(spool_), std::filesystem::remove(spool_path_);
@@ -97,6 +114,7 @@ void TracksWriter::finish() {
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return rows[a * width] < rows[b * width] || (rows[a * width] == rows[b * width] && rows[a * width + 1] < rows[b * width + 1]);
   });
+  one_shape_per_track(rows, order);
   std::map<std::string, formats::NpzEntry> npz;
   std::size_t column = 0;
   for (const Column& c : kColumns) {
@@ -114,6 +132,55 @@ void TracksWriter::finish() {
   npz["fps"] = formats::NpzEntry{{}, {fps_}};
   formats::write_npz(partial_path(path_), npz);
   commit(path_);
+}
+
+void TracksWriter::one_shape_per_track(std::vector<float>& rows, const std::vector<std::size_t>& order) const {
+  const std::size_t J = std::size_t(joints_), width = row_width(J);
+  const std::size_t betas = offset("betas", J), joints_3d = offset("joints_3d", J), joints_2d = offset("joints_2d", J);
+  const std::size_t transl = offset("transl", J), scale = offset("image_scale", J), translation = offset("image_translation", J);
+  for (std::size_t first = 0; first < order.size();) {
+    // One person's rows: order[first, last).
+    std::size_t last = first;
+    while (last < order.size() && rows[order[last] * width] == rows[order[first] * width]) ++last;
+    Eigen::Matrix<double, 10, 1> mean = Eigen::Matrix<double, 10, 1>::Zero();
+    for (std::size_t k = first; k < last; ++k) mean += read<10>(&rows[order[k] * width], betas).cast<double>();
+    mean /= double(last - first);
+    std::vector<BodyParams> params;
+    for (std::size_t k = first; k < last; ++k) {
+      float* row = &rows[order[k] * width];
+      Eigen::Map<Eigen::Matrix<float, 10, 1>>(row + betas) = mean.cast<float>();
+      if (!repose_) continue;
+      BodyParams p;
+      p.body_pose_72.setZero();  // skinning reads only the SMPL-X fields below
+      p.right_wrist_local.setIdentity();
+      p.left_wrist_local.setIdentity();
+      p.global_orient = read<3>(row, offset("global_orient", J));
+      p.body_pose = read<63>(row, offset("body_pose", J));
+      p.left_hand_pose = read<45>(row, offset("left_hand_pose", J));
+      p.right_hand_pose = read<45>(row, offset("right_hand_pose", J));
+      p.jaw_pose = read<3>(row, offset("jaw_pose", J));
+      p.betas = mean.cast<float>();
+      p.expression = read<10>(row, offset("expression", J));
+      params.push_back(p);
+    }
+    if (repose_) {
+      const std::vector<smplx::RowMatrix<float>> joints = repose_(params);
+      for (std::size_t k = first; k < last; ++k) {
+        float* row = &rows[order[k] * width];
+        const smplx::RowMatrix<float>& j = joints[k - first];
+        if (std::size_t(j.rows()) != J) throw std::runtime_error(path_ + ": re-posing gave another joint count");
+        const float S = row[scale], Tx = row[translation], Ty = row[translation + 1];
+        // transl puts the mid-hip (OpenPose 8) at the depth the camera saw: keep it there.
+        row[transl + 2] += row[joints_3d + 8 * 3 + 2] - j(8, 2);
+        for (std::size_t i = 0; i < J; ++i) {
+          for (int c = 0; c < 3; ++c) row[joints_3d + i * 3 + std::size_t(c)] = j(Eigen::Index(i), c);
+          row[joints_2d + i * 2] = S * j(Eigen::Index(i), 0) + Tx;
+          row[joints_2d + i * 2 + 1] = S * j(Eigen::Index(i), 1) + Ty;
+        }
+      }
+    }
+    first = last;
+  }
 }
 
 }  // namespace vkm::host::io

@@ -10,9 +10,15 @@
 // (N,J,3, metres), joints_2d (N,J,2, pixels): float32, as in <frame>.npz; fps (float64 scalar).
 // Rows are spooled to a file as frames come (memory stays flat over a long
 // video) and gathered into the .npz by finish(); no file when no one was tracked.
+// One shape per track: finish() gives every row of a track the mean of its
+// betas and, with a Reposer, the joints that shape gives (joints_3d re-posed,
+// joints_2d by the row's weak perspective, transl's depth kept at the
+// mid-hip); the per-frame files hold the running mean known at their frame.
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "host/io/frame_writer.hpp"
 
@@ -20,8 +26,10 @@ namespace vkm::host::io {
 
 class TracksWriter final : public FrameWriter {
  public:
+  // The model's points (OpenPose order, model space) for parameter sets (Pipeline::openpose_joints).
+  using Reposer = std::function<std::vector<smplx::RowMatrix<float>>(const std::vector<BodyParams>&)>;
   // `stem`: the sequence's name (the video's or folder's stem); `fps`: its frame rate (written as `fps`).
-  TracksWriter(std::string out_dir, std::string stem, double fps);
+  TracksWriter(std::string out_dir, std::string stem, double fps, Reposer repose = {});
   ~TracksWriter() override;
   void write(const FrameResult& frame) override;
   void finish() override;
@@ -32,6 +40,9 @@ class TracksWriter final : public FrameWriter {
   long rows_ = 0;
   int joints_ = -1;
   double fps_ = 0;
+  Reposer repose_;
+
+  void one_shape_per_track(std::vector<float>& rows, const std::vector<std::size_t>& order) const;
 };
 
 }  // namespace vkm::host::io

@@ -113,8 +113,13 @@ for p in exported:
     m = tracks["person_id"] == p
     frames = tracks["frame"][m]
     reference = reference_joints(tracks, m, str(p))
-    # The run's own joints of these frames (its per-frame shape): how far one shape per track moves them.
+    # vkmocap's own joints of these frames (the per-track file) at the skeleton joints they include.
     mapped = {1: 12, 2: 17, 3: 19, 4: 21, 5: 16, 6: 18, 7: 20, 8: 0, 9: 2, 10: 5, 11: 8, 12: 1, 13: 4, 14: 7}
+    for hand, first in ((25, (20, 37, 38, 39, None, 25, 26, 27, None, 28, 29, 30, None, 34, 35, 36, None, 31, 32, 33)),
+                        (46, (21, 52, 53, 54, None, 40, 41, 42, None, 43, 44, 45, None, 49, 50, 51, None, 46, 47, 48))):
+        for i, j in enumerate(first):
+            if j is not None:
+                mapped[hand + i] = j
     run_joints = tracks["joints_3d"][m] + tracks["transl"][m][:, None, :]
     for k, j in mapped.items():
         shape_gap = max(shape_gap, float(np.abs((run_joints[:, k] @ E.T) - reference[:, j]).max()))
@@ -137,8 +142,8 @@ for p in exported:
 print("Blender bone heads vs vkmocap's SMPL-X joints of the exported motion, worst over %d people, all frames, "
       "55 joints: glb %.2f mm, bvh %.2f mm, fbx %.2f mm" % (len(exported), worst["glb"] * 1e3, worst["bvh"] * 1e3,
                                                              worst["fbx"] * 1e3))
-print("one shape per track vs the run's per-frame joints (body joints): %.1f mm" % (shape_gap * 1e3))
-assert shape_gap < 0.05, shape_gap
+print("the exported skeleton vs the per-track file's joints_3d + transl (body and hand joints): %.2f mm" % (shape_gap * 1e3))
+assert shape_gap < 0.01, shape_gap  # the per-track file holds the track's one shape too
 
 # --save-mesh writes the same frame: metres, y up; the mesh holds the exported skeleton.
 for p in exported[:2]:

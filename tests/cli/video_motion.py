@@ -72,9 +72,20 @@ for name in ("none", "default"):
             assert np.allclose(npz["transl"][k], p["transl"], atol=1e-4)
             m = (tracks["person_id"] == ids[k]) & (tracks["frame"] == f)
             assert m.sum() == 1, (f, ids[k])
-            assert np.allclose(tracks["joints_3d"][m][0], npz["joints_3d"][k], atol=1e-6)
             assert np.allclose(tracks["body_pose"][m][0], npz["body_pose"][k], atol=1e-6)
-            assert np.allclose(tracks["transl"][m][0], npz["transl"][k], atol=1e-6)
+            assert np.allclose(tracks["global_orient"][m][0], npz["global_orient"][k], atol=1e-6)
+            assert np.allclose(tracks["image_scale"][m][0], npz["image_scale"][k], atol=1e-6)
+            # One shape per track in the per-track file, its joints re-posed with it: close to
+            # the per-frame joints (running-mean shape), the mid-hip's depth kept (transl), and
+            # joints_2d still the weak perspective of joints_3d.
+            assert np.abs(tracks["joints_3d"][m][0] - npz["joints_3d"][k]).max() < 0.05
+            mid_hip = lambda d, i: d["joints_3d"][i][8] + d["transl"][i]
+            a, b = mid_hip(tracks, np.flatnonzero(m)[0]), mid_hip(npz, k)
+            assert abs(a[2] - b[2]) < 1e-4 and np.abs(a - b).max() < 0.05, (a, b)
+            assert np.allclose(tracks["joints_2d"][m][0], tracks["image_scale"][m][0] * tracks["joints_3d"][m][0][:, :2]
+                               + tracks["image_translation"][m][0], atol=1e-3)
+            assert np.allclose(npz["joints_2d"][k], npz["image_scale"][k] * npz["joints_3d"][k][:, :2]
+                               + npz["image_translation"][k], atol=1e-3)
             rows += 1
     assert rows == len(tracks["frame"]), (rows, len(tracks["frame"]))
     # Sorted by person, then frame.
@@ -83,8 +94,14 @@ for name in ("none", "default"):
     if name == "default":
         for pid in set(tracks["person_id"]):
             b = tracks["betas"][tracks["person_id"] == pid]
-            # The running mean over the track settles: the last frames barely move.
-            assert len(b) < 5 or np.abs(np.diff(b[-5:], axis=0)).max() < 0.05, (pid, b[-5:])
+            assert np.abs(b - b[0]).max() == 0, (pid, b)  # one shape per track
+            # In the per-frame files, the running mean over the track settles: the last frames barely move.
+            per_frame = []
+            for f in range(frames):
+                people = json.load(open(os.path.join(out, "vtest_%06d.json" % f)))["people"]
+                per_frame += [q["smplx"]["betas"] for q in people if q["person_id"] == pid]
+            per_frame = np.array(per_frame)
+            assert len(per_frame) < 5 or np.abs(np.diff(per_frame[-5:], axis=0)).max() < 0.05, (pid, per_frame[-5:])
 print("per frame:", figures["none"])
 print("offline  :", figures["default"])
 assert figures["default"]["jitter_pct_height"] < 0.8 * figures["none"]["jitter_pct_height"], figures
