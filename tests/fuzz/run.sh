@@ -17,7 +17,7 @@ cmake -S . -B build-fuzz -DVKMOCAP_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_
 rm -f build-fuzz-configure.log
 cmake --build build-fuzz -j"$(nproc)" > /dev/null
 C=build-fuzz/corpus
-rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames} build-fuzz/crashes
+rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames,tracks} build-fuzz/crashes
 # Seeds: valid files of each kind (small ones; libFuzzer's -max_len caps the rest).
 for f in "$SHARED"/frankmocap/*.npz "$SHARED"/smplx/*.npz; do [ -f "$f" ] && cp "$f" "$C/npz/"; done
 python3 - "$C" <<'PY'
@@ -65,9 +65,22 @@ header = b"BM" + struct.pack("<IHHI", 54 + len(pixels), 0, 0, 54)
 info = struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, len(pixels), 2835, 2835, 0, 0)
 (c / "tiny.bmp.seed").write_bytes(bytes([2, 0]) + header + info + pixels)
 PY
+# A per-track file of two people, three rows (what `vkmocap run` writes, small).
+/usr/bin/python3 - "$C/tracks/seed_tracks.npz" <<'PY'
+import sys
+import numpy as np
+n, f4 = 3, np.float32
+rng = np.random.default_rng(1)
+np.savez(sys.argv[1], person_id=np.array([0, 0, 2]), frame=np.array([0, 1, 0]), fps=np.array(10.0),
+         global_orient=rng.normal(size=(n, 3)).astype(f4), body_pose=rng.normal(size=(n, 63)).astype(f4),
+         left_hand_pose=np.zeros((n, 45), f4), right_hand_pose=np.zeros((n, 45), f4), jaw_pose=np.zeros((n, 3), f4),
+         betas=np.zeros((n, 10), f4), expression=np.zeros((n, 10), f4), transl=np.ones((n, 3), f4),
+         image_scale=np.ones(n, f4), image_translation=np.zeros((n, 2), f4),
+         joints_3d=rng.normal(size=(n, 118, 3)).astype(f4), joints_2d=rng.normal(size=(n, 118, 2)).astype(f4))
+PY
 status=0
 printf '%-22s %12s %8s %8s\n' reader executions coverage features
-for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames; do
+for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames tracks:tracks; do
   name=${h%%:*}; seeds=${h##*:}
   log=build-fuzz/fuzz_$name.log
   if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
