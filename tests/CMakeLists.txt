@@ -62,6 +62,10 @@ target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vkmocap_pipeline_tests PRIVATE vkmocap_host GTest::gtest_main nlohmann_json::nlohmann_json)
 add_test(NAME pipeline COMMAND vkmocap_pipeline_tests)
+# The Vulkan render path on lavapipe at 8 lanes (at 16 lanes LLVM 15 crashes
+# compiling graphics pipelines on some CPUs, so vkmocap draws on the host there).
+add_test(NAME renderer_vulkan_8_lanes COMMAND vkmocap_pipeline_tests --gtest_filter=Paths/RendererTest.*)
+set_tests_properties(renderer_vulkan_8_lanes PROPERTIES ENVIRONMENT "LP_NATIVE_VECTOR_WIDTH=256;${VKMOCAP_TEST_ENV}")
 set_tests_properties(pipeline PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
 add_test(NAME smplx COMMAND vkmocap_smplx_tests)

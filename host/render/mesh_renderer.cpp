@@ -7,9 +7,13 @@
 #include "compute/error.hpp"
 #include "compute/shader_library.hpp"
 #include "compute/tensor.hpp"
+#include "host/render/cpu_rasterizer.hpp"
 #include "shaders/shader_ids.hpp"
 
 #include <opencv2/imgproc.hpp>
+
+#include <cstdlib>
+#include <string>
 
 namespace vkm::host::render {
 namespace {
@@ -73,14 +77,29 @@ VkShaderModule module(VkDevice device, std::string_view name) {
 
 }  // namespace
 
+RenderPath default_render_path(const Context& ctx) {
+  if (const char* forced = std::getenv("VKMOCAP_RENDERER")) {
+    const std::string path = forced;
+    if (path == "cpu") return RenderPath::cpu;
+    if (path == "vulkan") return RenderPath::vulkan;
+    throw Error("VKMOCAP_RENDERER must be cpu or vulkan, got '" + path + "'");
+  }
+  return ctx.device().is_cpu() ? RenderPath::cpu : RenderPath::vulkan;
+}
+
 MeshRenderer::MeshRenderer(Context& ctx, int width, int height)
-    : ctx_(ctx), device_(ctx.device().handle()), width_(width), height_(height) {
+    : MeshRenderer(ctx, width, height, default_render_path(ctx)) {}
+
+MeshRenderer::MeshRenderer(Context& ctx, int width, int height, RenderPath path)
+    : ctx_(ctx), device_(ctx.device().handle()), width_(width), height_(height), path_(path) {
   if (width < 1 || height < 1) throw Error("renderer: empty frame");
+  if (path_ == RenderPath::cpu) return;
   create_targets();
   create_pipeline();
 }
 
 MeshRenderer::~MeshRenderer() {
+  if (path_ == RenderPath::cpu) return;
   vkDeviceWaitIdle(device_);
   vkDestroyPipeline(device_, pipeline_, nullptr);
   vkDestroyPipelineLayout(device_, layout_, nullptr);
@@ -201,16 +220,12 @@ void MeshRenderer::create_pipeline() {
 }
 
 cv::Mat MeshRenderer::render(const std::vector<MeshVertices>& meshes, const MeshFaces& faces) {
+  if (path_ == RenderPath::cpu) return rasterize_on_cpu(meshes, faces, width_, height_);
   // Interleaved (position, normal) per vertex; normals from the adjacent faces.
   float z_near = 1e30f, z_far = -1e30f;
   std::vector<Tensor> vertex_buffers;
   for (const MeshVertices& v : meshes) {
-    MeshVertices normals = MeshVertices::Zero(v.rows(), 3);
-    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-      Eigen::Vector3f a = v.row(faces(f, 0)), b = v.row(faces(f, 1)), c = v.row(faces(f, 2));
-      Eigen::Vector3f n = (b - a).cross(c - a);
-      for (int k = 0; k < 3; ++k) normals.row(faces(f, k)) += n.transpose();
-    }
+    const MeshVertices normals = vertex_normals(v, faces);
     std::vector<float> data(std::size_t(v.rows()) * 6);
     for (Eigen::Index i = 0; i < v.rows(); ++i) {
       for (int c = 0; c < 3; ++c) data[6 * i + c] = v(i, c), data[6 * i + 3 + c] = normals(i, c);
