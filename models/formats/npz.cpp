@@ -258,7 +258,12 @@ void write_npz(const std::string& path, const std::map<std::string, NpzEntry>& a
     }
     zip_source_t* src = zip_source_buffer(archive, bytes->data(), bytes->size(), 0);
     zip_int64_t index = src ? zip_file_add(archive, (name + ".npy").c_str(), src, ZIP_FL_OVERWRITE) : -1;
-    if (index < 0 || zip_set_file_compression(archive, zip_uint64_t(index), ZIP_CM_STORE, 0) != 0) {
+    // A fixed modification time (1 Jan 1980, noon: the zip format's first
+    // day) instead of the clock's: the same arrays give the same file, byte
+    // for byte (batch runs and re-runs compare their outputs).
+    constexpr time_t kFixedTime = 315576000;
+    if (index < 0 || zip_set_file_compression(archive, zip_uint64_t(index), ZIP_CM_STORE, 0) != 0 ||
+        zip_file_set_mtime(archive, zip_uint64_t(index), kFixedTime, 0) != 0) {
       if (src && index < 0) zip_source_free(src);
       zip_discard(archive);
       fail(path, "cannot add array " + name);
