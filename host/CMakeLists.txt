@@ -18,7 +18,8 @@ add_library(vkmocap_host STATIC
   io/frame_source.cpp io/usage_error.cpp io/atomic_file.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
   io/overlay_writer.cpp io/tracks_writer.cpp
   animation/joint_names.cpp animation/track_motion.cpp animation/animated_body.cpp animation/gltf_writer.cpp
-  animation/bvh_writer.cpp animation/blender_fbx.cpp animation/exporter.cpp)
+  animation/bvh_writer.cpp animation/blender_fbx.cpp animation/exporter.cpp
+  batch/batch_inputs.cpp batch/batch_folder.cpp batch/batch_merge.cpp)
 # The Blender script FBX export runs, built into the binary so an installed vkmocap has it.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/blender/glb_to_fbx.py)
 file(READ ${PROJECT_SOURCE_DIR}/scripts/blender/glb_to_fbx.py VKM_GLB_TO_FBX_SCRIPT)
@@ -27,7 +28,7 @@ target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_IN
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
 
 add_executable(vkmocap cli/main.cpp cli/command_devices.cpp cli/command_selfcheck.cpp cli/command_smplx.cpp
-  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_export.cpp cli/command_wrist.cpp cli/interrupt.cpp)
-target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS})
+  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_export.cpp cli/command_wrist.cpp cli/command_batch.cpp cli/interrupt.cpp)
+target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(vkmocap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -3,7 +3,8 @@
 # layer required; kernel tests also at llvmpipe subgroup sizes 4 and 16; the
 # 795-frame soak; the suite again in an ASan + UBSan build; the file readers'
 # libFuzzer harnesses for a short run; the exports loaded by Blender and the
-# Khronos glTF validator). About an hour on 2 cores.
+# Khronos glTF validator; a batch as a job array on a one-node Slurm cluster
+# the test starts itself). About an hour on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -29,6 +30,16 @@ if ! command -v blender > /dev/null; then
   [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends blender
+fi
+# A one-node Slurm cluster for the job-array test (Debian's slurm-wlm and
+# munge; the test runs its own daemons in a temporary folder, the packages'
+# services are not used).
+if ! command -v slurmctld > /dev/null || ! command -v munged > /dev/null; then
+  echo "test: installing slurm-wlm munge"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends slurm-wlm munge
 fi
 if [ ! -d build/test-tools/node_modules/gltf-validator ]; then
   echo "test: installing gltf-validator (npm) into build/test-tools"

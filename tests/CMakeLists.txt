@@ -138,6 +138,30 @@ add_test(NAME cli_animation_export COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOUR
 set_tests_properties(cli_animation_export PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" SKIP_RETURN_CODE 77
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# Batches of inputs (vkmocap batch): each input's folder as `run` writes it,
+# bad inputs failing alone, re-runs skipping finished inputs, shards and a
+# stopped-and-resumed run giving the same files byte for byte. The inputs are
+# cut from opencv-doc's vtest.avi by make_clip.
+find_package(OpenCV REQUIRED core imgcodecs videoio)
+add_executable(vkmocap_make_clip tools/make_clip.cpp)
+target_include_directories(vkmocap_make_clip PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vkmocap_make_clip PRIVATE ${OpenCV_LIBS})
+add_test(NAME cli_batch COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/batch
+  $<TARGET_FILE:vkmocap_make_clip>)
+set_tests_properties(cli_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The same batch as a Slurm job array on a real one-node cluster (Debian's
+# slurm-wlm and munge, which the test command installs; the test starts and
+# stops its own slurmctld, slurmd and munged, as root): one task requeued in
+# the middle of an input, the merge as a dependent job, the outputs equal to
+# one process's byte for byte.
+add_test(NAME cli_slurm_batch COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_batch.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch
+  $<TARGET_FILE:vkmocap_make_clip> ${PROJECT_SOURCE_DIR}/scripts/slurm)
+set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" SKIP_RETURN_CODE 77
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1200)
+
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on
 # any Vulkan object left alive), resident memory and file descriptors sampled

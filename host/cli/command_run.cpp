@@ -6,7 +6,11 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <fstream>
 #include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
@@ -16,6 +20,7 @@
 #include "host/cli/interrupt.hpp"
 #include "host/detect/holistic_detector.hpp"
 #include "host/detect/openpose_keypoints.hpp"
+#include "host/io/atomic_file.hpp"
 #include "host/io/detections_json.hpp"
 #include "host/io/frame_source.hpp"
 #include "host/io/keypoints_writer.hpp"
@@ -34,7 +39,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
-  std::string input, out = "out", boxes, keypoints, integration = "copy-paste", export_formats;
+  std::string input, out = "out", boxes, keypoints, integration = "copy-paste", export_formats, summary;
   host::detect::DetectorOptions detector;
   host::PipelineFiles files;
   int start_frame = 0, end_frame = -1;
@@ -146,7 +151,8 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       return host::render::render_overlay(f.image, f.people, pipeline.model().faces, *renderer);
     });
   const auto start = std::chrono::steady_clock::now();
-  int frames = 0;
+  int frames = 0, most_in_a_frame = 0;
+  std::set<int> tracks;  // the people of a sequence, by person_id
   const bool show_progress = source.is_video() || source.frame_count() > 1;
   const double fps = source.is_video() && source.fps() > 0 ? source.fps() : 30.0;
   if (sequence)
@@ -167,6 +173,9 @@ int run(const GlobalOptions& global, const RunArgs& a) {
       for (const auto& w : writers) w->write(result);
     }
     ++frames;
+    most_in_a_frame = std::max(most_in_a_frame, int(result.people.size()));
+    for (const host::PersonResult& r : result.people)
+      if (r.detection.track_id >= 0) tracks.insert(r.detection.track_id);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (show_progress) progress(frames, source.frame_count(), seconds);
     if (a.profile) {
@@ -222,15 +231,25 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::cerr << "\n";
   }
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
-  const int status = finish_status(source, frames);
+  int status = finish_status(source, frames);
   if (!a.export_formats.empty() && frames > 0 && !InterruptGuard::received()) {
-    const fs::path tracks = fs::path(a.out) / (source.stem() + "_tracks.npz");
-    if (!fs::is_regular_file(tracks)) {
+    const fs::path tracks_file = fs::path(a.out) / (source.stem() + "_tracks.npz");
+    if (!fs::is_regular_file(tracks_file)) {
       std::cerr << "vkmocap: error: --export: no one was tracked in " << a.input << ", nothing to export\n";
-      return status == kOk ? kRuntimeError : status;
+      if (status == kOk) status = kRuntimeError;
+    } else {
+      const int exported = export_animation(tracks_file.string(), a.files.smplx_model, a.export_formats, a.out);
+      if (status == kOk) status = exported;
     }
-    const int exported = export_animation(tracks.string(), a.files.smplx_model, a.export_formats, a.out);
-    return status == kOk ? exported : status;
+  }
+  if (!a.summary.empty()) {
+    // People: the tracks of a sequence, else the most seen in one frame.
+    const int people = tracks.empty() ? most_in_a_frame : int(tracks.size());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const nlohmann::json summary = {{"input", a.input},   {"out", a.out},         {"frames", frames},
+                                    {"people", people},   {"seconds", seconds},   {"exit_status", status}};
+    std::ofstream(host::io::partial_path(a.summary)) << summary.dump(1) << "\n";
+    host::io::commit(a.summary);
   }
   return status;
 }
@@ -299,6 +318,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--export", a->export_formats,
                   "videos and folders: also write each tracked person's animation (glb, bvh and/or fbx, "
                   "comma-separated; fbx through Blender): <stem>_person<ID>.<format>, as `vkmocap export` does");
+  sub->add_option("--summary", a->summary,
+                  "also write a JSON summary of the run to this file: frames, people (tracks, or the most in one "
+                  "frame), seconds, exit status (what `vkmocap batch` records)");
   sub->add_flag("--save-mesh", a->save_mesh, "also write each person's mesh (OBJ and PLY)");
   sub->add_flag("--fast", a->options.fast, "hand boxes from the body estimate's hand joints where none are given");
   sub->add_flag("--profile", a->profile, "print per-stage times per frame and their means");

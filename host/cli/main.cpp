@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       add_detect_command(app, global),
       add_wrist_command(app, global),
       add_export_command(app, global),
+      add_batch_command(app, global),
   };
 
   try {
