@@ -1,6 +1,7 @@
 #include "compute/device.hpp"
 
 #include <cstdlib>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -30,7 +31,10 @@ DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
   VkPhysicalDeviceProperties basic{};
   vkGetPhysicalDeviceProperties(physical, &basic);
-  subgroup.pNext = basic.apiVersion >= VK_API_VERSION_1_2 ? &driver : nullptr;
+  VkPhysicalDeviceIDProperties ids{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ID_PROPERTIES};
+  subgroup.pNext = basic.apiVersion >= VK_API_VERSION_1_2 ? static_cast<void*>(&driver) : nullptr;
+  driver.pNext = &ids;
+  if (!subgroup.pNext) subgroup.pNext = &ids;
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
   props.pNext = &subgroup;
   vkGetPhysicalDeviceProperties2(physical, &props);
@@ -42,7 +46,8 @@ DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   info.vendor_id = props.properties.vendorID;
   info.device_id = props.properties.deviceID;
   std::memcpy(info.cache_uuid.data(), props.properties.pipelineCacheUUID, VK_UUID_SIZE);
-  if (subgroup.pNext) {
+  std::memcpy(info.device_uuid.data(), ids.deviceUUID, VK_UUID_SIZE);
+  if (basic.apiVersion >= VK_API_VERSION_1_2) {
     info.driver_name = driver.driverName;
     info.driver_info = driver.driverInfo;
   }
@@ -143,6 +148,56 @@ std::vector<DeviceInfo> list_devices(const Instance& instance) {
   return devices;
 }
 
+std::optional<std::size_t> granted_gpu(const std::vector<DeviceInfo>& devices, std::string* why) {
+  struct Grant {
+    const char* variable;
+    uint32_t vendor;
+  };
+  for (const Grant& grant : {Grant{"CUDA_VISIBLE_DEVICES", 0x10de}, Grant{"ROCR_VISIBLE_DEVICES", 0x1002}}) {
+    const char* value = std::getenv(grant.variable);
+    if (!value) continue;
+    std::string first = value;
+    first = first.substr(0, first.find(','));
+    first.erase(0, first.find_first_not_of(' '));
+    first.erase(first.find_last_not_of(' ') + 1);
+    const std::string told = std::string(grant.variable) + "=" + value;
+    if (first.empty() || first == "-1" || first == "NoDevFiles") {
+      std::optional<std::size_t> cpu;
+      for (std::size_t i = 0; i < devices.size(); ++i)
+        if (devices[i].kind == DeviceKind::cpu && devices[i].compute_queue_family) cpu = cpu ? cpu : i;
+      if (why) *why = told + ": no GPU granted, so the CPU";
+      if (cpu) return cpu;
+      continue;
+    }
+    if (first.rfind("GPU-", 0) == 0) {
+      std::string wanted;
+      for (char c : first.substr(4))
+        if (c != '-') wanted += char(std::tolower(static_cast<unsigned char>(c)));
+      for (std::size_t i = 0; i < devices.size(); ++i)
+        if (hex(devices[i].device_uuid.data(), VK_UUID_SIZE) == wanted) {
+          if (why) *why = told + ": the GPU with that UUID";
+          return i;
+        }
+      if (why) *why = told + ": no Vulkan device has that UUID";
+      continue;
+    }
+    char* end = nullptr;
+    const unsigned long k = std::strtoul(first.c_str(), &end, 10);
+    if (end == first.c_str() || *end != '\0') {
+      if (why) *why = told + ": neither an index nor a GPU UUID";
+      continue;
+    }
+    unsigned long seen = 0;
+    for (std::size_t i = 0; i < devices.size(); ++i)
+      if (devices[i].vendor_id == grant.vendor && devices[i].kind != DeviceKind::cpu && seen++ == k) {
+        if (why) *why = told + ": GPU " + std::to_string(k) + " of that vendor";
+        return i;
+      }
+    if (why) *why = told + ": the vendor has no GPU " + std::to_string(k) + " here";
+  }
+  return std::nullopt;
+}
+
 std::size_t choose_device(const std::vector<DeviceInfo>& devices, std::optional<std::size_t> requested) {
   if (devices.empty())
     throw Error(
@@ -166,6 +221,8 @@ std::size_t choose_device(const std::vector<DeviceInfo>& devices, std::optional<
                   ") has no compute queue");
     return *requested;
   }
+  if (const std::optional<std::size_t> granted = granted_gpu(devices))
+    if (devices[*granted].compute_queue_family) return *granted;
   std::size_t best = 0;
   for (std::size_t i = 1; i < devices.size(); ++i)
     if (devices[i].rank() > devices[best].rank()) best = i;

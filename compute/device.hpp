@@ -28,6 +28,7 @@ struct DeviceInfo {
   uint32_t vendor_id = 0;
   uint32_t device_id = 0;
   std::array<uint8_t, VK_UUID_SIZE> cache_uuid{};
+  std::array<uint8_t, VK_UUID_SIZE> device_uuid{};  // NVIDIA's equals CUDA's GPU UUID (nvidia-smi -L)
   std::optional<uint32_t> compute_queue_family;
   bool timestamps = false;  // the compute queue has valid timestamp bits
   float timestamp_period_ns = 0;
@@ -56,8 +57,19 @@ struct DeviceInfo {
 std::vector<DeviceInfo> list_devices(const Instance& instance);
 
 // Picks a device: `requested` (an index into list_devices), else the
-// VKMOCAP_DEVICE environment variable, else the best-ranked one.
+// VKMOCAP_DEVICE environment variable, else the GPU a scheduler granted
+// (granted_gpu), else the best-ranked one.
 std::size_t choose_device(const std::vector<DeviceInfo>& devices, std::optional<std::size_t> requested);
+
+// The GPU that CUDA_VISIBLE_DEVICES (NVIDIA) or ROCR_VISIBLE_DEVICES (AMD)
+// grant this process, as Slurm sets them for a job's --gres=gpu and
+// Kubernetes' device plugins do: the first entry, as a GPU UUID
+// ("GPU-5a3f...", matched exactly against the Vulkan device UUID) or as an
+// index k (the vendor's k-th Vulkan device in enumeration order, which the
+// Linux loader sorts by PCI bus, as nvidia-smi numbers them). Set but empty,
+// "-1" or "NoDevFiles": no GPU was granted, so the best CPU device. Nothing
+// when neither variable is set or nothing matches; `why` says which rule chose.
+std::optional<std::size_t> granted_gpu(const std::vector<DeviceInfo>& devices, std::string* why = nullptr);
 
 std::filesystem::path pipeline_cache_directory();
 

@@ -1,7 +1,9 @@
 // `vkmocap devices`: lists the Vulkan devices, the one that would be chosen,
 // and the limits that matter to the kernels.
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "compute/device.hpp"
 #include "compute/instance.hpp"
@@ -33,6 +35,13 @@ void print_device(const DeviceInfo& d, bool chosen) {
   std::cout << "      workgroup: max " << d.max_workgroup_invocations << " invocations, size "
             << d.max_workgroup_size[0] << "x" << d.max_workgroup_size[1] << "x" << d.max_workgroup_size[2]
             << ", shared memory " << d.max_shared_memory << " bytes, subgroup " << d.subgroup_size << "\n";
+  // As CUDA_VISIBLE_DEVICES and nvidia-smi -L write it (NVIDIA's Vulkan and CUDA UUIDs agree).
+  std::ostringstream uuid;
+  uuid << std::hex << std::setfill('0');
+  for (std::size_t i = 0; i < d.device_uuid.size(); ++i)
+    uuid << (i == 4 || i == 6 || i == 8 || i == 10 ? "-" : "") << std::setw(2) << int(d.device_uuid[i]);
+  std::cout << "      UUID: " << uuid.str()
+            << (d.kind == DeviceKind::cpu ? "" : " (CUDA_VISIBLE_DEVICES=GPU-" + uuid.str() + " picks it)") << "\n";
   std::cout << "      push constants: " << d.max_push_constants_size << " bytes; timestamps: "
             << (d.timestamps ? "yes (" + std::to_string(d.timestamp_period_ns) + " ns/tick)" : std::string("no"))
             << "\n";
@@ -49,6 +58,10 @@ Command add_devices_command(CLI::App& app, const GlobalOptions& global) {
     std::size_t chosen = choose_device(devices, options.device);
     std::cout << devices.size() << " Vulkan device(s); * = chosen (--device N or VKMOCAP_DEVICE to pick)\n";
     for (const DeviceInfo& d : devices) print_device(d, d.index == chosen);
+    std::string why;
+    const std::optional<std::size_t> granted = granted_gpu(devices, &why);
+    if (!why.empty() && !options.device && !std::getenv("VKMOCAP_DEVICE"))
+      std::cout << why << (granted ? "" : "; so the best-ranked device") << "\n";
     return int(kOk);
   }};
 }

@@ -40,6 +40,45 @@ TEST(DeviceChoice, ExplicitIndexAndEnvironment) {
   unsetenv("VKMOCAP_DEVICE");
 }
 
+// A scheduler's grant (Slurm's --gres=gpu sets CUDA_VISIBLE_DEVICES): the
+// vendor's k-th GPU, or the GPU with that UUID; "no GPU" picks the CPU.
+TEST(DeviceChoice, TheGpuASchedulerGranted) {
+  unsetenv("VKMOCAP_DEVICE");
+  unsetenv("ROCR_VISIBLE_DEVICES");
+  auto gpu = [](uint32_t vendor, uint8_t tag) {
+    DeviceInfo d = fake(DeviceKind::discrete_gpu);
+    d.vendor_id = vendor;
+    d.device_uuid.fill(0x11);
+    d.device_uuid[15] = tag;
+    return d;
+  };
+  DeviceInfo lavapipe = fake(DeviceKind::cpu);
+  lavapipe.vendor_id = 0x10005;
+  std::vector<DeviceInfo> devices = {gpu(0x1002, 1), gpu(0x10de, 2), lavapipe, gpu(0x10de, 3)};
+  setenv("CUDA_VISIBLE_DEVICES", "1", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 3u);  // NVIDIA's second GPU
+  setenv("CUDA_VISIBLE_DEVICES", "0,1", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 1u);  // a task uses the first it is given
+  setenv("CUDA_VISIBLE_DEVICES", "GPU-11111111-1111-1111-1111-111111111103", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 3u);
+  setenv("CUDA_VISIBLE_DEVICES", "GPU-11111111-1111-1111-1111-1111111111AA", 1);
+  std::string why;
+  EXPECT_FALSE(granted_gpu(devices, &why).has_value());
+  EXPECT_NE(why.find("no Vulkan device has that UUID"), std::string::npos) << why;
+  EXPECT_EQ(choose_device(devices, std::nullopt), 0u);  // nothing matched: the best-ranked
+  setenv("CUDA_VISIBLE_DEVICES", "", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 2u);  // no GPU granted: the CPU
+  setenv("CUDA_VISIBLE_DEVICES", "NoDevFiles", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 2u);
+  setenv("CUDA_VISIBLE_DEVICES", "7", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 0u);
+  EXPECT_EQ(choose_device(devices, 1), 1u);  // --device wins over the grant
+  unsetenv("CUDA_VISIBLE_DEVICES");
+  setenv("ROCR_VISIBLE_DEVICES", "0", 1);
+  EXPECT_EQ(choose_device(devices, std::nullopt), 0u);
+  unsetenv("ROCR_VISIBLE_DEVICES");
+}
+
 TEST(DeviceChoice, NoDeviceIsAClearError) {
   try {
     choose_device({}, std::nullopt);
