@@ -26,7 +26,7 @@ report() {  # name, out, seconds
   total=$(( clips * frames ))
   "$build/vkmocap" batch --merge --out "$2" > "$work/merge.txt"
   printf "%-40s %6.1f s  %5.2f frames/s  (%s)\n" "$1" "$3" "$(awk -v f=$total -v s="$3" 'BEGIN { print f / s }')" \
-      "$(grep -o 'shard [0-9]*/[0-9]*: .*frames/s' "$work/merge.txt" | sed 's/ done, 0 failed, 0 interrupted//' | paste -sd ';' -)"
+      "$(grep -o 'shard [0-9]*/[0-9]*: .*frames/s' "$work/merge.txt" | sed 's/: .*s, / /' | paste -sd ',' -)"
 }
 echo "$clips clips x $frames frames, FM-OPT, $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)," \
      "$("$build/vkmocap" devices | grep -m1 '^\*' | sed 's/^\* \[0\] //')"

@@ -9,8 +9,8 @@ layout(push_constant) uniform Params { float width, height, z_near, z_far; } p;
 void main() {
   const float depth = (position.z - p.z_near) / max(p.z_far - p.z_near, 1e-6);
   gl_Position = vec4(2.0 * position.x / p.width - 1.0, 2.0 * position.y / p.height - 1.0, clamp(depth, 0.0, 1.0), 1.0);
-  // Lit from the camera: |n.z| / |n|, with a division and sqrt() rather than
-  // normalize(): LLVM 15 crashes compiling lavapipe's 16-wide vertex code for
-  // the reciprocal square root on some AVX-512 CPUs (AMD Zen 5).
+  // Lit from the camera: |n.z| / |n| (host/render/mesh_shading.hpp's shade_of).
+  // On CPU devices the host rasterizer draws instead: lavapipe's 16-wide
+  // graphics code crashes LLVM 15 on some AVX-512 CPUs (cpu_rasterizer.hpp).
   shade = 0.35 + 0.65 * abs(normal.z) / max(sqrt(dot(normal, normal)), 1e-12);
 }

@@ -4,8 +4,9 @@
 // +0.5, a depth test keeping the smallest z, shades interpolated across each
 // triangle), without the driver's graphics compiler. On lavapipe that
 // compiler is the CPU's anyway, costs start-up time, and at 16 lanes (LLVM 15
-// on AMD Zen 5) crashes on vertex shaders with constants and on 8-bit colour
-// attachments: a driver bug no shader change avoids.
+// on AMD Zen 5) crashes on vertex shaders that do arithmetic with literal
+// constants and on 8-bit colour attachments: a driver bug that a shader
+// drawing our overlay cannot avoid.
 #include <opencv2/core.hpp>
 
 #include <vector>
