@@ -208,7 +208,7 @@ void write_glb(const std::string& path, const AnimatedBody& body) {
   doc["buffers"].push_back({{"byteLength", g.bin.size()}});
 
   // GLB: a 12-byte header, the JSON chunk (space-padded), the binary chunk.
-  std::string text = doc.dump();
+  std::string text = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   while (text.size() % 4) text.push_back(' ');
   auto u32 = [](std::ofstream& out, std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
   {

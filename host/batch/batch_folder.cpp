@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <climits>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -73,7 +75,10 @@ std::vector<BatchInput> parse_manifest(const std::string& path) {
     const auto tab = line.find('\t');
     if (tab == std::string::npos || tab == 0 || tab + 1 == line.size())
       throw std::runtime_error(path + ":" + std::to_string(number) + ": not a 'name<TAB>path' line");
-    inputs.push_back({line.substr(tab + 1), line.substr(0, tab)});
+    BatchInput in{line.substr(tab + 1), line.substr(0, tab)};
+    if (!is_output_name(in.name))
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": '" + in.name + "' is not an output folder name");
+    inputs.push_back(in);
   }
   return inputs;
 }
@@ -86,24 +91,43 @@ json to_json(const RunRecord& r) {
   return j;
 }
 
+// Field readers that refuse what the writer never writes (a number out of
+// range, a string where a number goes) with json's own exception type.
+int int_field(const json& j, const char* key) {
+  const json& v = j.at(key);
+  if (!v.is_number_integer() || v.get<long long>() < INT32_MIN || v.get<long long>() > INT32_MAX)
+    throw json::type_error::create(302, std::string(key) + " is not a 32-bit integer", &j);
+  return int(v.get<long long>());
+}
+
+double number_field(const json& j, const char* key) {
+  const json& v = j.at(key);
+  if (!v.is_number()) throw json::type_error::create(302, std::string(key) + " is not a number", &j);
+  return v.get<double>();
+}
+
 RunRecord from_json(const json& j) {
   RunRecord r;
   r.input = j.at("input").get<std::string>();
   r.name = j.at("name").get<std::string>();
   r.shard = j.at("shard").get<std::string>();
   r.status = j.at("status").get<std::string>();
-  r.exit_status = j.at("exit_status").get<int>();
-  r.frames = j.at("frames").get<int>();
-  r.people = j.at("people").get<int>();
-  r.seconds = j.at("seconds").get<double>();
-  r.started = j.at("started").get<double>();
+  r.exit_status = int_field(j, "exit_status");
+  r.frames = int_field(j, "frames");
+  r.people = int_field(j, "people");
+  r.seconds = number_field(j, "seconds");
+  r.started = number_field(j, "started");
   r.error = j.at("error").get<std::string>();
-  r.host = j.value("host", "");
-  r.job = j.value("job", "");
+  r.host = j.contains("host") ? j.at("host").get<std::string>() : "";
+  r.job = j.contains("job") ? j.at("job").get<std::string>() : "";
   return r;
 }
 
 }  // namespace
+
+std::string json_text(const std::string& text) {
+  return json::parse(json(text).dump(-1, ' ', false, json::error_handler_t::replace)).get<std::string>();
+}
 
 BatchFolder::BatchFolder(std::string out) : out_(std::move(out)), dir_((fs::path(out_) / "_batch").string()) {
   io::make_output_folder(out_);
@@ -162,15 +186,21 @@ bool BatchFolder::is_complete(const std::string& name, std::string* why) const {
   const fs::path marker = fs::path(dir_) / "done" / (name + ".json");
   std::ifstream f(marker);
   if (!f) return fail("not finished (no completion marker)");
-  json j;
+  // The folder's files as the marker writes their paths (JSON text), with their sizes.
+  std::map<std::string, std::uintmax_t> on_disk;
+  std::error_code ec;
+  const fs::path root = output_dir(name);
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    if (it->is_regular_file(ec)) on_disk[json_text(fs::relative(it->path(), root, ec).string())] = it->file_size(ec);
   try {
-    j = json::parse(f);
+    const json j = json::parse(f);
     for (const json& file : j.at("files")) {
-      const fs::path p = fs::path(output_dir(name)) / file.at("path").get<std::string>();
-      std::error_code ec;
-      const auto size = fs::file_size(p, ec);
-      if (ec) return fail(p.string() + ": missing");
-      if (size != file.at("size").get<std::uintmax_t>()) return fail(p.string() + ": not the size it was written with");
+      const std::string path = file.at("path").get<std::string>();
+      const auto found = on_disk.find(path);
+      if (found == on_disk.end()) return fail((root / path).string() + ": missing");
+      if (!file.at("size").is_number_unsigned() || found->second != file.at("size").get<std::uintmax_t>())
+        return fail((root / path).string() + ": not the size it was written with");
     }
   } catch (const json::exception& e) {
     return fail(marker.string() + ": unreadable marker (" + e.what() + ")");
@@ -187,11 +217,11 @@ void BatchFolder::mark_done(const RunRecord& record) const {
   std::sort(paths.begin(), paths.end());
   for (const fs::path& p : paths) {
     sync_file(p.string());
-    files.push_back({{"path", fs::relative(p, root).string()}, {"size", fs::file_size(p)}});
+    files.push_back({{"path", json_text(fs::relative(p, root).string())}, {"size", fs::file_size(p)}});
   }
   json marker = to_json(record);
   marker["files"] = files;
-  write_atomically((fs::path(dir_) / "done" / (record.name + ".json")).string(), marker.dump(1) + "\n");
+  write_atomically((fs::path(dir_) / "done" / (record.name + ".json")).string(), marker.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 void BatchFolder::clear(const std::string& name) const {
@@ -206,7 +236,9 @@ void BatchFolder::append_status(const Shard& shard, const RunRecord& record) con
       (fs::path(dir_) / "logs" / ("shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".jsonl"))
           .string();
   // One write(2) of the whole line with O_APPEND: a line is never interleaved.
-  const std::string line = to_json(record).dump() + "\n";
+  // Paths that are not UTF-8 (Linux allows any bytes) are written with U+FFFD
+  // in place of the bad bytes: JSON holds text only.
+  const std::string line = to_json(record).dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
   const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0 || ::write(fd, line.data(), line.size()) != ssize_t(line.size()) || ::fsync(fd) != 0) {
     if (fd >= 0) ::close(fd);

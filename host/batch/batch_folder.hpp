@@ -18,6 +18,10 @@
 
 namespace vkm::host::batch {
 
+// A name or path as the batch's JSON records hold it: bytes that are not
+// UTF-8 (Linux file names may have any) become U+FFFD.
+std::string json_text(const std::string& text);
+
 // One attempt at one input, as its status line holds it.
 struct RunRecord {
   std::string input, name, shard;

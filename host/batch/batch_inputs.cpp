@@ -55,6 +55,11 @@ std::string joined_name(const std::vector<std::string>& parts, std::size_t depth
 
 }  // namespace
 
+bool is_output_name(const std::string& name) {
+  return !name.empty() && name[0] != '.' && name[0] != '_' && name.find_first_of("/\t\n\r") == std::string::npos &&
+         name.find('\0') == std::string::npos;
+}
+
 std::vector<BatchInput> list_inputs(const std::string& inputs) {
   std::vector<BatchInput> result;
   std::error_code ec;
@@ -78,8 +83,8 @@ std::vector<BatchInput> list_inputs(const std::string& inputs) {
     for (int number = 1; std::getline(list, line); ++number) {
       line = trim(line);
       if (line.empty() || line[0] == '#') continue;
-      if (line.find('\t') != std::string::npos)
-        throw UsageError(inputs + ":" + std::to_string(number) + ": a tab in an input's path");
+      if (line.find('\t') != std::string::npos || line.find('\0') != std::string::npos)
+        throw UsageError(inputs + ":" + std::to_string(number) + ": a tab or NUL in an input's path");
       const fs::path p = fs::path(line).is_absolute() ? fs::path(line) : base / line;
       result.push_back({p.lexically_normal().string(), ""});
     }
@@ -115,7 +120,7 @@ void name_inputs(std::vector<BatchInput>& inputs) {
   }
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     inputs[i].name = joined_name(parts[i], depth[i]);
-    if (inputs[i].name.empty() || inputs[i].name[0] == '_' || inputs[i].name[0] == '.')
+    if (!is_output_name(inputs[i].name))
       throw UsageError(inputs[i].path + ": its output folder would be '" + inputs[i].name +
                        "' (names starting with '_' or '.' are the batch's own)");
   }

@@ -27,6 +27,10 @@ std::vector<BatchInput> list_inputs(const std::string& inputs);
 // (a.mp4 and a.avi in one folder).
 void name_inputs(std::vector<BatchInput>& inputs);
 
+// A name an input's output folder may have: one path component, not empty,
+// not starting with '.' or '_' (the batch's own), no tab or newline.
+bool is_output_name(const std::string& name);
+
 // One task of N: the inputs at positions K, K+N, K+2N, ... of the list
 // (round robin, so every shard gets a near-equal share and the same list
 // always splits the same way). K is 0-based, as SLURM_ARRAY_TASK_ID of an

@@ -51,16 +51,17 @@ MergeReport merge_batch(const BatchFolder& folder) {
   std::string failed_list;
   for (const BatchInput& in : inputs) {
     std::string why;
+    const std::string status_name = json_text(in.name);
     if (folder.is_complete(in.name, &why)) {
       ++report.complete;
-      if (auto d = last_done.find(in.name); d != last_done.end()) {
+      if (auto d = last_done.find(status_name); d != last_done.end()) {
         report.frames += d->second->frames;
         report.people += d->second->people;
       }
-      if (done_count[in.name] > 1) ++report.done_more_than_once;
+      if (done_count[status_name] > 1) ++report.done_more_than_once;
       continue;
     }
-    auto attempt = last_attempt.find(in.name);
+    auto attempt = last_attempt.find(status_name);
     if (attempt != last_attempt.end() && attempt->second->status == "failed") {
       ++report.failed;
       why = attempt->second->error.empty() ? "exit status " + std::to_string(attempt->second->exit_status)
@@ -98,7 +99,7 @@ MergeReport merge_batch(const BatchFolder& folder) {
                         {"people", report.people},
                         {"shards", shard_json},
                         {"incomplete", failed_inputs}};
-  write_file(folder.summary_path(), summary.dump(1) + "\n");
+  write_file(folder.summary_path(), summary.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
   write_file(folder.failed_list_path(), failed_list);
   return report;
 }

@@ -248,7 +248,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const nlohmann::json summary = {{"input", a.input},   {"out", a.out},         {"frames", frames},
                                     {"people", people},   {"seconds", seconds},   {"exit_status", status}};
-    std::ofstream(host::io::partial_path(a.summary)) << summary.dump(1) << "\n";
+    std::ofstream(host::io::partial_path(a.summary)) << summary.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     host::io::commit(a.summary);
   }
   return status;

@@ -90,7 +90,7 @@ void write_openpose_json(const std::string& path, const std::vector<PersonDetect
   {
     std::ofstream out(partial_path(path));
     if (!out) throw std::runtime_error(path + ": cannot write");
-    out << j.dump() << "\n";
+    out << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";  // names need not be UTF-8
     if (!out.flush()) throw std::runtime_error(path + ": cannot write");
   }
   commit(path);

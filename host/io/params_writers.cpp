@@ -81,7 +81,7 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
   {
     std::ofstream out(partial_path(path));
     if (!out) throw std::runtime_error(path + ": cannot write");
-    out << j.dump(1) << "\n";
+    out << j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";  // names need not be UTF-8
     if (!out.flush()) throw std::runtime_error(path + ": cannot write");
   }
   commit(path);

@@ -121,6 +121,17 @@ summary, _ = merge(stopped, 1)
 assert (summary["complete"], summary["failed"]) == (5, 2), summary
 assert_same_outputs(single, stopped)
 
+# A file name that is not UTF-8 (Linux allows any bytes): run's JSON and the
+# batch's records carry it with U+FFFD, and the merge still finds it complete.
+odd = os.path.join(work, "odd").encode()
+os.makedirs(odd)
+shutil.copy(os.path.join(work, "inputs", "messi5.jpg").encode(), odd + b"/caf\xe9.jpg")
+r = subprocess.run([vkmocap.encode(), b"batch", b"--inputs", odd, b"--out", odd + b"_out", b"--no-overlay",
+                    *[o.encode() for o in run_options]], capture_output=True, timeout=300)
+assert r.returncode == 0, r
+summary, _ = merge(os.path.join(work, "odd_out"), 0)
+assert (summary["complete"], summary["frames"]) == (1, 1), summary
+
 # Bad command lines: usage errors (2) with the reason.
 def usage(*args, word):
     r = subprocess.run([vkmocap, "batch", *args], capture_output=True, text=True, timeout=60)

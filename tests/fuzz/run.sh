@@ -17,7 +17,7 @@ cmake -S . -B build-fuzz -DVKMOCAP_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_
 rm -f build-fuzz-configure.log
 cmake --build build-fuzz -j"$(nproc)" > /dev/null
 C=build-fuzz/corpus
-rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames,tracks} build-fuzz/crashes
+rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames,tracks,batch} build-fuzz/crashes
 # Seeds: valid files of each kind (small ones; libFuzzer's -max_len caps the rest).
 for f in "$SHARED"/frankmocap/*.npz "$SHARED"/smplx/*.npz; do [ -f "$f" ] && cp "$f" "$C/npz/"; done
 python3 - "$C" <<'PY'
@@ -78,9 +78,15 @@ np.savez(sys.argv[1], person_id=np.array([0, 0, 2]), frame=np.array([0, 1, 0]), 
          image_scale=np.ones(n, f4), image_translation=np.zeros((n, 2), f4),
          joints_3d=rng.normal(size=(n, 118, 3)).astype(f4), joints_2d=rng.normal(size=(n, 118, 2)).astype(f4))
 PY
+# The batch's records: a list, a manifest, status lines and a marker as
+# `vkmocap batch` writes them, each behind its selector byte.
+printf '\000# inputs\nclips/a.mp4\n/abs/b.jpg\nframes/\n' > "$C/batch/list"
+printf '\001a\t/d/a.mp4\nb\t/d/b.jpg\n' > "$C/batch/manifest"
+printf '\002{"error":"","exit_status":0,"frames":4,"host":"vm","input":"/d/a.mp4","name":"a","people":3,"seconds":4.3,"shard":"0/1","started":1797672907.4,"status":"done"}\n' > "$C/batch/status"
+printf '\003{"error":"","exit_status":0,"frames":4,"input":"/d/a.mp4","name":"a","people":3,"seconds":4.3,"shard":"0/1","started":1.0,"status":"done","files":[{"path":"a.json","size":2}]}\n' > "$C/batch/marker"
 status=0
 printf '%-22s %12s %8s %8s\n' reader executions coverage features
-for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames tracks:tracks; do
+for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames tracks:tracks batch_records:batch; do
   name=${h%%:*}; seeds=${h##*:}
   log=build-fuzz/fuzz_$name.log
   if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
