@@ -35,24 +35,8 @@ Pipeline::~Pipeline() = default;
 smplx::Output<float> Pipeline::skin(const std::vector<PersonResult>& people, bool with_hands) const {
   const int B = int(people.size());
   smplx::Params<float> params = smplx::Params<float>::zeros(B, model_f_.num_betas(), model_f_.num_expression(), 45);
-  for (int b = 0; b < B; ++b) {
-    const BodyParams& c = people[b].params;
-    params.global_orient.row(b) = c.global_orient.transpose();
-    params.body_pose.row(b) = c.body_pose.transpose();
-    params.jaw_pose.row(b) = c.jaw_pose.transpose();
-    const int ne = std::min(10, model_f_.num_expression());
-    params.expression.row(b).head(ne) = c.expression.head(ne).transpose();
-    if (with_hands) {
-      params.left_hand_pose.row(b) = c.left_hand_pose.transpose();
-      params.right_hand_pose.row(b) = c.right_hand_pose.transpose();
-    }
-    const int nb = std::min(10, model_f_.num_betas());
-    params.betas.row(b).head(nb) = c.betas.head(nb).transpose();
-  }
-  smplx::ForwardOptions options;
-  options.use_pca = false;  // FrankMocap: 45-d hand poses relative to the mean hand
-  options.flat_hand_mean = false;
-  return smplx::forward(model_f_, params, options);
+  for (int b = 0; b < B; ++b) set_smplx_row(params, b, people[b].params, with_hands);
+  return smplx::forward(model_f_, params, smplx_forward_options());
 }
 
 void Pipeline::project(PersonResult& r, const smplx::Output<float>& out, int b, const regress::PinholeCamera& camera) const {

@@ -13,24 +13,8 @@ namespace {
 // One body's SMPL-X inputs from the pipeline's parameters.
 smplx::Params<double> smplx_params(const smplx::Model& model, const BodyParams& p) {
   smplx::Params<double> s = smplx::Params<double>::zeros(1, model.num_betas(), model.num_expression(), 45);
-  const int betas = std::min(model.num_betas(), 10), expression = std::min(model.num_expression(), 10);
-  s.betas.row(0).head(betas) = p.betas.head(betas).cast<double>().transpose();
-  s.expression.row(0).head(expression) = p.expression.head(expression).cast<double>().transpose();
-  s.global_orient.row(0) = p.global_orient.cast<double>().transpose();
-  s.body_pose.row(0) = p.body_pose.cast<double>().transpose();
-  s.left_hand_pose.row(0) = p.left_hand_pose.cast<double>().transpose();
-  s.right_hand_pose.row(0) = p.right_hand_pose.cast<double>().transpose();
-  s.jaw_pose.row(0) = p.jaw_pose.cast<double>().transpose();
+  set_smplx_row(s, 0, p);
   return s;
-}
-
-// The pipeline's hand convention (45-d, relative to the mean hand).
-smplx::ForwardOptions pipeline_options(bool contour) {
-  smplx::ForwardOptions o;
-  o.use_pca = false;
-  o.flat_hand_mean = false;
-  o.use_face_contour = contour;
-  return o;
 }
 
 RestBody rest_body(const smplx::Model& model, const BodyParams& shape) {
@@ -40,7 +24,7 @@ RestBody rest_body(const smplx::Model& model, const BodyParams& shape) {
   // Every rotation the identity (flat hands): the joints where the shape puts them.
   smplx::Params<double> p = smplx::Params<double>::zeros(1, model.num_betas(), model.num_expression(), 45);
   p.betas.row(0) = smplx_params(model, shape).betas.row(0);
-  smplx::ForwardOptions o = pipeline_options(false);
+  smplx::ForwardOptions o = smplx_forward_options(false);
   o.flat_hand_mean = true;
   const smplx::Output<double> out = smplx::forward(model, p, o);
   rest.joints = out.joints[0].topRows(smplx::kJoints);
@@ -89,7 +73,7 @@ void check_model(const smplx::Model& model, const TrackMotion& track) {
   if (f.joints_3d.rows() != 118 && !contour)
     throw std::runtime_error("person " + std::to_string(track.person_id) + ": joints_3d has " +
                              std::to_string(f.joints_3d.rows()) + " joints (118 or 135 expected)");
-  const smplx::Output<double> out = smplx::forward(model, smplx_params(model, f.params), pipeline_options(contour));
+  const smplx::Output<double> out = smplx::forward(model, smplx_params(model, f.params), smplx_forward_options(contour));
   const std::vector<int> map = smplx::openpose_joint_map(contour);
   double worst = 0;
   for (std::size_t k = 0; k < map.size(); ++k)
@@ -119,7 +103,7 @@ AnimatedBody animate_track(const smplx::Model& model, const TrackMotion& track, 
   for (const TrackFrame& f : track.frames) {
     PoseKey key;
     key.frame = f.frame;
-    const Eigen::VectorXd pose = smplx::full_pose(model, smplx_params(model, f.params), 0, pipeline_options(false));
+    const Eigen::VectorXd pose = smplx::full_pose(model, smplx_params(model, f.params), 0, smplx_forward_options(false));
     for (int j = 0; j < smplx::kJoints; ++j) {
       Eigen::Matrix3d R = smplx::rodrigues<double>(pose.segment<3>(3 * j));
       if (j == smplx::kPelvis) R = E * R;

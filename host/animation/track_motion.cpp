@@ -80,9 +80,6 @@ TracksFile read_tracks(const std::string& path) {
               std::to_string(int(f)));
     TrackFrame tf;
     tf.frame = int(f);
-    tf.params.body_pose_72.setZero();  // what integration alone uses
-    tf.params.right_wrist_local.setIdentity();
-    tf.params.left_wrist_local.setIdentity();
     tf.params.global_orient = in.row<3>(global_orient, r);
     tf.params.body_pose = in.row<63>(body_pose, r);
     tf.params.left_hand_pose = in.row<45>(left_hand, r);

@@ -150,10 +150,7 @@ void TracksWriter::one_shape_per_track(std::vector<float>& rows, const std::vect
       float* row = &rows[order[k] * width];
       Eigen::Map<Eigen::Matrix<float, 10, 1>>(row + betas) = mean.cast<float>();
       if (!repose_) continue;
-      BodyParams p;
-      p.body_pose_72.setZero();  // skinning reads only the SMPL-X fields below
-      p.right_wrist_local.setIdentity();
-      p.left_wrist_local.setIdentity();
+      BodyParams p;  // skinning reads only the SMPL-X fields below
       p.global_orient = read<3>(row, offset("global_orient", J));
       p.body_pose = read<63>(row, offset("body_pose", J));
       p.left_hand_pose = read<45>(row, offset("left_hand_pose", J));
