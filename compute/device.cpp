@@ -279,6 +279,24 @@ Device::~Device() {
   vkDestroyDevice(device_, nullptr);
 }
 
+Device::PipelineStats Device::pipeline_stats() const {
+  return {pipelines_created_.load(), double(pipeline_nanoseconds_.load()) * 1e-6};
+}
+
+void Device::record_pipeline_creation(const std::string& kernel, const std::vector<uint32_t>& constants,
+                                      double milliseconds) const {
+  pipelines_created_ += 1;
+  pipeline_nanoseconds_ += int64_t(milliseconds * 1e6);
+  const char* log = std::getenv("VKMOCAP_PIPELINE_LOG");
+  if (!log || !*log) return;
+  std::ostringstream line;
+  line << kernel;
+  for (uint32_t c : constants) line << " " << c;
+  line << "\n";
+  std::lock_guard lock(pipeline_log_mutex_);
+  std::ofstream(log, std::ios::app) << line.str();
+}
+
 std::filesystem::path Device::pipeline_cache_file() const {
   std::ostringstream name;
   name << "pipelines-" << std::hex << info_.vendor_id << "-" << info_.device_id << "-"

@@ -4,8 +4,10 @@
 #include <vulkan/vulkan.h>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,6 +92,18 @@ class Device {
   VkPipelineCache pipeline_cache() const { return pipeline_cache_; }
   const VkPhysicalDeviceMemoryProperties& memory_properties() const { return memory_; }
 
+  // Pipelines this device has compiled (every Kernel::pipeline miss), and the
+  // time vkCreateComputePipelines took for them: what a cold start costs.
+  struct PipelineStats {
+    int created = 0;
+    double milliseconds = 0;
+  };
+  PipelineStats pipeline_stats() const;
+  // Counts one, and with VKMOCAP_PIPELINE_LOG=FILE appends "kernel constants..."
+  // to FILE (how tests check that `vkmocap warmup` built what a run needs).
+  void record_pipeline_creation(const std::string& kernel, const std::vector<uint32_t>& constants,
+                                double milliseconds) const;
+
   // Writes the pipeline cache to disk now (also done on destruction).
   void save_pipeline_cache() const;
   std::filesystem::path pipeline_cache_file() const;
@@ -110,6 +124,9 @@ class Device {
   VkCommandPool command_pool_ = VK_NULL_HANDLE;
   VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
   VkPhysicalDeviceMemoryProperties memory_{};
+  mutable std::atomic<int> pipelines_created_{0};
+  mutable std::atomic<int64_t> pipeline_nanoseconds_{0};
+  mutable std::mutex pipeline_log_mutex_;
 };
 
 template <class F>

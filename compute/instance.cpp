@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "compute/error.hpp"
@@ -62,8 +63,20 @@ void prefer_wide_lavapipe_vectors() {
 #endif
 }
 
+void create_driver_cache_folder() {
+  // Mesa creates only the last folder of MESA_SHADER_CACHE_DIR and otherwise
+  // runs without its cache, silently recompiling every shader (25 s of the
+  // first detection on lavapipe); a cache put on fresh scratch space
+  // (a cluster node, a container) is usually deeper than that.
+  const char* dir = std::getenv("MESA_SHADER_CACHE_DIR");
+  if (!dir || !*dir) return;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+}
+
 Instance::Instance(const InstanceOptions& options) {
   prefer_wide_lavapipe_vectors();
+  create_driver_cache_folder();
   bool validation = options.validation || options.require_validation;
   if (validation && !layer_available(kValidationLayer)) {
     if (options.require_validation)

@@ -26,6 +26,10 @@ std::size_t validation_message_count();
 // LP_NATIVE_VECTOR_WIDTH is set; called by Instance before the driver loads.
 void prefer_wide_lavapipe_vectors();
 
+// Creates the folder MESA_SHADER_CACHE_DIR names (with its parents) when it is
+// set and missing; called by Instance before the driver loads.
+void create_driver_cache_folder();
+
 class Instance {
  public:
   explicit Instance(const InstanceOptions& options = InstanceOptions::from_environment());

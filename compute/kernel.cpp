@@ -1,6 +1,7 @@
 #include "compute/kernel.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <set>
 
 #include "compute/device.hpp"
@@ -124,8 +125,11 @@ VkPipeline Kernel::pipeline(std::span<const uint32_t> specialization) {
   info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec_info;
   info.layout = layout_;
   VkPipeline pipeline = VK_NULL_HANDLE;
+  const auto start = std::chrono::steady_clock::now();
   check_vk(vkCreateComputePipelines(device_.handle(), device_.pipeline_cache(), 1, &info, nullptr, &pipeline),
            ("vkCreateComputePipelines (" + name_ + ")").c_str());
+  device_.record_pipeline_creation(
+      name_, key, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   pipelines_.emplace(std::move(key), pipeline);
   return pipeline;
 }

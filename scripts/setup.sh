@@ -48,3 +48,9 @@ fi
 if [ ! -f data/wrist_default.npz ] || [ data/smplx_default.npz -nt data/wrist_default.npz ]; then
   ./build/vkmocap wrist train --smplx data/smplx_default.npz --out data/wrist_default.npz
 fi
+
+# Every compute pipeline the default run uses, built once now into the
+# driver's shader cache and vkmocap's pipeline cache (`vkmocap devices` says
+# where), so that the first run starts warm: on lavapipe the first detection
+# otherwise spends about 20 s compiling shaders.
+./build/vkmocap warmup

@@ -151,6 +151,12 @@ add_test(NAME cli_batch COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli
   $<TARGET_FILE:vkmocap_make_clip>)
 set_tests_properties(cli_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# vkmocap warmup builds every pipeline the default run and detection on a
+# video use, on fresh caches (the driver's in a folder without parents).
+add_test(NAME cli_warmup COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/warmup.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/warmup)
+set_tests_properties(cli_warmup PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # The same batch as a Slurm job array on a real one-node cluster (Debian's
 # slurm-wlm and munge, which the test command installs; the test starts and
 # stops its own slurmctld, slurmd and munged, as root): one task requeued in

@@ -70,6 +70,7 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   }
   if (overlay) overlay->finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (a.profile) print_pipeline_stats(ctx.device());
   std::cout << "detected " << frames << " frame(s) into " << a.out << std::fixed << std::setprecision(2) << " ("
             << (frames ? timer.total("detect") / frames : 0) << " ms per frame of detection, " << seconds << " s in all)\n";
   return finish_status(source, frames);

@@ -229,6 +229,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::cerr << std::fixed << std::setprecision(1) << "mean over " << frames << " frame(s):";
     for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
     std::cerr << "\n";
+    print_pipeline_stats(ctx.device());
   }
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";
   int status = finish_status(source, frames);

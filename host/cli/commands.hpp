@@ -40,6 +40,7 @@ Command add_detect_command(CLI::App& app, const GlobalOptions& global);
 Command add_wrist_command(CLI::App& app, const GlobalOptions& global);
 Command add_export_command(CLI::App& app, const GlobalOptions& global);
 Command add_batch_command(CLI::App& app, const GlobalOptions& global);
+Command add_warmup_command(CLI::App& app, const GlobalOptions& global);
 
 // The export stage over a per-track file (`vkmocap export`, `run --export`):
 // `formats` as "glb,bvh,fbx"; `out_dir` empty: beside the tracks file.

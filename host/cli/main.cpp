@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       add_wrist_command(app, global),
       add_export_command(app, global),
       add_batch_command(app, global),
+      add_warmup_command(app, global),
   };
 
   try {

@@ -62,6 +62,12 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
 
 HolisticDetector::~HolisticDetector() = default;
 
+void HolisticDetector::warm_up() {
+  for (Net* net : {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(),
+                   face_detector_.get(), face_mesh_.get()})
+    net->network.run({std::vector<float>(std::size_t(net->size) * net->size * 3, 0.f)});
+}
+
 std::vector<Detection> HolisticDetector::run_detector(Net& net, const cv::Mat& rgb, const Roi& roi,
                                                       const std::vector<Anchor>& anchors, int keypoints, float min_score) {
   TensorCrop crop;

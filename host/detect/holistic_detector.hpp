@@ -81,6 +81,11 @@ class HolisticDetector {
   std::vector<PersonLandmarks> detect(const cv::Mat& bgr, bool video);
   void reset_tracking() { tracks_.clear(); frames_since_detection_ = 0; }
 
+  // Runs each of the six models once on a blank input, so every compute
+  // pipeline detection uses is built (and lands in the pipeline caches)
+  // before the first frame: what `vkmocap warmup` does.
+  void warm_up();
+
   // Pose detections on one frame (whole frame and tiles), merged.
   std::vector<Detection> detect_people(const cv::Mat& rgb);
 

@@ -1,0 +1,35 @@
+#!/bin/bash
+# Cold start: `vkmocap detect` on messi5.jpg as a whole process (wall time),
+# on empty caches (a fresh machine), again with the caches the first run
+# left (warm), and on empty caches after `vkmocap warmup` (what setup does).
+# The caches live in a temporary folder: the driver's shader cache
+# (MESA_SHADER_CACHE_DIR) and vkmocap's pipeline cache (VKMOCAP_CACHE_DIR).
+# Usage: bench/bench_cold_start.sh [BUILD_DIR] [IMAGE]
+set -euo pipefail
+build=${1:-build}
+image=${2:-/usr/share/doc/opencv-doc/examples/data/messi5.jpg}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+fresh_caches() {
+  rm -rf "$work/cache"
+  export MESA_SHADER_CACHE_DIR=$work/cache/mesa VKMOCAP_CACHE_DIR=$work/cache/vkmocap
+}
+# Wall seconds of one command, its output discarded.
+seconds() {
+  local start=$EPOCHREALTIME
+  "$@" > /dev/null 2>&1
+  awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }'
+}
+detect() { seconds "$build/vkmocap" detect --input "$image" --out "$work/out"; }
+
+echo "$("$build/vkmocap" devices | sed -n 's/^\* //p')"
+fresh_caches
+cold=$(detect)
+warm=$(detect)
+warm2=$(detect)
+fresh_caches
+warmup=$(seconds "$build/vkmocap" warmup)
+after=$(detect)
+printf "%-40s %8s s\n" "cold (empty caches)" "$cold" "warm (second run)" "$warm" "warm (third run)" "$warm2" \
+  "vkmocap warmup on empty caches" "$warmup" "first run after warmup" "$after"

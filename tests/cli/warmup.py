@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""`vkmocap warmup` builds every compute pipeline the default run uses:
+on fresh caches (the driver's in a folder whose parents do not exist yet, as
+on a cluster node's scratch), the pipelines `vkmocap run` (FM-OPT, built-in
+detection) and `vkmocap detect` on a video create afterwards are all among
+those warmup built (VKMOCAP_PIPELINE_LOG lists them); both caches are on
+disk where `vkmocap devices` says; a missing model folder is a named error.
+Usage: warmup.py VKMOCAP MODEL WORKDIR"""
+import os
+import shutil
+import subprocess
+import sys
+
+vkmocap, model, work = sys.argv[1:4]
+DATA = "/usr/share/doc/opencv-doc/examples/data"
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+driver_cache = os.path.join(work, "scratch", "node", "mesa")  # parents missing on purpose
+project_cache = os.path.join(work, "vkmocap-cache")
+env = dict(os.environ, MESA_SHADER_CACHE_DIR=driver_cache, VKMOCAP_CACHE_DIR=project_cache)
+env.pop("VKMOCAP_NO_PIPELINE_CACHE", None)  # the suite's default; this test is about the cache
+
+
+def vk(*args, log=None, expect=0):
+    e = dict(env)
+    if log:
+        e["VKMOCAP_PIPELINE_LOG"] = os.path.join(work, log)
+    r = subprocess.run([vkmocap, *args], env=e, capture_output=True, text=True, timeout=900)
+    assert r.returncode == expect, (args, r.returncode, r.stdout[-2000:], r.stderr[-2000:])
+    return r
+
+
+def pipelines(log):
+    with open(os.path.join(work, log)) as f:
+        return {line.strip() for line in f if line.strip()}
+
+
+devices = vk("devices").stdout
+assert "pipeline cache: " + project_cache in devices, devices
+mesa = "llvmpipe" in devices or "Mesa" in devices
+if mesa:
+    assert "driver shader cache: " + driver_cache in devices, devices
+
+r = vk("warmup", log="warmup.log")
+assert "compute pipelines built and run once" in r.stdout, r.stdout
+built = pipelines("warmup.log")
+assert len(built) >= 10, built  # six networks' kernels
+assert any(f.startswith("pipelines-") for f in os.listdir(project_cache)), os.listdir(project_cache)
+if mesa:
+    entries = sum(len(files) for _, _, files in os.walk(driver_cache))
+    assert entries > len(built), f"driver cache holds {entries} files for {len(built)} pipelines"
+
+vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
+   "--out", os.path.join(work, "run"), log="run.log")
+missed = pipelines("run.log") - built
+assert not missed, f"vkmocap run built pipelines warmup did not: {sorted(missed)}"
+
+vk("detect", "--input", f"{DATA}/vtest.avi", "--end-frame", "2", "--no-overlay", "--out", os.path.join(work, "detect"),
+   log="detect.log")
+missed = pipelines("detect.log") - built
+assert not missed, f"vkmocap detect on a video built pipelines warmup did not: {sorted(missed)}"
+
+r = vk("warmup", "--models", os.path.join(work, "no-such-folder"), expect=1)
+assert "no-such-folder" in r.stderr and "MediaPipe model missing" in r.stderr, r.stderr
+print(f"warmup: {len(built)} pipelines; run and detect built nothing else")
