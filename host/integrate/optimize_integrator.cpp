@@ -12,8 +12,7 @@ void OptimizeIntegrator::integrate(std::vector<PersonResult>& people, StageTimer
   paste_hands(people, timer);  // the start: copy-paste's body where the regression ran
   ScopedStage s(timer, "optimisation");
   ++frame_;
-  for (auto it = last_fit_.begin(); it != last_fit_.end();)
-    it = frame_ - it->second.frame > kForgetAfterFrames ? last_fit_.erase(it) : std::next(it);
+  last_fit_.forget_stale(double(frame_));
   for (PersonResult& r : people) {
     fit::FitInput in;
     in.keypoints = r.detection.keypoints;
@@ -26,15 +25,15 @@ void OptimizeIntegrator::integrate(std::vector<PersonResult>& people, StageTimer
       in.camera = regress::body_camera_in_image(r.body_camera, ratio, tl);
       in.left_hand_regressed = r.detection.left_hand.has_value();
       in.right_hand_regressed = r.detection.right_hand.has_value();
-    } else if (auto last = last_fit_.find(r.detection.track_id); last != last_fit_.end()) {
-      in.regressed = last->second.params;  // warm start
-      in.camera = last->second.camera;
+    } else if (const LastFit* last = last_fit_.find(r.detection.track_id)) {
+      in.regressed = last->params;  // warm start
+      in.camera = last->camera;
     }
     const fit::FitResult fit = fitter_.fit(in, options_);
     r.params = fit.params;
     r.fit_error_px = fit.stage2_error_px;
     r.body_camera = regress::body_camera_from_image(fit.camera, ratio, tl);
-    if (r.detection.track_id >= 0) last_fit_[r.detection.track_id] = {fit.params, fit.camera, frame_};
+    if (r.detection.track_id >= 0) last_fit_.seen(r.detection.track_id, double(frame_)) = {fit.params, fit.camera};
   }
 }
 

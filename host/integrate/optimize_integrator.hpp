@@ -9,11 +9,11 @@
 // the branch it was on (2D keypoints of a small person cannot tell facing the
 // camera from facing away; per-frame fits from the mean pose flip between
 // them), and it converges in fewer iterations.
-#include <map>
 #include <memory>
 
 #include "host/fit/body_fitter.hpp"
 #include "host/integrate/integrator.hpp"
+#include "host/track/track_memory.hpp"
 
 namespace vkm::host::integrate {
 
@@ -26,13 +26,12 @@ class OptimizeIntegrator final : public Integrator {
   struct LastFit {
     BodyParams params;
     Eigen::Vector3d camera;  // image space
-    long frame = 0;          // integrate() call it was made in
   };
   fit::BodyFitter fitter_;
   fit::FitOptions options_;
-  std::map<int, LastFit> last_fit_;  // by track id
-  long frame_ = 0;
-  static constexpr long kForgetAfterFrames = 15;  // the tracker's default patience
+  static constexpr double kForgetAfterFrames = 15;  // the tracker's default patience
+  track::TrackMemory<LastFit> last_fit_{kForgetAfterFrames};  // the warm starts, by track id
+  long frame_ = 0;  // integrate() calls so far
 };
 
 }  // namespace vkm::host::integrate

@@ -21,16 +21,13 @@ SmootherSettings smoother_settings(SmoothLevel level) {
 }
 
 void MotionSmoother::smooth(std::vector<PersonResult>& people, double seconds) {
-  for (auto it = tracks_.begin(); it != tracks_.end();)
-    it = seconds - it->second.last_seen > settings_.forget_after_s || seconds < it->second.last_seen ? tracks_.erase(it)
-                                                                                                       : std::next(it);
+  tracks_.forget_stale(seconds);
   for (PersonResult& person : people) {
     const int id = person.detection.track_id;
     if (id < 0) continue;
-    auto [it, fresh] = tracks_.try_emplace(id, TrackState{OneEuroFilter(settings_.motion), OneEuroFilter(settings_.motion),
-                                                          OneEuroFilter(settings_.motion)});
-    TrackState& state = it->second;
-    state.last_seen = seconds;
+    TrackState& state = tracks_.seen(id, seconds, [this] {
+      return TrackState{OneEuroFilter(settings_.motion), OneEuroFilter(settings_.motion), OneEuroFilter(settings_.motion)};
+    });
     BodyParams& p = person.params;
 
     // Rotations as quaternions, each kept on the last filtered value's side.
@@ -40,9 +37,8 @@ void MotionSmoother::smooth(std::vector<PersonResult>& people, double seconds) {
     p.expression = state.expression.filter(p.expression.cast<double>(), seconds).cast<float>();
 
     if (settings_.track_shape) {
-      state.betas_sum += p.betas.cast<double>();
-      ++state.frames;
-      p.betas = (state.betas_sum / state.frames).cast<float>();
+      state.shape.add(p.betas);
+      p.betas = state.shape.mean();
     }
 
     // The camera in image terms (the crop moves from frame to frame).

@@ -11,10 +11,10 @@
 //   - betas: the running mean of the track's per-frame betas (the body's shape
 //     does not change; its estimate's variance falls as 1/n).
 // A track not seen for `forget_after_s` starts over.
-#include <map>
-
 #include "host/frame_result.hpp"
 #include "host/smooth/one_euro.hpp"
+#include "host/smooth/track_shape.hpp"
+#include "host/track/track_memory.hpp"
 
 namespace vkm::host::smooth {
 
@@ -44,13 +44,11 @@ class MotionSmoother {
  private:
   struct TrackState {
     OneEuroFilter rotations, expression, camera;
-    Eigen::Matrix<double, 10, 1> betas_sum = Eigen::Matrix<double, 10, 1>::Zero();
-    int frames = 0;
-    double last_seen = 0;
+    TrackShape shape;
     double scale_ref = 0;  // the camera's S when the track started
   };
   SmootherSettings settings_;
-  std::map<int, TrackState> tracks_;
+  track::TrackMemory<TrackState> tracks_{settings_.forget_after_s};
 };
 
 }  // namespace vkm::host::smooth

@@ -21,14 +21,14 @@ Eigen::VectorXd WindowSmoother::center_weights(const std::vector<int>& offsets) 
 
 void WindowSmoother::push(FrameResult frame) {
   Entry e;
+  ++pushed_;
+  tracks_.forget_stale(double(pushed_));
   for (const PersonResult& p : frame.people) {
     const int id = p.detection.track_id;
     if (id < 0) continue;
-    if (!scale_ref_.count(id)) scale_ref_[id] = image_scale(p);
-    auto& [sum, count] = betas_.try_emplace(id, Eigen::Matrix<double, 10, 1>::Zero(), 0).first->second;
-    sum += p.params.betas.cast<double>();
-    ++count;
-    e.raw[id] = {rotation_quaternions(p.params), p.params.expression.cast<double>(), camera_coordinates(p, scale_ref_[id])};
+    TrackState& track = tracks_.seen(id, double(pushed_), [&p] { return TrackState{image_scale(p), {}}; });
+    track.shape.add(p.params.betas);
+    e.raw[id] = {rotation_quaternions(p.params), p.params.expression.cast<double>(), camera_coordinates(p, track.scale_ref)};
   }
   e.frame = std::move(frame);
   entries_.push_back(std::move(e));
@@ -53,7 +53,8 @@ void WindowSmoother::smooth(Entry& entry, std::size_t index) {
   for (PersonResult& person : entry.frame.people) {
     const int id = person.detection.track_id;
     const auto centre = entry.raw.find(id);
-    if (id < 0 || centre == entry.raw.end()) continue;
+    const TrackState* track = tracks_.find(id);  // seen at most half a window ago, so remembered
+    if (id < 0 || centre == entry.raw.end() || !track) continue;
     // The track's raw samples in the window, by offset from this frame.
     std::vector<int> offsets;
     std::vector<const Sample*> samples;
@@ -86,10 +87,9 @@ void WindowSmoother::smooth(Entry& entry, std::size_t index) {
       const Eigen::VectorXd wc = center_weights(camera_offsets);
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (std::size_t k = 0; k < cameras.size(); ++k) c += wc[Eigen::Index(k)] * cameras[k];
-      set_camera(person, c, scale_ref_[id]);
+      set_camera(person, c, track->scale_ref);
     }
-    const auto& [sum, count] = betas_[id];
-    person.params.betas = (sum / count).cast<float>();
+    person.params.betas = track->shape.mean();
   }
 }
 

@@ -17,6 +17,8 @@
 #include <optional>
 
 #include "host/frame_result.hpp"
+#include "host/smooth/track_shape.hpp"
+#include "host/track/track_memory.hpp"
 
 namespace vkm::host::smooth {
 
@@ -45,10 +47,17 @@ class WindowSmoother {
     std::map<int, Sample> raw;  // by track id
     bool returned = false;
   };
+  struct TrackState {
+    double scale_ref = 0;  // the camera's S when the track started
+    TrackShape shape;
+  };
+  // Frames a track may go unseen: the tracker's patience (15 frames), and
+  // never less than the window reaches (the state is read half a window late).
+  static constexpr int kTrackerPatience = 15;
   int half_window_;
   std::deque<Entry> entries_;  // up to half_window_ returned ones kept for their raw values
-  std::map<int, double> scale_ref_;
-  std::map<int, std::pair<Eigen::Matrix<double, 10, 1>, int>> betas_;  // sum and count per track
+  long pushed_ = 0;            // frames pushed so far
+  track::TrackMemory<TrackState> tracks_{double(kTrackerPatience + half_window_)};
 
   void smooth(Entry& entry, std::size_t index);
 };
