@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace vkm::host {
 
@@ -14,6 +16,19 @@ void wrap_axis_angle(float* aa) {
   const Eigen::Vector3d axis = v.cast<double>() / angle;
   double wrapped = std::remainder(angle, 2 * std::numbers::pi);  // in [-pi, pi]
   v = (axis * wrapped).cast<float>();
+}
+
+float* smplx_parameter(BodyParams& p, int i) {
+  switch (i) {
+    case 0: return p.global_orient.data();
+    case 1: return p.body_pose.data();
+    case 2: return p.left_hand_pose.data();
+    case 3: return p.right_hand_pose.data();
+    case 4: return p.jaw_pose.data();
+    case 5: return p.betas.data();
+    case 6: return p.expression.data();
+  }
+  throw std::out_of_range("smplx_parameter: no parameter " + std::to_string(i));
 }
 
 void wrap_axis_angles(BodyParams& p) {

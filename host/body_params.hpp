@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <iterator>
 
 #include "smplx/forward.hpp"
 
@@ -25,6 +26,23 @@ struct BodyParams {
   Eigen::Matrix3f right_wrist_local = Eigen::Matrix3f::Identity(),
                   left_wrist_local = Eigen::Matrix3f::Identity();  // the wrists' local rotations (copy-paste's Eq. 8)
 };
+
+// The SMPL-X parameters of BodyParams under the `smplx` package's names, in
+// the order files list them: the one table every writer and reader of
+// parameters goes through (JSON, NPZ, the per-track file and its reader).
+struct SmplxParameter {
+  const char* key;
+  int size;
+};
+inline constexpr SmplxParameter kSmplxParameters[] = {
+    {"global_orient", 3}, {"body_pose", 63}, {"left_hand_pose", 45}, {"right_hand_pose", 45},
+    {"jaw_pose", 3},      {"betas", 10},     {"expression", 10}};
+inline constexpr int kSmplxParameterCount = int(std::size(kSmplxParameters));
+// The values of kSmplxParameters[i] in `p` (size kSmplxParameters[i].size).
+float* smplx_parameter(BodyParams& p, int i);
+inline const float* smplx_parameter(const BodyParams& p, int i) {
+  return smplx_parameter(const_cast<BodyParams&>(p), i);
+}
 
 // Every axis-angle of `p` as the same rotation with its angle in [0, pi]
 // (integration can leave angles of many turns; readers expect the short form).

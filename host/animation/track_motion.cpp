@@ -52,13 +52,8 @@ TracksFile read_tracks(const std::string& path) {
   file.fps = fps_it->second.values[0];
   const auto& ids = in.column("person_id", 1);
   const auto& frames = in.column("frame", 1);
-  const auto& global_orient = in.column("global_orient", 3);
-  const auto& body_pose = in.column("body_pose", 63);
-  const auto& left_hand = in.column("left_hand_pose", 45);
-  const auto& right_hand = in.column("right_hand_pose", 45);
-  const auto& jaw = in.column("jaw_pose", 3);
-  const auto& betas = in.column("betas", 10);
-  const auto& expression = in.column("expression", 10);
+  std::vector<const formats::NpyArray*> parameters;
+  for (const SmplxParameter& k : kSmplxParameters) parameters.push_back(&in.column(k.key, std::size_t(k.size)));
   const auto& transl = in.column("transl", 3);
   auto joints_it = npz.find("joints_3d");
   if (joints_it == npz.end() || joints_it->second.shape.size() != 3 || joints_it->second.dim(2) != 3)
@@ -80,13 +75,11 @@ TracksFile read_tracks(const std::string& path) {
               std::to_string(int(f)));
     TrackFrame tf;
     tf.frame = int(f);
-    tf.params.global_orient = in.row<3>(global_orient, r);
-    tf.params.body_pose = in.row<63>(body_pose, r);
-    tf.params.left_hand_pose = in.row<45>(left_hand, r);
-    tf.params.right_hand_pose = in.row<45>(right_hand, r);
-    tf.params.jaw_pose = in.row<3>(jaw, r);
-    tf.params.betas = in.row<10>(betas, r);
-    tf.params.expression = in.row<10>(expression, r);
+    for (int i = 0; i < kSmplxParameterCount; ++i) {
+      const std::size_t n = std::size_t(kSmplxParameters[i].size);
+      float* v = smplx_parameter(tf.params, i);
+      for (std::size_t k = 0; k < n; ++k) v[k] = float(parameters[std::size_t(i)]->values[r * n + k]);
+    }
     tf.transl = in.row<3>(transl, r).cast<double>();
     tf.joints_3d.resize(Eigen::Index(J), 3);
     for (std::size_t j = 0; j < J; ++j)

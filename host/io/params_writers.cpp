@@ -50,13 +50,10 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
     nlohmann::json person;
     const BodyParams& c = p.params;
     person["person_id"] = p.detection.track_id;
-    person["smplx"] = {{"global_orient", list(c.global_orient)},
-                       {"body_pose", list(c.body_pose)},
-                       {"left_hand_pose", list(c.left_hand_pose)},
-                       {"right_hand_pose", list(c.right_hand_pose)},
-                       {"jaw_pose", list(c.jaw_pose)},
-                       {"betas", list(c.betas)},
-                       {"expression", list(c.expression)}};
+    for (int i = 0; i < kSmplxParameterCount; ++i) {
+      const float* v = smplx_parameter(c, i);
+      person["smplx"][kSmplxParameters[i].key] = std::vector<float>(v, v + kSmplxParameters[i].size);
+    }
     person["face"] = {{"status", p.face.status}, {"points", p.face.points}, {"error_px", p.face.error_px}};
     person["body_box"] = box(p.detection.body);
     person["left_hand_box"] = box(p.detection.left_hand);
@@ -101,13 +98,10 @@ void ParamsNpzWriter::write(const FrameResult& frame) {
     a[key] = std::move(e);
   };
   add("person_id", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.detection.track_id))); });
-  add("global_orient", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.global_orient); });
-  add("body_pose", {P, 63}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); });
-  add("left_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); });
-  add("right_hand_pose", {P, 45}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.right_hand_pose); });
-  add("jaw_pose", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.jaw_pose); });
-  add("betas", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.betas); });
-  add("expression", {P, 10}, [](const PersonResult& p) { return Eigen::VectorXf(p.params.expression); });
+  for (int i = 0; i < kSmplxParameterCount; ++i)
+    add(kSmplxParameters[i].key, {P, std::size_t(kSmplxParameters[i].size)}, [i](const PersonResult& p) {
+      return Eigen::VectorXf(Eigen::Map<const Eigen::VectorXf>(smplx_parameter(p.params, i), kSmplxParameters[i].size));
+    });
   add("camera_crop", {P, 3}, [](const PersonResult& p) { return Eigen::VectorXf(p.body_camera); });
   add("face_error_px", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.error_px))); });
   add("face_points", {P}, [](const PersonResult& p) { return Eigen::VectorXf(Eigen::VectorXf::Constant(1, float(p.face.points))); });

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <numeric>
 #include <string_view>
 #include <stdexcept>
@@ -21,28 +22,34 @@ struct Column {
   std::size_t width;   // values per row, per joint for a per-joint column
   bool per_joint;      // shape (J, width) per row
   bool integer;        // written as int64
-  Eigen::VectorXf (*get)(const FrameResult&, const PersonResult&);
+  std::function<Eigen::VectorXf(const FrameResult&, const PersonResult&)> get;
 };
 
 Eigen::VectorXf one(double v) { return Eigen::VectorXf::Constant(1, float(v)); }
 Eigen::VectorXf flat(const smplx::RowMatrix<float>& m) { return Eigen::Map<const Eigen::VectorXf>(m.data(), m.size()); }
 
-const Column kColumns[] = {
-    {"person_id", 1, false, true, [](const FrameResult&, const PersonResult& p) { return one(p.detection.track_id); }},
-    {"frame", 1, false, true, [](const FrameResult& f, const PersonResult&) { return one(f.index); }},
-    {"global_orient", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.global_orient); }},
-    {"body_pose", 63, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.body_pose); }},
-    {"left_hand_pose", 45, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.left_hand_pose); }},
-    {"right_hand_pose", 45, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.right_hand_pose); }},
-    {"jaw_pose", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.jaw_pose); }},
-    {"betas", 10, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.betas); }},
-    {"expression", 10, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.params.expression); }},
-    {"image_scale", 1, false, false, [](const FrameResult&, const PersonResult& p) { return one(p.image_scale); }},
-    {"image_translation", 2, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.image_translation.cast<float>()); }},
-    {"transl", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.transl.cast<float>()); }},
-    {"joints_3d", 3, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_3d); }},
-    {"joints_2d", 2, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_2d); }},
-};
+// The row layout: ids, the SMPL-X parameters (kSmplxParameters), the camera
+// and the joints.
+std::vector<Column> make_columns() {
+  std::vector<Column> c = {
+      {"person_id", 1, false, true, [](const FrameResult&, const PersonResult& p) { return one(p.detection.track_id); }},
+      {"frame", 1, false, true, [](const FrameResult& f, const PersonResult&) { return one(f.index); }},
+  };
+  for (int i = 0; i < kSmplxParameterCount; ++i)
+    c.push_back({kSmplxParameters[i].key, std::size_t(kSmplxParameters[i].size), false, false,
+                 [i](const FrameResult&, const PersonResult& p) {
+                   return Eigen::VectorXf(Eigen::Map<const Eigen::VectorXf>(smplx_parameter(p.params, i), kSmplxParameters[i].size));
+                 }});
+  c.insert(c.end(), {
+      {"image_scale", 1, false, false, [](const FrameResult&, const PersonResult& p) { return one(p.image_scale); }},
+      {"image_translation", 2, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.image_translation.cast<float>()); }},
+      {"transl", 3, false, false, [](const FrameResult&, const PersonResult& p) { return Eigen::VectorXf(p.transl.cast<float>()); }},
+      {"joints_3d", 3, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_3d); }},
+      {"joints_2d", 2, true, false, [](const FrameResult&, const PersonResult& p) { return flat(p.joints_2d); }},
+  });
+  return c;
+}
+const std::vector<Column> kColumns = make_columns();
 
 std::size_t values(const Column& c, std::size_t joints) { return c.per_joint ? c.width * joints : c.width; }
 
@@ -150,15 +157,10 @@ void TracksWriter::one_shape_per_track(std::vector<float>& rows, const std::vect
       float* row = &rows[order[k] * width];
       Eigen::Map<Eigen::Matrix<float, 10, 1>>(row + betas) = mean.cast<float>();
       if (!repose_) continue;
-      BodyParams p;  // skinning reads only the SMPL-X fields below
-      p.global_orient = read<3>(row, offset("global_orient", J));
-      p.body_pose = read<63>(row, offset("body_pose", J));
-      p.left_hand_pose = read<45>(row, offset("left_hand_pose", J));
-      p.right_hand_pose = read<45>(row, offset("right_hand_pose", J));
-      p.jaw_pose = read<3>(row, offset("jaw_pose", J));
-      p.betas = mean.cast<float>();
-      p.expression = read<10>(row, offset("expression", J));
-      params.push_back(p);
+      BodyParams p;  // skinning reads only the SMPL-X fields
+      for (int i = 0; i < kSmplxParameterCount; ++i)
+        std::copy_n(row + offset(kSmplxParameters[i].key, J), kSmplxParameters[i].size, smplx_parameter(p, i));
+      params.push_back(p);  // betas: the mean, written into the row above
     }
     if (repose_) {
       const std::vector<smplx::RowMatrix<float>> joints = repose_(params);
