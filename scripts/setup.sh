@@ -44,7 +44,7 @@ if [ ! -f data/smplx_default.npz ] || [ build/vkmocap -nt data/smplx_default.npz
 fi
 
 # The wrist integration network's weights for the default model (FM-WI),
-# trained here, deterministically (about 2.5 minutes on 2 cores).
+# trained here, deterministically (2.5 minutes on 2 cores; 12 in a slow phase of a shared machine).
 if [ ! -f data/wrist_default.npz ] || [ data/smplx_default.npz -nt data/wrist_default.npz ]; then
   ./build/vkmocap wrist train --smplx data/smplx_default.npz --out data/wrist_default.npz
 fi
