@@ -19,6 +19,6 @@ for variant in "--independent-frames" "--smooth none" "--smooth light" "--smooth
       --integration optimize --no-overlay --profile $variant --out "$work/run" 2>&1 |
       sed -n 's/.*mean over.* optimisation \([0-9.]*\) ms.*/\1/p')
   printf "%-22s %s; optimisation %s ms/frame\n" "$variant" \
-      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" | tail -1)" "$optimisation"
+      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
   rm -rf "$work/run"
 done

@@ -11,6 +11,17 @@ an output folder and prints, per track (person_id) and overall:
   kp_error    - mean distance of the fit's BODY_25 joints to the detected
                 keypoints (confidence > 0.3), % of the body box's height
   betas_std   - the standard deviation of betas over the track (mean of 10)
+and, overall, the detector's own noise, what bounds how smooth a fit can be
+while it stays near the detections:
+  detection_noise - per-coordinate standard deviation of the detected
+                keypoints' frame-to-frame noise, % of body height (all BODY_25
+                joints; "torso": neck, shoulders, hips). From second
+                differences d over 4 consecutive frames: white noise s gives
+                var(d) = 6 s^2 and cov(d_t, d_t+1) = -4 s^2, smooth motion
+                the same A in both, so s^2 = (var - cov) / 10.
+  smooth_fit_kp_error_floor - s * sqrt(pi / 2): the mean 2D distance from the
+                detections of a fit that follows the motion but none of the
+                noise (the noise's Rayleigh mean)
 Usage: motion_quality.py OUT_DIR [--json]"""
 import glob
 import json
@@ -84,7 +95,32 @@ for tid, seq in sorted(tracks.items(), key=lambda t: str(t[0])):
     if len(seq) >= 10:
         betas_all.append(std)
 
+
+def detection_noise(joints):
+    """Per-coordinate noise of the detected keypoints, % of height (see above)."""
+    var, cov = [], []
+    for seq in tracks.values():
+        for w in zip(seq, seq[1:], seq[2:], seq[3:]):
+            if any(w[i + 1][0] != w[i][0] + 1 for i in range(3)) or any("keypoints_2d" not in p for _, p in w):
+                continue
+            h = w[1][1]["body_box"][3]
+            for k in joints:
+                if not all(p["keypoints_2d"][k][2] > 0.3 for _, p in w):
+                    continue
+                for c in range(2):
+                    x = [p["keypoints_2d"][k][c] * 100 / h for _, p in w]
+                    d0, d1 = x[0] - 2 * x[1] + x[2], x[1] - 2 * x[2] + x[3]
+                    var.append(d0 * d0)
+                    cov.append(d0 * d1)
+    if not var:
+        return float("nan")
+    return math.sqrt(max(0.0, (sum(var) - sum(cov)) / len(var) / 10))
+
+
 mean = lambda v: sum(v) / len(v) if v else float("nan")
+summary["detection_noise_pct_height"] = detection_noise(range(25))
+summary["detection_noise_torso_pct_height"] = detection_noise([1, 2, 5, 8, 9, 12])
+summary["smooth_fit_kp_error_floor_pct_height"] = summary["detection_noise_pct_height"] * math.sqrt(math.pi / 2)
 summary["jitter_pct_height"] = mean(acc_all)
 summary["kp_error_pct_height"] = mean(err_all)
 summary["betas_std"] = mean(betas_all)
@@ -98,3 +134,6 @@ else:
           "keypoint error %.2f%%, betas std %.3f (tracks of 10+ frames)" %
           (summary["frames"], summary["tracks"], summary["jumps"], order_changes, pairs, summary["jitter_pct_height"],
            summary["kp_error_pct_height"], summary["betas_std"]))
+    print("detections: noise %.2f%% of height per coordinate (torso %.2f%%); a fit without the noise would sit "
+          "%.2f%% from them" % (summary["detection_noise_pct_height"], summary["detection_noise_torso_pct_height"],
+                                summary["smooth_fit_kp_error_floor_pct_height"]))
