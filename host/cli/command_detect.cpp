@@ -11,6 +11,7 @@
 #include "compute/context.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/profiles.hpp"
 #include "host/cli/interrupt.hpp"
 #include "host/io/frame_source.hpp"
 #include "host/detect/holistic_detector.hpp"
@@ -70,7 +71,10 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
   }
   if (overlay) overlay->finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (a.profile) print_pipeline_stats(ctx.device());
+  if (a.profile) {
+    print_model_times(detector.model_times(), frames);
+    print_pipeline_stats(ctx.device());
+  }
   std::cout << "detected " << frames << " frame(s) into " << a.out << std::fixed << std::setprecision(2) << " ("
             << (frames ? timer.total("detect") / frames : 0) << " ms per frame of detection, " << seconds << " s in all)\n";
   return finish_status(source, frames);

@@ -17,6 +17,7 @@
 #include "host/animation/exporter.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/profiles.hpp"
 #include "host/cli/interrupt.hpp"
 #include "host/detect/holistic_detector.hpp"
 #include "host/detect/openpose_keypoints.hpp"
@@ -229,6 +230,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     std::cerr << std::fixed << std::setprecision(1) << "mean over " << frames << " frame(s):";
     for (const std::string& stage : timer.stages()) std::cerr << " " << stage << " " << timer.total(stage) / frames << " ms";
     std::cerr << "\n";
+    if (detector) print_model_times(detector->model_times(), frames);
     print_pipeline_stats(ctx.device());
   }
   std::cout << "processed " << frames << " frame(s) into " << a.out << "\n";

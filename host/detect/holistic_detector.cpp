@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -26,15 +27,21 @@ bool same_person(const Roi& a, const Roi& b) {
 
 // One model with its input conventions (golden README: size, value range, border, letterbox).
 struct HolisticDetector::Net {
+  std::string name;
   models::tflite::Network network;
   int size;
   float lo, hi;
   Border border;
   bool keep_aspect;
+  ModelTime time{name};  // the crop and the network, every call
 
   std::vector<std::vector<float>> run(const cv::Mat& rgb, const Roi& roi, TensorCrop& crop) {
+    const auto start = std::chrono::steady_clock::now();
     crop = crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi);
-    return network.run({crop.nhwc});
+    std::vector<std::vector<float>> out = network.run({crop.nhwc});
+    time.calls += 1;
+    time.milliseconds += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
   }
 };
 
@@ -47,7 +54,7 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
     if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
       throw Error(path + ": expected one image input");
     const int size = model.tensor(model.inputs[0]).shape[1];
-    return std::unique_ptr<Net>(new Net{models::tflite::Network(ctx, gemm, std::move(model)), size, lo, 1.f, border, keep_aspect});
+    return std::unique_ptr<Net>(new Net{name, models::tflite::Network(ctx, gemm, std::move(model)), size, lo, 1.f, border, keep_aspect});
   };
   pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
   pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true);
@@ -61,6 +68,14 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
 }
 
 HolisticDetector::~HolisticDetector() = default;
+
+std::vector<ModelTime> HolisticDetector::model_times() const {
+  std::vector<ModelTime> times;
+  for (const Net* net : {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(),
+                         face_detector_.get(), face_mesh_.get()})
+    times.push_back(net->time);
+  return times;
+}
 
 void HolisticDetector::warm_up() {
   for (Net* net : {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(),

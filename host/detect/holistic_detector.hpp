@@ -72,6 +72,14 @@ struct DetectorOptions {
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
 };
 
+// Where a detector's time went: per model, the calls since construction and
+// their time (the crop into the model's input and the network).
+struct ModelTime {
+  std::string model;
+  int calls = 0;
+  double milliseconds = 0;
+};
+
 class HolisticDetector {
  public:
   HolisticDetector(Context& context, const Gemm& gemm, DetectorOptions options = {});
@@ -85,6 +93,10 @@ class HolisticDetector {
   // pipeline detection uses is built (and lands in the pipeline caches)
   // before the first frame: what `vkmocap warmup` does.
   void warm_up();
+
+  // Per model, in pipeline order (pose detector, pose landmarks, palm
+  // detector, hand landmarks, face detector, face mesh).
+  std::vector<ModelTime> model_times() const;
 
   // Pose detections on one frame (whole frame and tiles), merged.
   std::vector<Detection> detect_people(const cv::Mat& rgb);

@@ -7,6 +7,7 @@ those warmup built (VKMOCAP_PIPELINE_LOG lists them); both caches are on
 disk where `vkmocap devices` says; a missing model folder is a named error.
 Usage: warmup.py VKMOCAP MODEL WORKDIR"""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -50,8 +51,15 @@ if mesa:
     entries = sum(len(files) for _, _, files in os.walk(driver_cache))
     assert entries > len(built), f"driver cache holds {entries} files for {len(built)} pipelines"
 
-vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
-   "--out", os.path.join(work, "run"), log="run.log")
+r = vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
+       "--profile", "--out", os.path.join(work, "run"), log="run.log")
+# --profile: the pipelines this process created (as many as it logged) and
+# the detection time by model (the whole frame and six tiles: 7 pose detections).
+created = re.search(r"pipelines: (\d+) created", r.stderr)
+with open(os.path.join(work, "run.log")) as f:
+    assert created and int(created.group(1)) == len(f.readlines()), r.stderr[-1500:]
+calls = dict(re.findall(r" (\w+) ([0-9.]+) calls", r.stderr))
+assert float(calls.get("pose_detection", 0)) == 7 and float(calls.get("pose_landmark_full", 0)) >= 1, r.stderr[-1500:]
 missed = pipelines("run.log") - built
 assert not missed, f"vkmocap run built pipelines warmup did not: {sorted(missed)}"
 
