@@ -1,0 +1,68 @@
+#!/bin/bash
+# The five MediaPipe models of built-in detection, each on vkmocap (`vkmocap
+# infer --repeat`, every core lavapipe has) and on TFLite's own runtime
+# compiled to WebAssembly (npm's @tensorflow/tfjs-tflite with XNNPACK, ONE
+# thread, SIMD, under Node.js), on the same random input, in one run, with
+# the ratio. Rounds alternate between the two so a slow phase of the machine
+# hits both.
+#
+# The WebAssembly runner is the project's shared tool (TFLITE_WASM_TOOL, default
+# ../shared/tools/tflite_wasm beside the checkout); this script copies it into
+# build/tflite-wasm (git-ignored) and lets npm install its runtime there.
+# Needs node/npm and python3 with numpy.
+# Usage: bench/bench_mediapipe_vs_tflite.sh [BUILD_DIR] [ROUNDS] [REPEATS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+rounds=${2:-3}
+repeats=${3:-10}
+tool=${TFLITE_WASM_TOOL:-../shared/tools/tflite_wasm}
+models=data/mediapipe
+wasm=$build/tflite-wasm
+if [ ! -f "$tool/tflite_wasm_runner.js" ]; then
+  echo "bench_mediapipe_vs_tflite: no TFLite WebAssembly runner at $tool (set TFLITE_WASM_TOOL)" >&2
+  exit 2
+fi
+mkdir -p "$wasm"
+cp "$tool/package.json" "$tool/tflite_wasm_runner.js" "$wasm/"
+[ -d "$wasm/node_modules/@tensorflow/tfjs-tflite" ] || (cd "$wasm" && npm install --no-audit --no-fund --silent)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+echo "$("$build/vkmocap" devices | sed -n 's/^\* //p'); TFLite WASM: 1 thread, SIMD; $(node --version)"
+printf "%-28s %12s %12s %8s\n" model "vkmocap ms" "TFLite ms" ratio
+for model in pose_detection pose_landmark_full palm_detection_full hand_landmark_full face_landmark; do
+  # The same random image-like input for both, NHWC float32 in [0, 1].
+  /usr/bin/python3 - "$models/$model.tflite" "$work/$model" "$build/vkmocap" <<'EOF'
+import json, subprocess, sys
+import numpy as np
+model, stem, vkmocap = sys.argv[1:4]
+shape = None
+for line in subprocess.run([vkmocap, "inspect", model], capture_output=True, text=True, check=True).stdout.splitlines():
+    if line.startswith("input "):
+        name = line.split()[1]
+        shape = [int(v) for v in line[line.index("(") + 1:line.index(")")].split(",")]
+        break
+x = np.random.default_rng(1).random(shape, dtype=np.float32)
+np.savez(stem + ".npz", **{name: x})
+x.tofile(stem + ".f32")
+json.dump([{"model": model, "inputs": [{"file": stem + ".f32", "shape": shape}], "outdir": stem + "_out"}], open(stem + ".job", "w"))
+EOF
+  jobs=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(json.dumps(j * (int(sys.argv[2]) + 2)))" \
+      "$work/$model.job" "$repeats")
+  echo "$jobs" > "$work/$model.jobs.json"
+  vk=() tf=()
+  for ((r = 0; r < rounds; r++)); do
+    # vkmocap: the mean of REPEATS calls after a first one (compilation, uploads).
+    v=$("$build/vkmocap" infer --model "$models/$model.tflite" --input "$work/$model.npz" --out "$work/$model.out.npz" \
+        --repeat "$repeats" 2>&1 | sed -n 's/.*: \([0-9.]*\) ms per call.*/\1/p' | tail -1)
+    # TFLite: the mean of the predict calls after two warm-up calls.
+    t=$(node "$wasm/tflite_wasm_runner.js" "$work/$model.jobs.json" 2>&1 > /dev/null |
+        sed -n 's/^\[runner\].*(\([0-9.]*\) ms)$/\1/p' | tail -n +3 | awk '{ s += $1; n++ } END { printf "%.1f", s / n }')
+    vk+=("$v") tf+=("$t")
+  done
+  best() { printf "%s\n" "$@" | sort -g | head -1; }
+  bv=$(best "${vk[@]}") bt=$(best "${tf[@]}")
+  printf "%-28s %12s %12s %7.1fx   (rounds: vkmocap %s; TFLite %s)\n" "$model" "$bv" "$bt" \
+    "$(awk -v a="$bv" -v b="$bt" 'BEGIN { print a / b }')" "${vk[*]}" "${tf[*]}"
+done
