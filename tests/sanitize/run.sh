@@ -7,8 +7,12 @@
 # validation layer) are not ours and are suppressed in lsan.supp; a leak with
 # any vkmocap frame on its stack is still reported.
 # Left out here, because the normal build already runs them and they add
-# nothing under ASan: the kernels at other vector widths, the fuzz run (its
-# own ASan build) and the long soak.
+# nothing under ASan: the kernels, regressors, TFLite graphs and SMPL-X
+# kernels at other vector widths (the same host code), the fuzz run (its own
+# ASan build), the long soak, and the batch tests (cli_batch, cli_slurm_batch:
+# minutes of child `vkmocap run`s whose code cli_run_optimize_messi5 and
+# cli_video_motion run here; the batch's own code runs here in the unit tests
+# of the pipeline suite and under ASan in fuzz_batch_records).
 #   bash tests/sanitize/run.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -34,4 +38,5 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:dete
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd build-asan
-ctest --output-on-failure -j1 -E '^(kernels_vector_width_.*|fuzz_readers|soak_.*|sanitizer_.*)$'
+ctest --output-on-failure -j1 \
+  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|fuzz_readers|soak_.*|sanitizer_.*)$'
