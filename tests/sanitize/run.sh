@@ -8,7 +8,8 @@
 # any vkmocap frame on its stack is still reported.
 # Left out here, because the normal build already runs them and they add
 # nothing under ASan: the kernels, regressors, TFLite graphs and SMPL-X
-# kernels at other vector widths (the same host code), the fuzz run (its own
+# kernels at other vector widths and the regressors' plain layout (the same
+# host code, other shaders), the fuzz run (its own
 # ASan build), the long soak, and the batch tests (cli_batch, cli_slurm_batch:
 # minutes of child `vkmocap run`s whose code cli_run_optimize_messi5 and
 # cli_video_motion run here; the batch's own code runs here in the unit tests
@@ -39,4 +40,4 @@ export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd build-asan
 ctest --output-on-failure -j1 \
-  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|fuzz_readers|soak_.*|sanitizer_.*)$'
+  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|fuzz_readers|soak_.*|sanitizer_.*)$'
