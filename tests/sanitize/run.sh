@@ -40,8 +40,9 @@ export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # 30 frames of a video through the regressors, the host rasterizer and the
 # MP4 writer take a quarter of an hour instrumented (857 s measured, against
-# seconds normally); one frame of each runs here in the photo tests and in
-# cli_video_motion, and the normal build runs the 30 frames. (gtest reads
+# seconds normally); the regressors and the rasterizer run here on photos,
+# tracking on video in cli_video_motion, the MP4 writer in the pipeline
+# suite's OverlayVideo test, and the normal build runs the 30 frames. (gtest reads
 # GTEST_FILTER where a test gives no --gtest_filter of its own.)
 export GTEST_FILTER='-RunCli.AVideoRunsWithProgressAndWritesAnMp4'
 cd build-asan
