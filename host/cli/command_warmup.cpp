@@ -2,8 +2,8 @@
 // (built-in detection: the six MediaPipe models) before any real frame, so
 // both caches that make the next start fast are filled: the project's
 // Vulkan pipeline cache (`vkmocap devices` says where) and the driver's own
-// shader cache (lavapipe's compiled machine code). Setup runs it; a cluster
-// job runs it once per node-local cache.
+// shader cache (lavapipe's compiled machine code). Setup runs it; run it
+// again wherever the caches are moved to (a container image, a node's scratch).
 #include <chrono>
 #include <iomanip>
 #include <iostream>

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -69,17 +70,19 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
 
 HolisticDetector::~HolisticDetector() = default;
 
+std::array<HolisticDetector::Net*, 6> HolisticDetector::nets() const {
+  return {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(), face_detector_.get(),
+          face_mesh_.get()};
+}
+
 std::vector<ModelTime> HolisticDetector::model_times() const {
   std::vector<ModelTime> times;
-  for (const Net* net : {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(),
-                         face_detector_.get(), face_mesh_.get()})
-    times.push_back(net->time);
+  for (const Net* net : nets()) times.push_back(net->time);
   return times;
 }
 
 void HolisticDetector::warm_up() {
-  for (Net* net : {pose_detector_.get(), pose_landmarks_.get(), palm_detector_.get(), hand_landmarks_.get(),
-                   face_detector_.get(), face_mesh_.get()})
+  for (Net* net : nets())
     net->network.run({std::vector<float>(std::size_t(net->size) * net->size * 3, 0.f)});
 }
 

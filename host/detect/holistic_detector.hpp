@@ -10,6 +10,7 @@
 // who walk in.
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -103,6 +104,7 @@ class HolisticDetector {
 
  private:
   struct Net;
+  std::array<Net*, 6> nets() const;  // the six models, in pipeline order
   bool landmarks(const cv::Mat& rgb, const Roi& roi, PersonLandmarks& person);
   void hands(const cv::Mat& rgb, PersonLandmarks& person, std::vector<Detection>* palms, bool& palms_ran);
   bool hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& out);
