@@ -3,9 +3,14 @@
 // whole detect stage on real frames, and the optimiser per person on
 // synthetic keypoints. Models: data/mediapipe (setup fetches them).
 #include <benchmark/benchmark.h>
+
+#include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <cstdio>
+#include <cstring>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -72,6 +77,39 @@ void fit_person(benchmark::State& state) {
   state.counters["error_px"] = r.stage2_error_px;
 }
 
+// One model's time per TFLite operator kind and per kernel, from the device
+// timestamps (bench_detection --kernels NAME).
+int kernel_breakdown(const std::string& name) {
+  ContextOptions options;
+  options.profile = true;
+  Context ctx(options);
+  if (!ctx.profiling()) {
+    std::printf("device has no timestamps\n");
+    return 1;
+  }
+  Gemm g(ctx);
+  models::tflite::Network net(ctx, g, formats::tflite::read_tflite(VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite"));
+  const std::vector<float> x(net.model().tensor(net.model().inputs[0]).elements(), 0.5f);
+  net.run({x});  // pipelines built
+  const auto start = std::chrono::steady_clock::now();
+  net.run({x});
+  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::map<std::string, double> per_op;
+  std::map<std::string, int> count;
+  double total = 0;
+  for (const DispatchTime& t : net.sequence().dispatch_times()) {
+    const std::string op = t.label.substr(0, t.label.find(' '));
+    per_op[op] += t.ms, ++count[op], total += t.ms;
+  }
+  std::printf("%s on %s: %.1f ms in kernels, %.1f ms a call (%zu dispatches, %.0f MMAC)\n", name.c_str(),
+              ctx.device().info().name.c_str(), total, wall_ms, net.sequence().dispatch_count(), net.macs() / 1e6);
+  for (const auto& [op, ms] : per_op) std::printf("  op %-22s %4d dispatches %8.2f ms (%.0f%%)\n", op.c_str(), count[op], ms, 100 * ms / total);
+  for (const KernelTime& k : net.sequence().kernel_times())
+    std::printf("  kernel %-22s %4d dispatches %8.2f ms (%.0f%%)\n", k.kernel.c_str(), k.dispatches, k.total_ms,
+                100 * k.total_ms / total);
+  return 0;
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(model_latency, pose_detection, std::string("pose_detection"))->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -85,4 +123,11 @@ BENCHMARK_CAPTURE(model_latency, face_landmark, std::string("face_landmark"))->U
 BENCHMARK_CAPTURE(detect_frame, messi5_image, std::string("messi5.jpg"), false)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked, std::string("vtest.avi"), true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(fit_person)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--kernels") == 0) return kernel_breakdown(argv[2]);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

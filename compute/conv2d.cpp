@@ -89,7 +89,7 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
     const uint32_t max_z = ctx_.device().info().max_workgroup_count[2];
     const uint64_t runs = uint64_t((wo + run - 1) / run) * ho;
     if (uint64_t(s.cout) * n <= max_z && s.sw <= 4 && s.dw <= 4 && s.kw <= 7) {
-      seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise), {in(input), in(weights_), in(bias_), out(output)}, push,
+      seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise), {texels(input), texels(weights_), texels(bias_), out(output)}, push,
                    {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, run, s.sw, s.dw});
       return;
     }

@@ -15,9 +15,9 @@ layout(constant_id = 2) const uint TX = 4;
 layout(constant_id = 3) const uint SW = 1;
 layout(constant_id = 4) const uint DW = 1;
 const uint SEG = (TX - 1u) * SW + (KW - 1u) * DW + 1u;
-layout(std430, binding = 0) readonly buffer In { float x[]; };
-layout(std430, binding = 1) readonly buffer Weights { float w[]; };  // [Cout][1][KH][KW]
-layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
+layout(binding = 0) uniform samplerBuffer x;  // input, one float per texel
+layout(binding = 1) uniform samplerBuffer w;  // [Cout][1][KH][KW]
+layout(binding = 2) uniform samplerBuffer bias;
 layout(std430, binding = 3) writeonly buffer Out { float y[]; };
 #include "conv_params.glsl"
 #include "activation.glsl"
@@ -30,9 +30,9 @@ void main() {
   const uint o = plane / p.N, n = plane - o * p.N;
   const uint c = o / (p.Cout / p.groups);
   float k[KH * KW];
-  for (uint i = 0u; i < KH * KW; ++i) k[i] = w[o * KH * KW + i];
+  for (uint i = 0u; i < KH * KW; ++i) k[i] = texelFetch(w, int(o * KH * KW + i)).r;
   float acc[TX];
-  const float b = bias[o];
+  const float b = texelFetch(bias, int(o)).r;
   for (uint t = 0u; t < TX; ++t) acc[t] = b;
   const uint base = (c * p.N + n) * p.H;
   const int ix0 = int(ox0 * SW) - p.pw;
@@ -43,7 +43,7 @@ void main() {
     float seg[SEG];
     for (uint i = 0u; i < SEG; ++i) {
       const int ix = ix0 + int(i);
-      seg[i] = ix >= 0 && ix < int(p.W) ? x[row + uint(ix)] : 0.0;
+      seg[i] = ix >= 0 && ix < int(p.W) ? texelFetch(x, int(row) + ix).r : 0.0;
     }
     for (uint kx = 0u; kx < KW; ++kx)
       for (uint t = 0u; t < TX; ++t) acc[t] += k[ky * KW + kx] * seg[t * SW + kx * DW];

@@ -109,6 +109,7 @@ void Network::find_fusions() {
   const std::size_t ops = model_.operators.size(), tensors = model_.tensors.size();
   add_of_.assign(ops, -1);
   prelu_of_.assign(ops, -1);
+  pad_of_.assign(ops, -1);
   fused_away_.assign(ops, false);
   std::vector<int> readers(tensors, 0), reader(tensors, -1), producer(tensors, -1);
   for (std::size_t k = 0; k < ops; ++k) {
@@ -123,6 +124,26 @@ void Network::find_fusions() {
     const int j = reader[std::size_t(t)];
     return model_.operators[std::size_t(j)].code == code ? j : -1;
   };
+  // x -> PAD (height and width only, zeros) -> convolution: the convolution
+  // pads instead (its kernels read zeros outside the input anyway), which
+  // saves writing and reading the padded copy.
+  for (std::size_t k = 0; k < ops; ++k) {
+    const fmt::Operator& pad = model_.operators[k];
+    if (pad.code != OpCode::pad || pad.inputs.size() < 2 || pad.inputs[0] < 0 || pad.inputs[1] < 0 || pad.outputs.empty())
+      continue;
+    const TensorInfo& amounts = model_.tensor(pad.inputs[1]);
+    if (!amounts.constant || amounts.integers.size() != 8 || !is_chw(model_.tensor(pad.inputs[0]))) continue;
+    const std::vector<int32_t>& a = amounts.integers;
+    if (a[0] || a[1] || a[6] || a[7] || std::any_of(a.begin(), a.end(), [](int32_t v) { return v < 0 || v > 64; })) continue;
+    int j = sole_reader(pad.outputs[0], OpCode::conv_2d);
+    if (j < 0) j = sole_reader(pad.outputs[0], OpCode::depthwise_conv_2d);
+    if (j < 0 || model_.operators[std::size_t(j)].inputs.empty() || model_.operators[std::size_t(j)].inputs[0] != pad.outputs[0])
+      continue;
+    pad_of_[std::size_t(j)] = int(k);
+    fused_away_[k] = true;
+    int& last = last_use_[std::size_t(pad.inputs[0])];
+    last = std::max(last, j);  // the convolution reads the PAD's input
+  }
   for (std::size_t k = 0; k < ops; ++k) {
     const fmt::Operator& conv = model_.operators[k];
     if (conv.code != OpCode::conv_2d || conv.options.activation != fmt::Fused::none || conv.outputs.empty()) continue;
@@ -219,6 +240,11 @@ const Conv2d& OperatorRecorder::keep(std::unique_ptr<Conv2d> conv) {
 
 const fmt::Operator* OperatorRecorder::fused_add() const {
   const int j = net_.add_of_[index_];
+  return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
+}
+
+const fmt::Operator* OperatorRecorder::fused_pad() const {
+  const int j = net_.pad_of_[index_];
   return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
 }
 

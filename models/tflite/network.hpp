@@ -55,7 +55,9 @@ class Network {
   // takes the ADD's other operand as its GEMM's residual (add_of_[conv] = the
   // ADD), and one whose output (or whose ADD's) only a per-channel PRELU reads
   // takes PReLU (prelu_of_[conv]); the fused operators are skipped.
-  std::vector<int> add_of_, prelu_of_;
+  // A PAD of height and width whose output only a convolution reads is
+  // folded into that convolution's padding (pad_of_[conv] = the PAD).
+  std::vector<int> add_of_, prelu_of_, pad_of_;
   std::vector<bool> fused_away_;
   std::vector<bool> is_output_;
   std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_

@@ -55,7 +55,9 @@ class OperatorRecorder {
   const Tensor& constant(std::vector<float> values);
   const Conv2d& keep(std::unique_ptr<Conv2d> conv);  // the network owns its convolutions
 
-  // Operators fused into this one (CONV_2D epilogues; see Network::find_fusions).
+  // Operators fused into this one (see Network::find_fusions): the PAD before
+  // a convolution, and CONV_2D epilogues.
+  const fmt::Operator* fused_pad() const;
   const fmt::Operator* fused_add() const;
   const fmt::Operator* fused_prelu() const;
 

@@ -13,7 +13,13 @@ void op_convolution(OperatorRecorder& r) {
   const fmt::Operator& op = r.op;
   const fmt::OpOptions& o = r.options;
   const bool depthwise = op.code == OpCode::depthwise_conv_2d;
-  const Chw is = r.need_chw(r.in_info(0)), os = r.need_chw(r.out_info());
+  // With a PAD folded in, the convolution reads the PAD's input and pads it
+  // by the PAD's amounts (NHWC: [n][h][w][c] x (before, after)) more.
+  const fmt::Operator* pad = r.fused_pad();
+  const int32_t input = pad ? pad->inputs[0] : op.inputs[0];
+  const std::vector<int32_t> extra = pad ? r.model.tensor(pad->inputs[1]).integers : std::vector<int32_t>(8, 0);
+  const Chw is = r.need_chw(r.model.tensor(input)), os = r.need_chw(r.out_info());
+  const uint32_t padded_h = is.h + uint32_t(extra[2] + extra[3]), padded_w = is.w + uint32_t(extra[4] + extra[5]);
   const TensorInfo& filter = r.in_info(1);
   if (filter.shape.size() != 4) r.unsupported("filter is not rank 4");
   const uint32_t kh = uint32_t(filter.shape[1]), kw = uint32_t(filter.shape[2]);
@@ -33,12 +39,12 @@ void op_convolution(OperatorRecorder& r) {
   std::vector<float> bias(cout, 0.f);
   if (op.inputs.size() > 2 && op.inputs[2] >= 0) bias = r.constant_floats(2);
   if (bias.size() != cout) r.unsupported("bias does not match the output channels");
-  const Padding1d py = pad_1d(o.padding, is.h, kh, uint32_t(o.stride_h), uint32_t(o.dilation_h));
-  const Padding1d px = pad_1d(o.padding, is.w, kw, uint32_t(o.stride_w), uint32_t(o.dilation_w));
+  const Padding1d py = pad_1d(o.padding, padded_h, kh, uint32_t(o.stride_h), uint32_t(o.dilation_h));
+  const Padding1d px = pad_1d(o.padding, padded_w, kw, uint32_t(o.stride_w), uint32_t(o.dilation_w));
   if (py.out != os.h || px.out != os.w) r.unsupported("output size does not match the padding");
-  Conv2dShape s{is.c, cout, kh, kw, uint32_t(o.stride_h), uint32_t(o.stride_w), py.before, px.before,
-                uint32_t(o.dilation_h), uint32_t(o.dilation_w), depthwise ? is.c : 1u};
-  s.pb = int32_t(py.after), s.pr = int32_t(px.after);
+  Conv2dShape s{is.c, cout, kh, kw, uint32_t(o.stride_h), uint32_t(o.stride_w), py.before + uint32_t(extra[2]),
+                px.before + uint32_t(extra[4]), uint32_t(o.dilation_h), uint32_t(o.dilation_w), depthwise ? is.c : 1u};
+  s.pb = int32_t(py.after) + extra[3], s.pr = int32_t(px.after) + extra[5];
   // With an ADD and/or a PRELU fused in (find_fusions) the convolution
   // adds the ADD's other operand and writes the last fused operator's output.
   const fmt::Operator* add = r.fused_add();
@@ -49,7 +55,7 @@ void op_convolution(OperatorRecorder& r) {
   if (prelu) act = Activation::prelu, slopes = r.model.tensor(prelu->inputs[1]).values;
   const Conv2d& conv = r.keep(std::make_unique<Conv2d>(r.ctx, r.gemm, s, w, bias, act, slopes));
   r.macs += double(cout) * os.h * os.w * cin_per_group * kh * kw;
-  const Tensor& x = r.value(op.inputs[0]);
+  const Tensor& x = r.value(input);
   const Tensor* residual = add ? &r.value(add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : nullptr;
   const Tensor& y = r.define(output);
   const std::size_t scratch_floats = conv.scratch_floats(1, is.h, is.w);

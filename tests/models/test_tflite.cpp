@@ -431,6 +431,89 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
   EXPECT_EQ(plain_dispatches, 4u) << "nothing fused";
 }
 
+// x -> PAD (height and width, uneven) -> VALID convolution: the convolution
+// pads instead, for a strided depthwise one and a 3x3 CONV_2D, and both match
+// a CPU reference on NHWC. A PAD whose output has a second reader (the graph's
+// output too), or that pads channels, stays an operator of its own.
+TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
+  constexpr int32_t kConv = 3, kDepthwise = 4, kPad = 34;
+  const int32_t H = 7, W = 9, C = 5, D = 4;
+  const std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 71);
+  const std::vector<int32_t> pads = {0, 0, 1, 2, 2, 1, 0, 0};  // NHWC (before, after)
+  const int32_t Hp = H + 3, Wp = W + 3;
+  auto padded = [&](int32_t y, int32_t x_, int32_t c) {
+    const int32_t iy = y - pads[2], ix = x_ - pads[4];
+    return iy < 0 || iy >= H || ix < 0 || ix >= W ? 0.f : x[(std::size_t(iy) * W + ix) * C + c];
+  };
+  Gemm gemm(ctx());
+  auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, const std::vector<int32_t>& outs,
+                 std::size_t& dispatches) {
+    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, outs), "pad.tflite"));
+    std::vector<std::vector<float>> y = net.run({x});
+    dispatches = net.sequence().dispatch_count();
+    return y;
+  };
+  // Depthwise 3x3, stride 2, VALID on the padded image: y[oy][ox][c].
+  const std::vector<float> wd = test::random_floats(std::size_t(9) * C, 72), bd = test::random_floats(C, 73);
+  const int32_t Hd = (Hp - 3) / 2 + 1, Wd = (Wp - 3) / 2 + 1;
+  std::vector<float> want_d(std::size_t(Hd) * Wd * C);
+  for (int32_t oy = 0; oy < Hd; ++oy)
+    for (int32_t ox = 0; ox < Wd; ++ox)
+      for (int32_t c = 0; c < C; ++c) {
+        double v = bd[c];
+        for (int32_t ky = 0; ky < 3; ++ky)
+          for (int32_t kx = 0; kx < 3; ++kx) v += double(wd[(ky * 3 + kx) * C + c]) * padded(2 * oy + ky, 2 * ox + kx, c);
+        want_d[(std::size_t(oy) * Wd + ox) * C + c] = float(v);
+      }
+  // Tensors: 0 x, 1 pads, 2 padded, 3-4 filter/bias, 5 y.
+  const std::vector<GraphTensor> td = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
+                                       {{1, 3, 3, C}, wd}, {{C}, bd},       {{1, Hd, Wd, C}}};
+  const GraphOp pad{kPad, {0, 1}, {2}};
+  // DepthwiseConv2DOptions: padding VALID, strides 2, depth multiplier 1.
+  const GraphOp depthwise{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 2}, {2, 2}, {3, 1}, {4, 0, true}}};
+  std::size_t dispatches = 0;
+  std::vector<std::vector<float>> got = run(td, {pad, depthwise}, {5}, dispatches);
+  ASSERT_EQ(got[0].size(), want_d.size());
+  for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
+  EXPECT_EQ(dispatches, 1u) << "the depthwise convolution alone";
+  // The padded image is an output too: the PAD runs, the results are the same.
+  got = run(td, {pad, depthwise}, {5, 2}, dispatches);
+  for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
+  ASSERT_EQ(got[1].size(), std::size_t(Hp) * Wp * C);
+  for (int32_t y = 0; y < Hp; ++y)
+    for (int32_t x_ = 0; x_ < Wp; ++x_)
+      for (int32_t c = 0; c < C; ++c) ASSERT_EQ(got[1][(std::size_t(y) * Wp + x_) * C + c], padded(y, x_, c));
+  EXPECT_EQ(dispatches, 2u) << "the PAD and the convolution";
+  // CONV_2D 3x3, stride 1, VALID, C -> D channels.
+  const std::vector<float> wc = test::random_floats(std::size_t(D) * 9 * C, 74), bc = test::random_floats(D, 75);
+  const int32_t Hc = Hp - 2, Wc = Wp - 2;
+  std::vector<float> want_c(std::size_t(Hc) * Wc * D);
+  for (int32_t oy = 0; oy < Hc; ++oy)
+    for (int32_t ox = 0; ox < Wc; ++ox)
+      for (int32_t o = 0; o < D; ++o) {
+        double v = bc[o];
+        for (int32_t ky = 0; ky < 3; ++ky)
+          for (int32_t kx = 0; kx < 3; ++kx)
+            for (int32_t c = 0; c < C; ++c) v += double(wc[((o * 3 + ky) * 3 + kx) * C + c]) * padded(oy + ky, ox + kx, c);
+        want_c[(std::size_t(oy) * Wc + ox) * D + o] = float(v);
+      }
+  const std::vector<GraphTensor> tc = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
+                                       {{D, 3, 3, C}, wc}, {{D}, bc},       {{1, Hc, Wc, D}}};
+  const GraphOp conv{kConv, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 0, true}}};
+  got = run(tc, {pad, conv}, {5}, dispatches);
+  ASSERT_EQ(got[0].size(), want_c.size());
+  for (std::size_t i = 0; i < want_c.size(); ++i) ASSERT_NEAR(got[0][i], want_c[i], 1e-4) << i;
+  EXPECT_EQ(dispatches, 2u) << "im2col and the GEMM, no PAD";
+  // A channel PAD is not folded (the convolution cannot pad channels).
+  const std::vector<int32_t> channel_pads = {0, 0, 0, 0, 0, 0, 0, 3};
+  const std::vector<GraphTensor> tp = {{{1, H, W, C}}, {{4, 2}, {}, channel_pads}, {{1, H, W, C + 3}},
+                                       {{1, 3, 3, C + 3}, test::random_floats(std::size_t(9) * (C + 3), 76)},
+                                       {{C + 3}, test::random_floats(C + 3, 77)}, {{1, H - 2, W - 2, C + 3}}};
+  const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
+  got = run(tp, {pad, depthwise1}, {5}, dispatches);
+  EXPECT_EQ(dispatches, 2u) << "the channel PAD and the convolution";
+}
+
 TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
   Gemm gemm(ctx());
   auto run = [&](const std::string& bytes, const std::vector<float>& x) {
