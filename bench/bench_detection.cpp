@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -78,8 +79,9 @@ void fit_person(benchmark::State& state) {
 }
 
 // One model's time per TFLite operator kind and per kernel, from the device
-// timestamps (bench_detection --kernels NAME).
-int kernel_breakdown(const std::string& name) {
+// timestamps (bench_detection --kernels NAME [OUTPUT ...]: only those graph
+// outputs computed, as the detector asks for the pose landmarks' 0 1 4).
+int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& outputs) {
   ContextOptions options;
   options.profile = true;
   Context ctx(options);
@@ -88,7 +90,8 @@ int kernel_breakdown(const std::string& name) {
     return 1;
   }
   Gemm g(ctx);
-  models::tflite::Network net(ctx, g, formats::tflite::read_tflite(VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite"));
+  models::tflite::Network net(ctx, g, formats::tflite::read_tflite(VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite"),
+                              outputs);
   const std::vector<float> x(net.model().tensor(net.model().inputs[0]).elements(), 0.5f);
   net.run({x});  // pipelines built
   const auto start = std::chrono::steady_clock::now();
@@ -100,6 +103,7 @@ int kernel_breakdown(const std::string& name) {
   for (const DispatchTime& t : net.sequence().dispatch_times()) {
     const std::string op = t.label.substr(0, t.label.find(' '));
     per_op[op] += t.ms, ++count[op], total += t.ms;
+    if (std::getenv("VKMOCAP_BENCH_EACH")) std::printf("  %-28s %-26s %7.3f ms\n", t.label.c_str(), t.kernel.c_str(), t.ms);
   }
   std::printf("%s on %s: %.1f ms in kernels, %.1f ms a call (%zu dispatches, %.0f MMAC)\n", name.c_str(),
               ctx.device().info().name.c_str(), total, wall_ms, net.sequence().dispatch_count(), net.macs() / 1e6);
@@ -124,7 +128,11 @@ BENCHMARK_CAPTURE(detect_frame, messi5_image, std::string("messi5.jpg"), false)-
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked, std::string("vtest.avi"), true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(fit_person)->Unit(benchmark::kMillisecond)->UseRealTime();
 int main(int argc, char** argv) {
-  if (argc == 3 && std::strcmp(argv[1], "--kernels") == 0) return kernel_breakdown(argv[2]);
+  if (argc >= 3 && std::strcmp(argv[1], "--kernels") == 0) {
+    std::vector<std::size_t> outputs;
+    for (int i = 3; i < argc; ++i) outputs.push_back(std::stoul(argv[i]));
+    return kernel_breakdown(argv[2], outputs);
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -47,7 +47,9 @@ struct HolisticDetector::Net {
 };
 
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
-  auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect) {
+  // outputs: the graph outputs this detector reads (empty: all).
+  auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect,
+                  const std::vector<std::size_t>& outputs = {}) {
     const std::string path = (std::filesystem::path(options_.model_dir) / (name + ".tflite")).string();
     if (!std::filesystem::exists(path))
       throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");
@@ -55,10 +57,13 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
     if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
       throw Error(path + ": expected one image input");
     const int size = model.tensor(model.inputs[0]).shape[1];
-    return std::unique_ptr<Net>(new Net{name, models::tflite::Network(ctx, gemm, std::move(model)), size, lo, 1.f, border, keep_aspect});
+    return std::unique_ptr<Net>(new Net{name, models::tflite::Network(ctx, gemm, std::move(model), outputs), size, lo, 1.f, border, keep_aspect});
   };
   pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
-  pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true);
+  // The pose landmark models' outputs: landmarks, presence, segmentation
+  // mask, heatmap, world landmarks. The mask and the heatmap are not read
+  // (their layers are a third of the model's time).
+  pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true, {0, 1, 4});
   palm_detector_ = load("palm_detection_full", 0.f, Border::zero, true);
   hand_landmarks_ = load("hand_landmark_full", 0.f, Border::replicate, true);
   face_detector_ = load("face_detection_short_range", -1.f, Border::zero, true);

@@ -33,17 +33,19 @@ Activation fused(const fmt::Model& m, std::size_t op, fmt::Fused f) {
 
 }  // namespace
 
-Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model)
+Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed)
     : ctx_(ctx), gemm_(gemm), model_(std::move(model)), seq_(ctx), pool_(ctx) {
   const std::size_t n = model_.tensors.size();
   values_.assign(n, nullptr);
   last_use_.assign(n, -1);
   is_output_.assign(n, false);
   pooled_.assign(n, false);
+  find_needed_operators(outputs_needed);
   for (std::size_t k = 0; k < model_.operators.size(); ++k)
     for (int32_t t : model_.operators[k].inputs)
-      if (t >= 0) last_use_[std::size_t(t)] = int(k);
-  for (int32_t t : model_.outputs) is_output_[std::size_t(t)] = true;
+      if (t >= 0 && needed_[k]) last_use_[std::size_t(t)] = int(k);
+  for (std::size_t i = 0; i < model_.outputs.size(); ++i)
+    if (outputs_wanted_[i]) is_output_[std::size_t(model_.outputs[i])] = true;
   for (const TensorInfo& t : model_.tensors)
     if (!t.constant && t.shape.size() == 4 && t.shape[0] != 1)
       throw formats::FormatError(model_.path + ": tensor '" + t.name + "' has batch " + std::to_string(t.shape[0]) +
@@ -57,9 +59,35 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model)
   }
   find_fusions();
   record();
-  for (int32_t t : model_.outputs) {
-    if (!values_[std::size_t(t)]) throw formats::FormatError(model_.path + ": output '" + model_.tensor(t).name + "' is never computed");
-    outputs_.push_back(values_[std::size_t(t)]);
+  for (std::size_t i = 0; i < model_.outputs.size(); ++i) {
+    const int32_t t = model_.outputs[i];
+    if (outputs_wanted_[i] && !values_[std::size_t(t)])
+      throw formats::FormatError(model_.path + ": output '" + model_.tensor(t).name + "' is never computed");
+    outputs_.push_back(outputs_wanted_[i] ? values_[std::size_t(t)] : nullptr);
+  }
+}
+
+void Network::find_needed_operators(const std::vector<std::size_t>& outputs_needed) {
+  outputs_wanted_.assign(model_.outputs.size(), outputs_needed.empty());
+  for (std::size_t i : outputs_needed) {
+    if (i >= model_.outputs.size())
+      throw Error(model_.path + ": output " + std::to_string(i) + " requested, the graph has " +
+                  std::to_string(model_.outputs.size()));
+    outputs_wanted_[i] = true;
+  }
+  // Backwards from the needed outputs: an operator is needed when a needed
+  // tensor is one of its outputs, and then so are its inputs.
+  std::vector<bool> tensor_needed(model_.tensors.size(), false);
+  for (std::size_t i = 0; i < model_.outputs.size(); ++i)
+    if (outputs_wanted_[i]) tensor_needed[std::size_t(model_.outputs[i])] = true;
+  needed_.assign(model_.operators.size(), false);
+  for (std::size_t k = model_.operators.size(); k-- > 0;) {
+    const fmt::Operator& op = model_.operators[k];
+    for (int32_t t : op.outputs)
+      if (t >= 0 && tensor_needed[std::size_t(t)]) needed_[k] = true;
+    if (!needed_[k]) continue;
+    for (int32_t t : op.inputs)
+      if (t >= 0) tensor_needed[std::size_t(t)] = true;
   }
 }
 
@@ -113,6 +141,7 @@ void Network::find_fusions() {
   fused_away_.assign(ops, false);
   std::vector<int> readers(tensors, 0), reader(tensors, -1), producer(tensors, -1);
   for (std::size_t k = 0; k < ops; ++k) {
+    if (!needed_[k]) continue;
     for (int32_t t : model_.operators[k].inputs)
       if (t >= 0) ++readers[std::size_t(t)], reader[std::size_t(t)] = int(k);
     for (int32_t t : model_.operators[k].outputs)
@@ -129,7 +158,7 @@ void Network::find_fusions() {
   // saves writing and reading the padded copy.
   for (std::size_t k = 0; k < ops; ++k) {
     const fmt::Operator& pad = model_.operators[k];
-    if (pad.code != OpCode::pad || pad.inputs.size() < 2 || pad.inputs[0] < 0 || pad.inputs[1] < 0 || pad.outputs.empty())
+    if (!needed_[k] || pad.code != OpCode::pad || pad.inputs.size() < 2 || pad.inputs[0] < 0 || pad.inputs[1] < 0 || pad.outputs.empty())
       continue;
     const TensorInfo& amounts = model_.tensor(pad.inputs[1]);
     if (!amounts.constant || amounts.integers.size() != 8 || !is_chw(model_.tensor(pad.inputs[0]))) continue;
@@ -146,7 +175,7 @@ void Network::find_fusions() {
   }
   for (std::size_t k = 0; k < ops; ++k) {
     const fmt::Operator& conv = model_.operators[k];
-    if (conv.code != OpCode::conv_2d || conv.options.activation != fmt::Fused::none || conv.outputs.empty()) continue;
+    if (!needed_[k] || conv.code != OpCode::conv_2d || conv.options.activation != fmt::Fused::none || conv.outputs.empty()) continue;
     int32_t t = conv.outputs[0];
     if (t < 0 || !is_chw(model_.tensor(t))) continue;
     // y = conv(x) + s: s must be computed before the convolution runs.
@@ -177,7 +206,7 @@ void Network::find_fusions() {
 void Network::record() {
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
     seq_.set_label(std::string(fmt::op_name(int32_t(model_.operators[k].code))) + " " + std::to_string(k));
-    if (!fused_away_[k]) record_op(k);
+    if (needed_[k] && !fused_away_[k]) record_op(k);
     // Hand back what no later operator reads.
     for (int32_t t : model_.operators[k].inputs) {
       if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
@@ -269,6 +298,10 @@ std::vector<std::vector<float>> Network::run(const std::vector<std::vector<float
   seq_.submit();
   std::vector<std::vector<float>> outputs;
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    if (!outputs_[i]) {
+      outputs.emplace_back();
+      continue;
+    }
     const TensorInfo& info = model_.tensor(model_.outputs[i]);
     std::vector<float> v(info.elements());
     outputs_[i]->read(v.data(), v.size() * 4);

@@ -22,12 +22,16 @@ class OperatorRecorder;
 
 class Network {
  public:
-  Network(Context& context, const Gemm& gemm, formats::tflite::Model model);
+  // outputs_needed: the indices of the graph outputs the caller reads (empty:
+  // all). Operators no needed output depends on are not recorded (the pose
+  // landmark model's segmentation mask and heatmap cost a third of its time).
+  Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
+          const std::vector<std::size_t>& outputs_needed = {});
   ~Network();
 
   const formats::tflite::Model& model() const { return model_; }
   // Inputs in the graph's input order, NHWC as TFLite lays them out; returns
-  // the outputs in the graph's output order, NHWC as well.
+  // the outputs in the graph's output order, NHWC as well (empty where not needed).
   std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
   // Multiply-accumulates of one call (convolutions and fully connected layers).
   double macs() const { return macs_; }
@@ -36,6 +40,7 @@ class Network {
 
  private:
   friend class OperatorRecorder;  // the recorders (operator.hpp) read and define the graph's tensors
+  void find_needed_operators(const std::vector<std::size_t>& outputs_needed);
   void find_fusions();
   void record();
   void record_op(std::size_t index);
@@ -50,6 +55,7 @@ class Network {
   Sequence seq_;
   TensorPool pool_;
   std::vector<const Tensor*> values_;           // per model tensor, once computed
+  std::vector<bool> needed_;                    // per operator: a needed output depends on it
   std::vector<int> last_use_;                   // per model tensor: index of the last operator reading it
   // Epilogue fusions (find_fusions): a CONV_2D whose output only an ADD reads
   // takes the ADD's other operand as its GEMM's residual (add_of_[conv] = the
@@ -59,7 +65,8 @@ class Network {
   // folded into that convolution's padding (pad_of_[conv] = the PAD).
   std::vector<int> add_of_, prelu_of_, pad_of_;
   std::vector<bool> fused_away_;
-  std::vector<bool> is_output_;
+  std::vector<bool> outputs_wanted_;            // per graph output
+  std::vector<bool> is_output_;                 // per model tensor: a needed graph output
   std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_
   std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants
   std::vector<std::unique_ptr<Conv2d>> convs_;

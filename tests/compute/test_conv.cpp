@@ -96,7 +96,13 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{same_padded(conv(6, 6, 5, 2, 1, 1, 6), 2, 2), 1, 14, 9, Activation::none},  // depthwise 5x5 SAME
                       ConvCase{conv(5, 5, 3, 1, 1, 1, 5), 2, 9, 19, Activation::relu},     // depthwise stride 1, runs of 8
                       ConvCase{conv(4, 8, 3, 1, 2, 2, 4), 1, 11, 13, Activation::none},    // depthwise x2, dilated
-                      ConvCase{conv(3, 3, 7, 3, 3, 1, 3), 1, 17, 23, Activation::relu6}));  // depthwise 7x7 stride 3
+                      ConvCase{conv(3, 3, 7, 3, 3, 1, 3), 1, 17, 23, Activation::relu6},  // depthwise 7x7 stride 3
+                      // Depthwise on rows a multiple of 4 wide (in and out): texels of four pixels.
+                      ConvCase{conv(5, 5, 3, 1, 1, 1, 5), 2, 9, 20, Activation::relu6},    // 3x3, runs of 8 and a half run
+                      ConvCase{same_padded(conv(6, 6, 5, 2, 2, 1, 6), 1, 1), 1, 11, 24, Activation::relu},  // 5x5 stride 2
+                      ConvCase{same_padded(conv(4, 4, 3, 2, 0, 1, 4), 1, 1), 2, 8, 16, Activation::none},  // pad after only
+                      ConvCase{conv(3, 6, 3, 1, 3, 3, 3), 1, 10, 12, Activation::relu},    // multiplier 2, dilated, pw 3
+                      ConvCase{conv(4, 4, 7, 1, 3, 1, 4), 1, 13, 8, Activation::none}));  // 7x7, pw 3
 
 // PReLU fused into the GEMM path's epilogue (im2col and pointwise), one slope
 // per output channel; the paths without it refuse it.

@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "compute/error.hpp"
 #include "compute/gemm.hpp"
 #include "models/formats/npz.hpp"
 #include "models/tflite/network.hpp"
@@ -512,6 +513,41 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
   const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
   got = run(tp, {pad, depthwise1}, {5}, dispatches);
   EXPECT_EQ(dispatches, 2u) << "the channel PAD and the convolution";
+}
+
+// Only the operators the requested outputs depend on are recorded: x -> RELU
+// -> a (output 0) and x -> LOGISTIC -> b -> RELU -> c (output 1).
+TEST_F(TfliteEngine, OnlyTheRequestedOutputsAreComputed) {
+  constexpr int32_t kLogistic = 14, kRelu = 19;
+  const std::vector<GraphTensor> t = {{{1, 2, 3, 4}}, {{1, 2, 3, 4}}, {{1, 2, 3, 4}}, {{1, 2, 3, 4}}};
+  const std::vector<GraphOp> ops = {{kRelu, {0}, {1}}, {kLogistic, {0}, {2}}, {kRelu, {2}, {3}}};
+  const std::string bytes = graph_model(t, ops, {0}, {1, 3});
+  const std::vector<float> x = test::random_floats(24, 81);
+  Gemm gemm(ctx());
+  tflite::Network all(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"));
+  const std::vector<std::vector<float>> both = all.run({x});
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(all.sequence().dispatch_count(), 3u);
+  tflite::Network second(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {1});
+  const std::vector<std::vector<float>> got = second.run({x});
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_TRUE(got[0].empty());
+  ASSERT_EQ(got[1].size(), 24u);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    EXPECT_EQ(both[0][i], std::max(x[i], 0.f));
+    EXPECT_NEAR(got[1][i], 1 / (1 + std::exp(-x[i])), 1e-6) << i;
+    EXPECT_EQ(got[1][i], both[1][i]);
+  }
+  EXPECT_EQ(second.sequence().dispatch_count(), 2u) << "LOGISTIC and its RELU";
+  tflite::Network first(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {0});
+  EXPECT_EQ(first.sequence().dispatch_count(), 1u);
+  EXPECT_TRUE(first.run({x})[1].empty());
+  try {
+    tflite::Network bad(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {2});
+    FAIL() << "output 2 of a graph with two";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("two_outputs.tflite"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(TfliteEngine, StridedSliceOnImagesAndMatrices) {
