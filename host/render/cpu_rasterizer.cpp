@@ -26,6 +26,8 @@ cv::Mat rasterize_on_cpu(const std::vector<MeshVertices>& meshes, const MeshFace
     for (Eigen::Index f = 0; f < faces.rows(); ++f) {
       const int i0 = faces(f, 0), i1 = faces(f, 1), i2 = faces(f, 2);
       const float x0 = v(i0, 0), y0 = v(i0, 1), x1 = v(i1, 0), y1 = v(i1, 1), x2 = v(i2, 0), y2 = v(i2, 1);
+      const float z0 = v(i0, 2), z1 = v(i1, 2), z2 = v(i2, 2);
+      const float shade0 = shade[i0], shade1 = shade[i1], shade2 = shade[i2];
       // Twice the signed area; either winding is drawn (no culling, as the pipeline).
       const float area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
       if (!(std::abs(area) > 1e-12f)) continue;  // degenerate (or NaN)
@@ -35,21 +37,43 @@ cv::Mat rasterize_on_cpu(const std::vector<MeshVertices>& meshes, const MeshFace
       const int bottom = std::min(height - 1, int(std::floor(std::max({y0, y1, y2}) - 0.5f)));
       for (int y = top; y <= bottom; ++y) {
         const float py = y + 0.5f;
-        for (int x = left; x <= right; ++x) {
+        // The row's pixels the triangle can cover: where each edge function
+        // has the area's sign, solved for px (a thin triangle across the
+        // image covers a few pixels of each row of its bounding box). One
+        // pixel of margin each side; the exact test below decides.
+        float lo = float(left), hi = float(right) + 1.0f;
+        auto clip = [&](float ax, float ay, float bx, float by) {
+          // Edge function of edge a -> b at (px, py): (ax - px)(by - py) - (bx - px)(ay - py) = slope px + offset.
+          const float slope = (ay - py) - (by - py), offset = ax * (by - py) - bx * (ay - py);
+          const float s = area > 0 ? slope : -slope, o = area > 0 ? offset : -offset;  // s px + o >= 0 inside
+          if (s > 0) lo = std::max(lo, -o / s);
+          else if (s < 0) hi = std::min(hi, -o / s);
+          else if (o < 0) hi = lo - 2.0f;  // parallel to the row and outside
+        };
+        clip(x1, y1, x2, y2);
+        clip(x2, y2, x0, y0);
+        clip(x0, y0, x1, y1);
+        if (!(hi >= lo - 2.0f)) continue;  // (also NaN)
+        const int span_left = std::max(left, int(std::floor(lo - 0.5f)) - 1);
+        const int span_right = std::min(right, int(std::ceil(hi - 0.5f)) + 1);
+        // Barycentric weights of the pixel centres along the row: each edge
+        // function is linear in px, so w = (slope px + offset) / area.
+        const float inv_area = 1.0f / area;
+        const float s0 = ((y1 - py) - (y2 - py)) * inv_area, o0 = (x1 * (y2 - py) - x2 * (y1 - py)) * inv_area;
+        const float s1 = ((y2 - py) - (y0 - py)) * inv_area, o1 = (x2 * (y0 - py) - x0 * (y2 - py)) * inv_area;
+        float* depth_row = &depth[std::size_t(y) * width];
+        cv::Vec4b* image_row = image.ptr<cv::Vec4b>(y);
+        for (int x = span_left; x <= span_right; ++x) {
           const float px = x + 0.5f;
-          // Barycentric weights of the pixel centre (edge functions over the area).
-          const float w0 = ((x1 - px) * (y2 - py) - (x2 - px) * (y1 - py)) / area;
-          const float w1 = ((x2 - px) * (y0 - py) - (x0 - px) * (y2 - py)) / area;
-          const float w2 = 1.0f - w0 - w1;
+          const float w0 = s0 * px + o0, w1 = s1 * px + o1, w2 = 1.0f - w0 - w1;
           if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-          const float z = w0 * v(i0, 2) + w1 * v(i1, 2) + w2 * v(i2, 2);
-          float& nearest = depth[std::size_t(y) * width + x];
-          if (!(z < nearest)) continue;
-          nearest = z;
-          const float s = w0 * shade[i0] + w1 * shade[i1] + w2 * shade[i2];
+          const float z = w0 * z0 + w1 * z1 + w2 * z2;
+          if (!(z < depth_row[x])) continue;
+          depth_row[x] = z;
+          const float s = w0 * shade0 + w1 * shade1 + w2 * shade2;
           const Eigen::Vector3f rgb = kMeshColor * s + kMeshAmbient;
           auto to_byte = [](float c) { return uchar(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f)); };
-          image.at<cv::Vec4b>(y, x) = {to_byte(rgb.z()), to_byte(rgb.y()), to_byte(rgb.x()), 255};
+          image_row[x] = {to_byte(rgb.z()), to_byte(rgb.y()), to_byte(rgb.x()), 255};
         }
       }
     }

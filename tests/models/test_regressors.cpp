@@ -196,20 +196,21 @@ TEST(RunCli, AVideoRunsWithProgressAndWritesAnMp4) {
   const std::string boxes = (fs::temp_directory_path() / "vkmocap_vtest_boxes.json").string();
   std::ofstream(boxes) << R"({"body_bbox_list": [[360, 140, 70, 190]], "hand_bbox_list": [{}]})";
   const std::string log = (out.string() + ".log");
-  // The first 30 frames, as a user would try it.
-  std::string cmd = run_command(std::string("--input ") + video + " --end-frame 29 --boxes " + boxes + " --out " +
+  // The first 10 frames. (Random weights put a mesh far larger than the frame
+  // into it, which the host rasterizer fills at about 2 s a frame here.)
+  std::string cmd = run_command(std::string("--input ") + video + " --end-frame 9 --boxes " + boxes + " --out " +
                                 out.string() + " --profile > /dev/null 2> " + log);
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(fs::is_regular_file(out / "vtest.mp4"));
   EXPECT_GT(fs::file_size(out / "vtest.mp4"), 1000u);
-  for (const char* f : {"vtest_000000.json", "vtest_000029.json", "overlay/vtest_000015.png"})
+  for (const char* f : {"vtest_000000.json", "vtest_000009.json", "overlay/vtest_000005.png"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   std::ifstream in(log);
   std::string text((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(text.find("30/30"), std::string::npos) << text;        // progress bar
+  EXPECT_NE(text.find("10/10"), std::string::npos) << text;        // progress bar
   EXPECT_NE(text.find("frames/s"), std::string::npos);
-  EXPECT_NE(text.find("mean over 30 frame(s)"), std::string::npos);  // --profile
-  EXPECT_FALSE(fs::exists(out / "vtest_000030.json"));            // --end-frame is inclusive
+  EXPECT_NE(text.find("mean over 10 frame(s)"), std::string::npos);  // --profile
+  EXPECT_FALSE(fs::exists(out / "vtest_000010.json"));            // --end-frame is inclusive
 }
 
 }  // namespace

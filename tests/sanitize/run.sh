@@ -38,12 +38,12 @@ export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:verify_asan_link_order=0"
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# 30 frames of a video through the regressors, the host rasterizer and the
-# MP4 writer take a quarter of an hour instrumented (857 s measured, against
-# seconds normally); the regressors and the rasterizer run here on photos,
-# tracking on video in cli_video_motion, the MP4 writer in the pipeline
-# suite's OverlayVideo test, and the normal build runs the 30 frames. (gtest reads
-# GTEST_FILTER where a test gives no --gtest_filter of its own.)
+# The regressors' video test (random weights put a mesh far larger than the
+# frame into every frame, which the host rasterizer fills: seconds a frame
+# normally, 857 s for 30 frames instrumented) is left to the normal build; the
+# regressors and the rasterizer run here on photos, tracking on video in
+# cli_video_motion, the MP4 writer in the pipeline suite's OverlayVideo test.
+# (gtest reads GTEST_FILTER where a test gives no --gtest_filter of its own.)
 export GTEST_FILTER='-RunCli.AVideoRunsWithProgressAndWritesAnMp4'
 cd build-asan
 ctest --output-on-failure -j1 \
