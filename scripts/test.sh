@@ -48,4 +48,4 @@ if [ ! -d build/test-tools/node_modules/gltf-validator ]; then
 fi
 export VKMOCAP_REQUIRE_TEST_TOOLS=1 VKMOCAP_TEST_TOOLS=$PWD/build/test-tools
 cd build
-ctest --output-on-failure -j1
+ctest --output-on-failure -j2

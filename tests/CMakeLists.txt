@@ -1,3 +1,7 @@
+# The test command runs CTest with two tests at a time (much of a test is one
+# thread: Ceres, instrumented host code, Python); the ones that build, start
+# daemons, run processes side by side or measure memory run alone (RUN_SERIAL).
+#
 # Kernel and runtime tests. CTest runs them with the Khronos validation layer
 # required (any message fails), and the kernel tests again with llvmpipe's
 # subgroup size forced to 4, 8 and 16 so that no kernel assumes a subgroup size
@@ -149,7 +153,7 @@ target_link_libraries(vkmocap_make_clip PRIVATE ${OpenCV_LIBS})
 add_test(NAME cli_batch COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/batch
   $<TARGET_FILE:vkmocap_make_clip>)
-set_tests_properties(cli_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} RUN_SERIAL TRUE)
 
 # vkmocap warmup builds every pipeline the default run and detection on a
 # video use, on fresh caches (the driver's in a folder without parents).
@@ -166,7 +170,7 @@ add_test(NAME cli_slurm_batch COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/slurm_batch
   $<TARGET_FILE:vkmocap_make_clip> ${PROJECT_SOURCE_DIR}/scripts/slurm)
 set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" SKIP_RETURN_CODE 77
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1200)
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1200 RUN_SERIAL TRUE)
 
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on
@@ -174,15 +178,16 @@ set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}
 # every 100 frames (tests/soak/soak.py; about 15 minutes here).
 add_test(NAME soak_vtest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/soak)
-set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  RUN_SERIAL TRUE)
 
 # The test suite again with ASan and UBSan (tests/sanitize/run.sh: its own
 # build in build-asan/, the validation layer still required).
 add_test(NAME sanitizer_suite COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sanitize/run.sh)
-set_tests_properties(sanitizer_suite PROPERTIES TIMEOUT 3600)
+set_tests_properties(sanitizer_suite PROPERTIES TIMEOUT 3600 RUN_SERIAL TRUE)
 
 # The file readers under libFuzzer with ASan and UBSan, 20 s each on seeds made
 # from valid files (tests/fuzz/run.sh; an hour each before a release:
 # `bash tests/fuzz/run.sh 3600`).
 add_test(NAME fuzz_readers COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh 20)
-set_tests_properties(fuzz_readers PROPERTIES TIMEOUT 1200)
+set_tests_properties(fuzz_readers PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)

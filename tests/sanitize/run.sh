@@ -46,5 +46,5 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # (gtest reads GTEST_FILTER where a test gives no --gtest_filter of its own.)
 export GTEST_FILTER='-RunCli.AVideoRunsWithProgressAndWritesAnMp4'
 cd build-asan
-ctest --output-on-failure -j1 \
+ctest --output-on-failure -j2 \
   -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|fuzz_readers|soak_.*|sanitizer_.*)$'
