@@ -31,7 +31,13 @@ trap 'rm -rf "$work"' EXIT
 
 echo "$("$build/vkmocap" devices | sed -n 's/^\* //p'); TFLite WASM: 1 thread, SIMD; $(node --version)"
 printf "%-28s %12s %12s %8s\n" model "vkmocap ms" "TFLite ms" ratio
-for model in pose_detection pose_landmark_full palm_detection_full hand_landmark_full face_landmark; do
+# pose_landmark_full@0,1,4: vkmocap computing only the outputs built-in
+# detection reads (landmarks, presence, world landmarks: `infer --outputs`),
+# against TFLite computing all five.
+for entry in pose_detection pose_landmark_full pose_landmark_full@0,1,4 palm_detection_full hand_landmark_full face_landmark; do
+  model=${entry%@*}
+  outputs=()
+  [ "$entry" != "$model" ] && outputs=(--outputs "${entry#*@}")
   # The same random image-like input for both, NHWC float32 in [0, 1].
   /usr/bin/python3 - "$models/$model.tflite" "$work/$model" "$build/vkmocap" <<'EOF'
 import json, subprocess, sys
@@ -55,7 +61,7 @@ EOF
   for ((r = 0; r < rounds; r++)); do
     # vkmocap: the mean of REPEATS calls after a first one (compilation, uploads).
     v=$("$build/vkmocap" infer --model "$models/$model.tflite" --input "$work/$model.npz" --out "$work/$model.out.npz" \
-        --repeat "$repeats" 2>&1 | sed -n 's/.*: \([0-9.]*\) ms per call.*/\1/p' | tail -1)
+        --repeat "$repeats" "${outputs[@]}" 2>&1 | sed -n 's/.*: \([0-9.]*\) ms per call.*/\1/p' | tail -1)
     # TFLite: the mean of the predict calls after two warm-up calls.
     t=$(node "$wasm/tflite_wasm_runner.js" "$work/$model.jobs.json" 2>&1 > /dev/null |
         sed -n 's/^\[runner\].*(\([0-9.]*\) ms)$/\1/p' | tail -n +3 | awk '{ s += $1; n++ } END { printf "%.1f", s / n }')
@@ -63,6 +69,6 @@ EOF
   done
   best() { printf "%s\n" "$@" | sort -g | head -1; }
   bv=$(best "${vk[@]}") bt=$(best "${tf[@]}")
-  printf "%-28s %12s %12s %7.1fx   (rounds: vkmocap %s; TFLite %s)\n" "$model" "$bv" "$bt" \
+  printf "%-28s %12s %12s %7.1fx   (rounds: vkmocap %s; TFLite %s)\n" "$entry" "$bv" "$bt" \
     "$(awk -v a="$bv" -v b="$bt" 'BEGIN { print a / b }')" "${vk[*]}" "${tf[*]}"
 done

@@ -105,6 +105,11 @@ foreach(width 128 256)
   set_tests_properties(tflite_vector_width_${width} PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
 endforeach()
 
+# `vkmocap infer --outputs`: only the pose landmarks the detector reads, equal to the golden TFLite outputs.
+add_test(NAME cli_infer_outputs COMMAND sh -c "$<TARGET_FILE:vkmocap> --validation infer --model ${PROJECT_SOURCE_DIR}/data/mediapipe/pose_landmark_full.tflite --input ${PROJECT_SOURCE_DIR}/../shared/golden/mediapipe/pose_landmark_full__messi5.npz --outputs 0,1,4 --out ${CMAKE_CURRENT_BINARY_DIR}/infer_outputs.npz && /usr/bin/python3 -c \"import numpy as np; o = np.load('${CMAKE_CURRENT_BINARY_DIR}/infer_outputs.npz'); g = np.load('${PROJECT_SOURCE_DIR}/../shared/golden/mediapipe/pose_landmark_full__messi5.npz'); assert len(o.files) == 3, o.files; [np.testing.assert_allclose(o[k].ravel(), g[k].ravel(), rtol=0, atol=1e-3 * max(1, abs(g[k]).max())) for k in o.files]\""
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_infer_outputs PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
+
 # Built-in detection and the optimisation on real pictures (opencv-doc), through the CLI.
 set(VKMOCAP_SAMPLES /usr/share/doc/opencv-doc/examples/data)
 add_test(NAME cli_detect_messi5 COMMAND sh -c "$<TARGET_FILE:vkmocap> detect --input ${VKMOCAP_SAMPLES}/messi5.jpg --out ${CMAKE_CURRENT_BINARY_DIR}/detect_messi5 && python3 -c \"import json; p = json.load(open('${CMAKE_CURRENT_BINARY_DIR}/detect_messi5/messi5_keypoints.json'))['people']; assert len(p) == 1 and len(p[0]['pose_keypoints_2d']) == 75 and len(p[0]['face_keypoints_2d']) == 210; k = p[0]['pose_keypoints_2d']; assert 180 < k[3] < 300 and 60 < k[4] < 200, k[3:5]\""

@@ -1,6 +1,7 @@
 // `vkmocap infer`: one TFLite model on tensors from an .npz, fed by their
 // TFLite input names, every output written by its TFLite output name (the
 // format of the golden MediaPipe files). Also the .tflite side of `inspect`.
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -27,6 +28,7 @@ std::string shape_text(const std::vector<int32_t>& shape) {
 struct InferArgs {
   std::string model, input, out;
   int repeat = 0;
+  std::vector<std::size_t> outputs;  // graph output indices to compute (empty: all)
 };
 
 int run_infer(const GlobalOptions& global, const InferArgs& a) {
@@ -44,7 +46,7 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
   }
   Context ctx(context_options(global));
   Gemm gemm(ctx);
-  models::tflite::Network network(ctx, gemm, std::move(model));
+  models::tflite::Network network(ctx, gemm, std::move(model), a.outputs);
   std::vector<std::vector<float>> outputs = network.run(inputs);
   if (a.repeat > 0) {  // timing: the first call above warmed the pipelines up
     const auto start = std::chrono::steady_clock::now();
@@ -55,7 +57,10 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     print_kernel_times(std::cout, network.sequence());  // VKMOCAP_PROFILE=1: the last call
   }
   std::map<std::string, formats::NpzEntry> out;
+  std::size_t written = 0;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (!a.outputs.empty() && std::find(a.outputs.begin(), a.outputs.end(), i) == a.outputs.end()) continue;
+    ++written;
     const formats::tflite::TensorInfo& info = network.model().tensor(network.model().outputs[i]);
     formats::NpzEntry e;
     for (int32_t d : info.shape) e.shape.push_back(std::size_t(d));
@@ -64,7 +69,7 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     out[info.name] = std::move(e);
   }
   formats::write_npz(a.out, out);
-  std::cout << "wrote " << a.out << " (" << outputs.size() << " outputs)\n";
+  std::cout << "wrote " << a.out << " (" << written << " outputs)\n";
   return kOk;
 }
 
@@ -79,6 +84,10 @@ Command add_infer_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "output .npz: every model output under its TFLite name")->required();
   sub->add_option("--repeat", a->repeat, "run N more times and print the mean latency");
+  sub->add_option("--outputs", a->outputs,
+                  "compute and write only these outputs (indices in the graph's order, as `inspect` lists them; "
+                  "operators no such output needs are skipped)")
+      ->delimiter(',');
   return {sub, [&global, a]() { return run_infer(global, *a); }};
 }
 
