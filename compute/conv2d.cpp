@@ -56,7 +56,20 @@ Conv2d::Conv2d(Context& ctx, const Gemm& gemm, Conv2dShape s, std::span<const fl
   } else if (!prelu_slopes.empty()) {
     throw Error("Conv2d: PReLU slopes given for another activation");
   }
-  weights_ = Tensor::from<float>(ctx, weights);
+  // The GEMM of an unfolded convolution takes K = Cin*kh*kw rounded up to a
+  // multiple of 4 (zero weights, and zero rows of the unfolded input, past
+  // K): then lavapipe's `quads` GEMM, which fetches rows in quads, takes it
+  // (a 3x3 RGB stem has K = 27).
+  const uint32_t k = s.cin / s.groups * s.kh * s.kw;
+  unfolded_rows_ = direct() || pointwise() ? k : (k + 3) / 4 * 4;
+  if (unfolded_rows_ == k) {
+    weights_ = Tensor::from<float>(ctx, weights);
+  } else {
+    std::vector<float> padded(std::size_t(s.cout) * unfolded_rows_, 0.f);
+    for (uint32_t o = 0; o < s.cout; ++o)
+      std::copy_n(weights.begin() + std::size_t(o) * k, k, padded.begin() + std::size_t(o) * unfolded_rows_);
+    weights_ = Tensor::from<float>(ctx, padded);
+  }
   std::vector<float> b(bias.begin(), bias.end());
   if (b.empty()) b.assign(s.cout, 0.f);
   bias_ = Tensor::from<float>(ctx, b);
@@ -69,7 +82,7 @@ bool Conv2d::pointwise() const {
 
 std::size_t Conv2d::scratch_floats(uint32_t n, uint32_t h, uint32_t w) const {
   if (direct() || pointwise()) return 0;
-  return std::size_t(shape_.cin) * shape_.kh * shape_.kw * n * shape_.out_h(h) * shape_.out_w(w);
+  return std::size_t(unfolded_rows_) * n * shape_.out_h(h) * shape_.out_w(w);
 }
 
 void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
@@ -109,10 +122,13 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
                  grid(ctx_, uint64_t(s.cout) * n * ho * wo));
     return;
   }
-  const uint32_t K = s.cin * s.kh * s.kw, columns = n * ho * wo;
+  const uint32_t K = unfolded_rows_, columns = n * ho * wo;
   const Tensor* b = &input;
   if (!pointwise()) {
     if (!scratch || scratch->bytes() < scratch_floats(n, h, w) * 4) throw Error("Conv2d: scratch tensor too small");
+    // The rows past Cin*kh*kw: zeros (a pooled scratch may hold NaNs, and 0 * NaN is not 0).
+    const uint32_t unfolded = s.cin * s.kh * s.kw;
+    if (K != unfolded) seq.fill(*scratch, 0, std::size_t(unfolded) * columns * 4, std::size_t(K - unfolded) * columns * 4);
     seq.dispatch(ctx_.kernel(shaders::id::im2col), {in(input), out(*scratch)}, push, grid(ctx_, columns));
     b = scratch;
   }

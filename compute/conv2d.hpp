@@ -59,6 +59,7 @@ class Conv2d {
   Conv2dShape shape_;
   Activation activation_;
   Tensor weights_, bias_, slopes_;
+  uint32_t unfolded_rows_ = 0;  // the GEMM's K: Cin*kh*kw, rounded up to 4 where the input is unfolded
 };
 
 enum class PoolMode : uint32_t { max = 0, average = 1, average_valid = 2 };

@@ -221,10 +221,13 @@ Sequence& Sequence::copy(const Tensor& src, const Tensor& dst, VkDeviceSize byte
   return *this;
 }
 
-Sequence& Sequence::fill(const Tensor& dst, uint32_t word) {
+Sequence& Sequence::fill(const Tensor& dst, uint32_t word, VkDeviceSize offset, VkDeviceSize bytes) {
+  if (offset % 4 || (bytes != VK_WHOLE_SIZE && (bytes % 4 || offset + bytes > dst.bytes())) || offset > dst.bytes())
+    throw Error("Sequence::fill: range outside the tensor or not a multiple of 4 bytes");
+  if (bytes == 0 || offset == dst.bytes()) return *this;
   begin_if_needed();
   order_after_previous({}, {dst.buffer()});
-  vkCmdFillBuffer(cb_, dst.buffer(), 0, VK_WHOLE_SIZE, word);
+  vkCmdFillBuffer(cb_, dst.buffer(), offset, bytes, word);
   return *this;
 }
 

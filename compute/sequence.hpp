@@ -90,7 +90,8 @@ class Sequence {
 
   Sequence& copy(const Tensor& src, const Tensor& dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0,
                  VkDeviceSize dst_offset = 0);
-  Sequence& fill(const Tensor& dst, uint32_t word = 0);
+  // Fills bytes [offset, offset + bytes) of dst (multiples of 4; all of it by default) with word.
+  Sequence& fill(const Tensor& dst, uint32_t word = 0, VkDeviceSize offset = 0, VkDeviceSize bytes = VK_WHOLE_SIZE);
 
   // Names the dispatches recorded from now on in the timings (e.g. a layer name).
   void set_label(std::string label) { label_ = std::move(label); }

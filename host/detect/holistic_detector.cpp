@@ -49,13 +49,20 @@ struct HolisticDetector::Net {
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
   // outputs: the graph outputs this detector reads (empty: all).
   auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect,
-                  const std::vector<std::size_t>& outputs = {}) {
+                  const std::vector<std::size_t>& outputs = {}, const std::vector<std::size_t>& output_sizes = {}) {
     const std::string path = (std::filesystem::path(options_.model_dir) / (name + ".tflite")).string();
     if (!std::filesystem::exists(path))
       throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");
     formats::tflite::Model model = formats::tflite::read_tflite(path);
     if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
       throw Error(path + ": expected one image input");
+    // The outputs read, and how many values each must hold (0: any).
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const std::size_t least = i < output_sizes.size() ? output_sizes[i] : 0;
+      if (outputs[i] >= model.outputs.size() || model.tensor(model.outputs[outputs[i]]).elements() < least)
+        throw Error(path + ": output " + std::to_string(outputs[i]) + " missing or smaller than " +
+                    std::to_string(least) + " values");
+    }
     const int size = model.tensor(model.inputs[0]).shape[1];
     return std::unique_ptr<Net>(new Net{name, models::tflite::Network(ctx, gemm, std::move(model), outputs), size, lo, 1.f, border, keep_aspect});
   };
@@ -63,7 +70,7 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
   // The pose landmark models' outputs: landmarks, presence, segmentation
   // mask, heatmap, world landmarks. The mask and the heatmap are not read
   // (their layers are a third of the model's time).
-  pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true, {0, 1, 4});
+  pose_landmarks_ = load(options_.pose_model, 0.f, Border::replicate, true, {0, 1, 4}, {39 * 5, 1, 33 * 3});
   palm_detector_ = load("palm_detection_full", 0.f, Border::zero, true);
   hand_landmarks_ = load("hand_landmark_full", 0.f, Border::replicate, true);
   face_detector_ = load("face_detection_short_range", -1.f, Border::zero, true);

@@ -42,18 +42,19 @@ cv::Mat rasterize_on_cpu(const std::vector<MeshVertices>& meshes, const MeshFace
         // image covers a few pixels of each row of its bounding box). One
         // pixel of margin each side; the exact test below decides.
         float lo = float(left), hi = float(right) + 1.0f;
+        bool outside = false;
         auto clip = [&](float ax, float ay, float bx, float by) {
           // Edge function of edge a -> b at (px, py): (ax - px)(by - py) - (bx - px)(ay - py) = slope px + offset.
           const float slope = (ay - py) - (by - py), offset = ax * (by - py) - bx * (ay - py);
           const float s = area > 0 ? slope : -slope, o = area > 0 ? offset : -offset;  // s px + o >= 0 inside
           if (s > 0) lo = std::max(lo, -o / s);
           else if (s < 0) hi = std::min(hi, -o / s);
-          else if (o < 0) hi = lo - 2.0f;  // parallel to the row and outside
+          else if (o < 0) outside = true;  // parallel to the row and outside
         };
         clip(x1, y1, x2, y2);
         clip(x2, y2, x0, y0);
         clip(x0, y0, x1, y1);
-        if (!(hi >= lo - 2.0f)) continue;  // (also NaN)
+        if (outside || !(hi >= lo - 2.0f)) continue;  // (also NaN)
         const int span_left = std::max(left, int(std::floor(lo - 0.5f)) - 1);
         const int span_right = std::min(right, int(std::ceil(hi - 0.5f)) + 1);
         // Barycentric weights of the pixel centres along the row: each edge

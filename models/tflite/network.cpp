@@ -207,8 +207,14 @@ void Network::record() {
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
     seq_.set_label(std::string(fmt::op_name(int32_t(model_.operators[k].code))) + " " + std::to_string(k));
     if (needed_[k] && !fused_away_[k]) record_op(k);
-    // Hand back what no later operator reads.
-    for (int32_t t : model_.operators[k].inputs) {
+    // Hand back what no later operator reads (a convolution with a PAD folded
+    // in also reads the PAD's input).
+    std::vector<int32_t> reads = model_.operators[k].inputs;
+    if (pad_of_[k] >= 0) {
+      const std::vector<int32_t>& pad_inputs = model_.operators[std::size_t(pad_of_[k])].inputs;
+      reads.insert(reads.end(), pad_inputs.begin(), pad_inputs.end());
+    }
+    for (int32_t t : reads) {
       if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
       pool_.release(*values_[std::size_t(t)]);
       pooled_[std::size_t(t)] = false;  // an operator may read one tensor twice (x + x)

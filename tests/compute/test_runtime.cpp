@@ -97,6 +97,22 @@ TEST_F(RuntimeTest, CopiesAndFillsAreOrdered) {
   for (uint32_t i = 0; i < n; ++i) ASSERT_FLOAT_EQ(ra[i], 2 * rc[i]);
 }
 
+TEST_F(RuntimeTest, FillsARangeOfATensor) {
+  const uint32_t n = 301;
+  const std::vector<float> x = test::random_floats(n, 5);
+  Tensor a = Tensor::from<float>(ctx(), x);
+  Sequence seq(ctx());
+  seq.fill(a, 0, 40 * 4, 100 * 4);  // floats 40 .. 139
+  seq.fill(a, 0x3f800000u, 250 * 4);  // 1.0 from float 250 to the end
+  seq.fill(a, 0, n * 4, 0);  // nothing
+  seq.submit();
+  const std::vector<float> got = a.download<float>();
+  for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(got[i], i >= 250 ? 1.f : i >= 40 && i < 140 ? 0.f : x[i]) << i;
+  Sequence bad(ctx());
+  EXPECT_THROW(bad.fill(a, 0, 2), Error);                // not a multiple of 4
+  EXPECT_THROW(bad.fill(a, 0, 300 * 4, 8 * 4), Error);   // past the end
+}
+
 TEST_F(RuntimeTest, TimestampsPerDispatchAndPerKernel) {
   if (!ctx().profiling()) GTEST_SKIP() << "device has no timestamps";
   const uint32_t n = 1 << 16;

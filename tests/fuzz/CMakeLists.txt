@@ -22,7 +22,7 @@ vkmocap_fuzzer(fuzz_detections_json ${PROJECT_SOURCE_DIR}/host/io/detections_jso
   ${PROJECT_SOURCE_DIR}/host/io/atomic_file.cpp)
 vkmocap_fuzzer(fuzz_smplx_model ${FORMATS} ${PROJECT_SOURCE_DIR}/smplx/model.cpp ${PROJECT_SOURCE_DIR}/smplx/params_file.cpp
   ${PROJECT_SOURCE_DIR}/smplx/forward.cpp)
-vkmocap_fuzzer(fuzz_tracks ${FORMATS} ${PROJECT_SOURCE_DIR}/host/animation/track_motion.cpp)
+vkmocap_fuzzer(fuzz_tracks ${FORMATS} ${PROJECT_SOURCE_DIR}/host/animation/track_motion.cpp ${PROJECT_SOURCE_DIR}/host/body_params.cpp)
 vkmocap_fuzzer(fuzz_batch_records ${PROJECT_SOURCE_DIR}/host/batch/batch_inputs.cpp ${PROJECT_SOURCE_DIR}/host/batch/batch_folder.cpp
   ${PROJECT_SOURCE_DIR}/host/batch/batch_merge.cpp ${PROJECT_SOURCE_DIR}/host/io/usage_error.cpp)
 find_package(OpenCV REQUIRED core imgproc imgcodecs videoio)
