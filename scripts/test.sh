@@ -4,7 +4,7 @@
 # 795-frame soak; the suite again in an ASan + UBSan build; the file readers'
 # libFuzzer harnesses for a short run; the exports loaded by Blender and the
 # Khronos glTF validator; a batch as a job array on a one-node Slurm cluster
-# the test starts itself). About an hour on 2 cores.
+# the test starts itself). About 45 minutes on 2 cores (two tests at a time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

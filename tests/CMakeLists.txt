@@ -1,6 +1,7 @@
 # The test command runs CTest with two tests at a time (much of a test is one
-# thread: Ceres, instrumented host code, Python); the ones that build, start
-# daemons, run processes side by side or measure memory run alone (RUN_SERIAL).
+# thread: Ceres, instrumented host code, Python); the sanitizer pass (a build
+# and a suite of its own) and the tests that start daemons or run processes
+# side by side run alone (RUN_SERIAL); the soak runs beside the fuzz run.
 #
 # Kernel and runtime tests. CTest runs them with the Khronos validation layer
 # required (any message fails), and the kernel tests again with llvmpipe's
@@ -180,19 +181,19 @@ set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on
 # any Vulkan object left alive), resident memory and file descriptors sampled
-# every 100 frames (tests/soak/soak.py; about 15 minutes here).
+# every 100 frames (tests/soak/soak.py; about 7 minutes here). It runs beside
+# the fuzz run (one libFuzzer process at a time) and nothing else.
 add_test(NAME soak_vtest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/soak)
-set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  RUN_SERIAL TRUE)
-
-# The test suite again with ASan and UBSan (tests/sanitize/run.sh: its own
-# build in build-asan/, the validation layer still required).
-add_test(NAME sanitizer_suite COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sanitize/run.sh)
-set_tests_properties(sanitizer_suite PROPERTIES TIMEOUT 3600 RUN_SERIAL TRUE)
+set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The file readers under libFuzzer with ASan and UBSan, 20 s each on seeds made
 # from valid files (tests/fuzz/run.sh; an hour each before a release:
 # `bash tests/fuzz/run.sh 3600`).
 add_test(NAME fuzz_readers COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh 20)
-set_tests_properties(fuzz_readers PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
+set_tests_properties(fuzz_readers PROPERTIES TIMEOUT 1200)
+
+# The test suite again with ASan and UBSan (tests/sanitize/run.sh: its own
+# build in build-asan/, the validation layer still required), alone.
+add_test(NAME sanitizer_suite COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sanitize/run.sh)
+set_tests_properties(sanitizer_suite PROPERTIES TIMEOUT 3600 RUN_SERIAL TRUE)

@@ -13,7 +13,9 @@
 # ASan build), the long soak, and the batch tests (cli_batch, cli_slurm_batch:
 # minutes of child `vkmocap run`s whose code cli_run_optimize_messi5 and
 # cli_video_motion run here; the batch's own code runs here in the unit tests
-# of the pipeline suite and under ASan in fuzz_batch_records).
+# of the pipeline suite and under ASan in fuzz_batch_records), and cli_warmup
+# (the caches' folders and the driver's shader cache: its detection is what
+# cli_detect_* runs here).
 #   bash tests/sanitize/run.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -47,4 +49,4 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export GTEST_FILTER='-RunCli.AVideoRunsWithProgressAndWritesAnMp4'
 cd build-asan
 ctest --output-on-failure -j2 \
-  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|fuzz_readers|soak_.*|sanitizer_.*)$'
+  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|cli_warmup|fuzz_readers|soak_.*|sanitizer_.*)$'
