@@ -100,10 +100,11 @@ int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& ou
   std::map<std::string, double> per_op;
   std::map<std::string, int> count;
   double total = 0;
+  const bool each = std::getenv("VKMOCAP_BENCH_EACH") != nullptr;
   for (const DispatchTime& t : net.sequence().dispatch_times()) {
     const std::string op = t.label.substr(0, t.label.find(' '));
     per_op[op] += t.ms, ++count[op], total += t.ms;
-    if (std::getenv("VKMOCAP_BENCH_EACH")) std::printf("  %-28s %-26s %7.3f ms\n", t.label.c_str(), t.kernel.c_str(), t.ms);
+    if (each) std::printf("  %-28s %-26s %7.3f ms\n", t.label.c_str(), t.kernel.c_str(), t.ms);
   }
   std::printf("%s on %s: %.1f ms in kernels, %.1f ms a call (%zu dispatches, %.0f MMAC)\n", name.c_str(),
               ctx.device().info().name.c_str(), total, wall_ms, net.sequence().dispatch_count(), net.macs() / 1e6);

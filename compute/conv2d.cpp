@@ -98,21 +98,21 @@ void Conv2d::record(Sequence& seq, const Tensor& input, const Tensor& output, ui
   if (direct() && s.groups == s.cin) {
     if (residual) throw Error("Conv2d: a fused residual needs the GEMM path (groups = 1)");
     const uint32_t max_z = ctx_.device().info().max_workgroup_count[2];
-    // Rows a multiple of 4 wide (in and out): texels of four pixels, runs of 8.
-    if (w % 4 == 0 && wo % 4 == 0 && uint64_t(s.cout) * n <= max_z && s.sw <= 4 && s.dw <= 4 && s.kw <= 7) {
-      const uint64_t runs = uint64_t((wo + 7) / 8) * ho;
-      const uint32_t lead = (4 - s.pw % 4) % 4;
-      seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise_row_quads),
-                   {texels(input, 4), texels(weights_), texels(bias_), out(output)}, push,
-                   {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, s.sw, s.dw, lead, uint32_t(activation_)});
-      return;
-    }
-    // Other widths: runs of outputs along the rows (8 at stride 1, 4 at larger strides).
-    const uint32_t run = s.sw == 1 ? 8 : 4;
-    const uint64_t runs = uint64_t((wo + run - 1) / run) * ho;
     if (uint64_t(s.cout) * n <= max_z && s.sw <= 4 && s.dw <= 4 && s.kw <= 7) {
-      seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise), {texels(input), texels(weights_), texels(bias_), out(output)}, push,
-                   {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, run, s.sw, s.dw});
+      if (w % 4 == 0 && wo % 4 == 0) {
+        // Rows a multiple of 4 wide (in and out): texels of four pixels, runs of 8.
+        const uint64_t runs = uint64_t((wo + 7) / 8) * ho;
+        const uint32_t lead = (4 - s.pw % 4) % 4;
+        seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise_row_quads),
+                     {texels(input, 4), texels(weights_), texels(bias_), out(output)}, push,
+                     {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, s.sw, s.dw, lead, uint32_t(activation_)});
+      } else {
+        // Other widths: runs of outputs along the rows (8 at stride 1, 4 at larger strides).
+        const uint32_t run = s.sw == 1 ? 8 : 4;
+        const uint64_t runs = uint64_t((wo + run - 1) / run) * ho;
+        seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise), {texels(input), texels(weights_), texels(bias_), out(output)},
+                     push, {uint32_t((runs + 63) / 64), 1, s.cout * n}, {s.kh, s.kw, run, s.sw, s.dw});
+      }
       return;
     }
   }

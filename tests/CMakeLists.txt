@@ -1,7 +1,8 @@
 # The test command runs CTest with two tests at a time (much of a test is one
 # thread: Ceres, instrumented host code, Python); the sanitizer pass (a build
 # and a suite of its own) and the tests that start daemons or run processes
-# side by side run alone (RUN_SERIAL); the soak runs beside the fuzz run.
+# side by side run alone (RUN_SERIAL); the soak does not, so it shares the
+# machine with the fuzz run and the lighter tests.
 #
 # Kernel and runtime tests. CTest runs them with the Khronos validation layer
 # required (any message fails), and the kernel tests again with llvmpipe's
@@ -181,8 +182,8 @@ set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on
 # any Vulkan object left alive), resident memory and file descriptors sampled
-# every 100 frames (tests/soak/soak.py; about 7 minutes here). It runs beside
-# the fuzz run (one libFuzzer process at a time) and nothing else.
+# every 100 frames (tests/soak/soak.py; about 7-9 minutes here). It may run
+# beside the fuzz run (one libFuzzer process at a time) and lighter tests.
 add_test(NAME soak_vtest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/soak)
 set_tests_properties(soak_vtest PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" TIMEOUT 3600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

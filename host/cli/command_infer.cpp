@@ -57,10 +57,8 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     print_kernel_times(std::cout, network.sequence());  // VKMOCAP_PROFILE=1: the last call
   }
   std::map<std::string, formats::NpzEntry> out;
-  std::size_t written = 0;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     if (!a.outputs.empty() && std::find(a.outputs.begin(), a.outputs.end(), i) == a.outputs.end()) continue;
-    ++written;
     const formats::tflite::TensorInfo& info = network.model().tensor(network.model().outputs[i]);
     formats::NpzEntry e;
     for (int32_t d : info.shape) e.shape.push_back(std::size_t(d));
@@ -69,7 +67,7 @@ int run_infer(const GlobalOptions& global, const InferArgs& a) {
     out[info.name] = std::move(e);
   }
   formats::write_npz(a.out, out);
-  std::cout << "wrote " << a.out << " (" << written << " outputs)\n";
+  std::cout << "wrote " << a.out << " (" << out.size() << " outputs)\n";
   return kOk;
 }
 

@@ -41,27 +41,29 @@ cv::Mat rasterize_on_cpu(const std::vector<MeshVertices>& meshes, const MeshFace
         // has the area's sign, solved for px (a thin triangle across the
         // image covers a few pixels of each row of its bounding box). One
         // pixel of margin each side; the exact test below decides.
+        // Edge function of edge a -> b at (px, py): (ax - px)(by - py) - (bx - px)(ay - py) = slope px + offset.
+        struct Edge {
+          float slope, offset;
+        };
+        auto edge = [&](float ax, float ay, float bx, float by) {
+          return Edge{(ay - py) - (by - py), ax * (by - py) - bx * (ay - py)};
+        };
+        const Edge e0 = edge(x1, y1, x2, y2), e1 = edge(x2, y2, x0, y0), e2 = edge(x0, y0, x1, y1);
         float lo = float(left), hi = float(right) + 1.0f;
         bool outside = false;
-        auto clip = [&](float ax, float ay, float bx, float by) {
-          // Edge function of edge a -> b at (px, py): (ax - px)(by - py) - (bx - px)(ay - py) = slope px + offset.
-          const float slope = (ay - py) - (by - py), offset = ax * (by - py) - bx * (ay - py);
-          const float s = area > 0 ? slope : -slope, o = area > 0 ? offset : -offset;  // s px + o >= 0 inside
+        for (const Edge& e : {e0, e1, e2}) {
+          const float s = area > 0 ? e.slope : -e.slope, o = area > 0 ? e.offset : -e.offset;  // s px + o >= 0 inside
           if (s > 0) lo = std::max(lo, -o / s);
           else if (s < 0) hi = std::min(hi, -o / s);
           else if (o < 0) outside = true;  // parallel to the row and outside
-        };
-        clip(x1, y1, x2, y2);
-        clip(x2, y2, x0, y0);
-        clip(x0, y0, x1, y1);
+        }
         if (outside || !(hi >= lo - 2.0f)) continue;  // (also NaN)
         const int span_left = std::max(left, int(std::floor(lo - 0.5f)) - 1);
         const int span_right = std::min(right, int(std::ceil(hi - 0.5f)) + 1);
-        // Barycentric weights of the pixel centres along the row: each edge
-        // function is linear in px, so w = (slope px + offset) / area.
+        // Barycentric weights of the pixel centres along the row: w = (slope px + offset) / area.
         const float inv_area = 1.0f / area;
-        const float s0 = ((y1 - py) - (y2 - py)) * inv_area, o0 = (x1 * (y2 - py) - x2 * (y1 - py)) * inv_area;
-        const float s1 = ((y2 - py) - (y0 - py)) * inv_area, o1 = (x2 * (y0 - py) - x0 * (y2 - py)) * inv_area;
+        const float s0 = e0.slope * inv_area, o0 = e0.offset * inv_area;
+        const float s1 = e1.slope * inv_area, o1 = e1.offset * inv_area;
         float* depth_row = &depth[std::size_t(y) * width];
         cv::Vec4b* image_row = image.ptr<cv::Vec4b>(y);
         for (int x = span_left; x <= span_right; ++x) {
