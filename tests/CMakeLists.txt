@@ -130,6 +130,12 @@ add_test(NAME cli_wrist_apply COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
   ${CMAKE_CURRENT_BINARY_DIR}/wrist_apply)
 set_tests_properties(cli_wrist_apply PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
+# FM-WI on arms of fitted photos and video frames it never trained on (bench/bench_wrist_photos.sh).
+add_test(NAME cli_wrist_photo_arms COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/wrist_photo_arms.py
+  ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:vkmocap> ${PROJECT_SOURCE_DIR}/data/wrist_default.npz
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_wrist_photo_arms PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
+
 # The CLI's exit codes and messages on bad inputs (empty and fake images,
 # frame ranges, a truncated video, --out that is a file).
 add_test(NAME cli_contract COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/contract.py

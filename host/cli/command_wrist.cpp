@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <random>
@@ -22,10 +23,10 @@ using host::BodyParams;
 namespace integrate = host::integrate;
 
 struct WristArgs {
-  std::string smplx = "data/smplx_default.npz", out, weights, input;
+  std::string smplx = "data/smplx_default.npz", out, weights, input, per_arm;
   std::vector<std::string> poses;
-  std::size_t samples = 30000;
-  uint32_t epochs = 50, seed = 1;
+  std::size_t samples = 60000;
+  uint32_t epochs = 25, seed = 1;
   double test_fraction = 0.1;
   double max_shift = 0.5;
 };
@@ -128,6 +129,24 @@ int train(const GlobalOptions& global, const WristArgs& a) {
   return kOk;
 }
 
+// One row per arm: which body and side, the network's input (the arm in the
+// network's view and d) and the three distances, for finding the arms it misses.
+void write_per_arm(const std::string& path, const std::vector<const std::vector<integrate::WristSample>*>& cases,
+                   const std::vector<const integrate::WristEvaluation*>& results) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << "side,case,in0,in1,in2,in3,in4,in5,d_x,d_y,copy_paste,fm_wi,optimisation\n";
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    for (std::size_t i = 0; i < cases[k]->size(); ++i) {
+      const integrate::WristSample& c = (*cases[k])[i];
+      const auto& r = results[k]->per_case[i];
+      out << (c.side == smplx::Side::right ? "right" : "left") << "," << i;
+      for (int j = 0; j < 8; ++j) out << "," << c.input[j];
+      out << "," << r.before << "," << r.network << "," << r.optimiser << "\n";
+    }
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
 // Trained weights on arms of given bodies (both arms of each, a seeded shift each).
 int evaluate(const GlobalOptions& global, const WristArgs& a) {
   const smplx::Model model = smplx::load_model(a.smplx);
@@ -142,8 +161,11 @@ int evaluate(const GlobalOptions& global, const WristArgs& a) {
   const std::vector<integrate::WristSample> cases = integrate::make_wrist_samples(net.arms(), data);
   std::vector<integrate::WristSample> right, left;
   for (const integrate::WristSample& c : cases) (c.side == smplx::Side::right ? right : left).push_back(c);
-  print_evaluation("right arms", integrate::evaluate_wrist_network(net, right));
-  print_evaluation("left arms", integrate::evaluate_wrist_network(net, left));
+  const integrate::WristEvaluation on_right = integrate::evaluate_wrist_network(net, right);
+  const integrate::WristEvaluation on_left = integrate::evaluate_wrist_network(net, left);
+  print_evaluation("right arms", on_right);
+  print_evaluation("left arms", on_left);
+  if (!a.per_arm.empty()) write_per_arm(a.per_arm, {&right, &left}, {&on_right, &on_left});
   return kOk;
 }
 
@@ -204,8 +226,8 @@ Command add_wrist_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* tr = sub->add_subcommand("train", "make training data with the arm-only optimisation and train the network");
   tr->add_option("--smplx", a->smplx, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
   tr->add_option("--out", a->out, "weights .npz to write")->required();
-  tr->add_option("--samples", a->samples, "sampled arms (default 30000)")->check(CLI::Range(std::size_t(300), std::size_t(1000000)));
-  tr->add_option("--epochs", a->epochs, "training epochs (default 50)")->check(CLI::Range(1u, 10000u));
+  tr->add_option("--samples", a->samples, "sampled arms (default 60000)")->check(CLI::Range(std::size_t(300), std::size_t(1000000)));
+  tr->add_option("--epochs", a->epochs, "training epochs (default 25)")->check(CLI::Range(1u, 10000u));
   tr->add_option("--seed", a->seed, "seed of the data, the split and the initial weights (default 1)");
   tr->add_option("--max-shift", a->max_shift, "largest target shift, in arm lengths (default 0.5)")->check(CLI::Range(0.01, 2.0));
   tr->add_option("--poses", a->poses, "extra bodies to take arms from: NPZ files as `vkmocap run` writes")->check(CLI::ExistingFile);
@@ -218,6 +240,7 @@ Command add_wrist_command(CLI::App& app, const GlobalOptions& global) {
   ev->add_option("--smplx", a->smplx, "SMPL-X model .npz")->default_val("data/smplx_default.npz");
   ev->add_option("--weights", a->weights, "wrist network weights")->default_val("data/wrist_default.npz");
   ev->add_option("--poses", a->poses, "bodies: NPZ files as `vkmocap run` writes")->required()->check(CLI::ExistingFile);
+  ev->add_option("--per-arm", a->per_arm, "also write one CSV row per arm (input, distances)");
   ev->add_option("--seed", a->seed, "seed of the targets' shifts (default 1)");
   ev->add_option("--max-shift", a->max_shift, "largest target shift, in arm lengths (default 0.5)")->check(CLI::Range(0.01, 2.0));
   return {sub, [&global, a, tr, ap, ev]() {

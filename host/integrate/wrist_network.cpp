@@ -1,5 +1,6 @@
 #include "host/integrate/wrist_network.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -35,6 +36,21 @@ ArmPose from_view(const ArmPose& view, const ArmView& v) {
   if (v.facing_away) shoulder = turn() * shoulder;  // its own inverse
   a.shoulder_global = models::matrix_to_axis_angle(shoulder);
   return v.side == smplx::Side::left ? mirror(a) : a;
+}
+
+// The axis-angle of rotation r nearest to `near` among its equivalents (the
+// angle shifted by whole turns): a change between two arms near half a turn
+// from the view's reference stays small instead of jumping across the wrap.
+Eigen::Vector3f nearest_equivalent(const Eigen::Vector3f& r, const Eigen::Vector3f& near) {
+  const float angle = r.norm();
+  if (angle < 1e-6f) return r;
+  const Eigen::Vector3f turn = r * (float(2 * M_PI) / angle);
+  Eigen::Vector3f best = r;
+  for (int k : {-1, 1}) {
+    const Eigen::Vector3f c = r + float(k) * turn;
+    if ((c - near).squaredNorm() < (best - near).squaredNorm()) best = c;
+  }
+  return best;
 }
 
 models::MlpWeights checked(models::MlpWeights w, const std::string& where) {
@@ -79,7 +95,10 @@ ArmPose decode_arm(const ArmPose& input_arm, const WristOutput& output, const Ar
 WristOutput arm_change(const ArmPose& from, const ArmPose& to, const ArmView& v) {
   const ArmPose a = to_view(from, v), b = to_view(to, v);
   WristOutput y;
-  y << b.shoulder_global - a.shoulder_global, b.elbow_local - a.elbow_local;
+  const Eigen::Vector3f shoulder = nearest_equivalent(b.shoulder_global, a.shoulder_global) - a.shoulder_global;
+  const Eigen::Vector3f elbow = nearest_equivalent(b.elbow_local, a.elbow_local) - a.elbow_local;
+  y.head<3>() = shoulder;
+  y.tail<3>() = elbow;
   return y;
 }
 

@@ -144,6 +144,7 @@ WristEvaluation evaluate_wrist_network(WristNetwork& net, const std::vector<Wris
     network.push_back((arms.wrist(moved[i], s.camera, s.side) - queries[i].target).norm() / reach);
     const BodyParams fitted = with_arm(s.body, s.side, s.fitted, hand_global(s.body, s.side));
     optimiser.push_back((arms.wrist(fitted, s.camera, s.side) - queries[i].target).norm() / reach);
+    e.per_case.push_back({before.back(), network.back(), optimiser.back()});
     const ArmPose got = arm_of(moved[i], s.side);
     e.shoulder_angle_deg += angle_deg(rot(got.shoulder_global), rot(s.fitted.shoulder_global));
     e.elbow_angle_deg += angle_deg(rot(got.elbow_local), rot(s.fitted.elbow_local));

@@ -29,7 +29,7 @@ struct WristSample {
 using Progress = std::function<void(std::size_t done, std::size_t total, double loss)>;
 
 struct WristDataOptions {
-  std::size_t samples = 30000;
+  std::size_t samples = 60000;
   uint32_t seed = 1;
   double max_shift = 0.5;  // of the arm's image length
   // Extra bodies to take arms from (both arms each), e.g. fits of photos.
@@ -44,7 +44,7 @@ std::vector<WristSample> make_wrist_samples(const fit::ArmFitter& arms, const Wr
                                             const Progress& progress = {});
 
 struct WristTrainOptions {
-  uint32_t epochs = 50, batch = 256, seed = 1;
+  uint32_t epochs = 25, batch = 256, seed = 1;
   float learning_rate = 1e-3f;
 };
 
@@ -58,6 +58,11 @@ struct WristEvaluation {
   double network_mean = 0, network_median = 0;    // FM-WI
   double optimiser_mean = 0, optimiser_median = 0;  // the arm-only optimisation (the training target)
   double shoulder_angle_deg = 0, elbow_angle_deg = 0;  // mean angle between FM-WI's and the optimiser's rotations
+  // Each case's distances (the same units), in the order of the cases.
+  struct Case {
+    double before = 0, network = 0, optimiser = 0;
+  };
+  std::vector<Case> per_case;
 };
 
 WristEvaluation evaluate_wrist_network(WristNetwork& network, const std::vector<WristSample>& cases);

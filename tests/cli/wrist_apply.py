@@ -62,4 +62,16 @@ for name, words in (("no_camera.npz", "'camera'"), ("flat_target.npz", "'wrist_t
     assert not os.path.exists(result), name
 r = run("--weights", os.path.join(work, "missing.npz"), "--input", src, "--out", dst)
 assert r.returncode == 1 and "wrist train" in r.stderr, r.stderr
-print("wrist apply: round trip and bad inputs as expected")
+
+# `wrist evaluate --per-arm`: one row per arm of the given bodies, the summary's cases in it.
+csv = os.path.join(work, "per_arm.csv")
+r = subprocess.run([vkmocap, "wrist", "evaluate", "--smplx", model, "--weights", weights, "--poses", src,
+                    "--per-arm", csv], capture_output=True, text=True)
+assert r.returncode == 0, r.stderr
+rows = [line.split(",") for line in open(csv).read().splitlines()]
+assert rows[0][:2] == ["side", "case"] and rows[0][-3:] == ["copy_paste", "fm_wi", "optimisation"], rows[0]
+assert sorted(row[0] for row in rows[1:]) == ["left"] * B + ["right"] * B, rows
+assert all(len(row) == len(rows[0]) for row in rows), rows
+mean_before = np.mean([float(row[-3]) for row in rows[1:] if row[0] == "right"])
+assert f"copy-paste mean {mean_before:.3f}" in r.stdout, (mean_before, r.stdout)
+print("wrist apply: round trip and bad inputs as expected; evaluate writes its rows")

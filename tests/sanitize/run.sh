@@ -15,7 +15,9 @@
 # cli_video_motion run here; the batch's own code runs here in the unit tests
 # of the pipeline suite and under ASan in fuzz_batch_records), and cli_warmup
 # (the caches' folders and the driver's shader cache: its detection is what
-# cli_detect_* runs here).
+# cli_detect_* runs here), and cli_wrist_photo_arms (thirteen FM-OPT runs
+# and `wrist evaluate`: cli_run_optimize_messi5 and the wrist tests of the
+# pipeline suite run that code here).
 #   bash tests/sanitize/run.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -49,4 +51,4 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export GTEST_FILTER='-RunCli.AVideoRunsWithProgressAndWritesAnMp4'
 cd build-asan
 ctest --output-on-failure -j2 \
-  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|cli_warmup|fuzz_readers|soak_.*|sanitizer_.*)$'
+  -E '^(kernels_vector_width_.*|regressors_vector_width_.*|regressors_plain_layout|tflite_vector_width_.*|smplx_kernels_vector_width_.*|cli_batch|cli_slurm_batch|cli_warmup|cli_wrist_photo_arms|fuzz_readers|soak_.*|sanitizer_.*)$'

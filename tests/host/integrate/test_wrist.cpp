@@ -87,6 +87,31 @@ TEST(WristArm, TheArmOnlyOptimisationFollowsTheShiftedHand) {
   EXPECT_GE(close, 15);
 }
 
+// The training target is the change of the arm in the network's view; two
+// arms on either side of half a turn from the view's reference (where the
+// axis-angle wraps) must give a small change, not one of nearly a whole turn.
+TEST(WristArm, TheChangeAcrossHalfATurnIsSmall) {
+  const ArmView view{smplx::Side::right, false};
+  const Eigen::Vector3f axis = Eigen::Vector3f(0.38f, -0.05f, 0.92f).normalized();
+  const ArmPose rest;
+  const Eigen::Vector3f rest_view = encode_arm(rest, {0, 0}, view).head<3>();
+  WristOutput to_a = WristOutput::Zero();
+  to_a.head<3>() = 3.05f * axis - rest_view;
+  const ArmPose a = decode_arm(rest, to_a, view);
+  ASSERT_LT((encode_arm(a, {0, 0}, view).head<3>() - 3.05f * axis).norm(), 1e-4f);
+  WristOutput step = WristOutput::Zero();
+  step.head<3>() = 0.15f * axis;
+  step[4] = 0.1f;  // the elbow's bend
+  const ArmPose b = decode_arm(a, step, view);  // at 3.2 rad: its axis-angle wraps to the opposite axis
+  EXPECT_GT((encode_arm(b, {0, 0}, view).head<3>() - 3.05f * axis).norm(), 5.f);
+  const WristOutput change = arm_change(a, b, view);
+  EXPECT_LT((change - step).norm(), 1e-4f);
+  const ArmPose back = decode_arm(a, change, view);
+  const Eigen::Matrix3f want = models::axis_angle_to_matrix(b.shoulder_global);
+  EXPECT_LT((models::axis_angle_to_matrix(back.shoulder_global) - want).cwiseAbs().maxCoeff(), 1e-4f);
+  EXPECT_LT((back.elbow_local - b.elbow_local).norm(), 1e-5f);
+}
+
 class WristNetworkTest : public test::VulkanTest {};
 
 TEST_F(WristNetworkTest, AMirroredBodyGivesTheMirroredResult) {
