@@ -1,6 +1,7 @@
-# File readers (formats/: npy/npz, pickle, PyTorch checkpoints, TFLite): plain
+# File readers (formats/: npy/npz, pickle, PyTorch checkpoints, TFLite, MediaPipe's canonical face mesh): plain
 # C++ over bytes, no device. smplx/ links this library alone.
-add_library(vkmocap_formats STATIC formats/npz.cpp formats/pickle.cpp formats/checkpoint.cpp formats/tflite_model.cpp)
+add_library(vkmocap_formats STATIC formats/npz.cpp formats/pickle.cpp formats/checkpoint.cpp formats/tflite_model.cpp
+  formats/face_geometry.cpp)
 target_include_directories(vkmocap_formats PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${FLATBUFFERS_INCLUDE_DIR})
 target_link_libraries(vkmocap_formats PUBLIC PkgConfig::LIBZIP Eigen3::Eigen)
 

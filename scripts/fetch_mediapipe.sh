@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Fetches MediaPipe's pretrained detection and landmark models (Apache-2.0)
-# from the npm packages with `npm pack`, extracts the .tflite files (some sit
+# and the face geometry module's canonical face mesh (the face stage maps its
+# 468 points onto the body model) from the npm packages with `npm pack`,
+# extracts the .tflite files and the mesh (some sit
 # inside *_packed_assets.data, at the byte ranges its *_loader.js lists) into
 # data/mediapipe/, and checks each against the SHA-256 pinned in
 # scripts/mediapipe_models.sha256. Does nothing when the files are in place.
@@ -29,7 +31,8 @@ for loader in glob.glob(os.path.join(src, "*_packed_assets_loader.js")):
     data = open(loader.replace("_loader.js", ".data"), "rb").read()
     js = open(loader).read()
     for name, start, end in re.findall(r'"filename":\s*"([^"]+)",\s*"start":\s*(\d+),\s*"end":\s*(\d+)', js):
-        if name.endswith(".tflite"):
+        # The models, and the face geometry module's canonical face mesh (the face stage's correspondence).
+        if name.endswith(".tflite") or name.endswith("geometry_pipeline_metadata_landmarks.binarypb"):
             start, end = int(start), int(end)
             if not 0 <= start <= end <= len(data):
                 sys.exit(f"{loader}: byte range of {name} lies outside the data file")

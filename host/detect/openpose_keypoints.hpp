@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "host/io/detections_json.hpp"
+#include "host/detect/face_mesh_ibug.hpp"
 #include "host/detect/holistic_detector.hpp"
 
 namespace vkm::host::detect {
@@ -18,8 +19,5 @@ std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& person);
 // The detections the rest of the pipeline reads (keypoints, boxes, world
 // points), one per person whose body keypoints make a box.
 std::vector<PersonDetection> person_detections(const std::vector<PersonLandmarks>& people);
-
-// Face-mesh vertex behind each of the 68 iBUG face points.
-extern const int kFaceMeshToIbug68[68];
 
 }  // namespace vkm::host::detect

@@ -4,7 +4,8 @@
 # project (the device) is needed; only the frame-source harness links OpenCV.
 set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 set(FORMATS ${PROJECT_SOURCE_DIR}/models/formats/npz.cpp ${PROJECT_SOURCE_DIR}/models/formats/pickle.cpp
-  ${PROJECT_SOURCE_DIR}/models/formats/checkpoint.cpp ${PROJECT_SOURCE_DIR}/models/formats/tflite_model.cpp)
+  ${PROJECT_SOURCE_DIR}/models/formats/checkpoint.cpp ${PROJECT_SOURCE_DIR}/models/formats/tflite_model.cpp
+  ${PROJECT_SOURCE_DIR}/models/formats/face_geometry.cpp)
 function(vkmocap_fuzzer name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${FLATBUFFERS_INCLUDE_DIR})
@@ -18,6 +19,7 @@ vkmocap_fuzzer(fuzz_npz ${FORMATS})
 vkmocap_fuzzer(fuzz_pickle ${FORMATS})
 vkmocap_fuzzer(fuzz_checkpoint ${FORMATS})
 vkmocap_fuzzer(fuzz_tflite ${FORMATS})
+vkmocap_fuzzer(fuzz_face_geometry ${FORMATS})
 vkmocap_fuzzer(fuzz_detections_json ${PROJECT_SOURCE_DIR}/host/io/detections_json.cpp ${PROJECT_SOURCE_DIR}/host/person.cpp
   ${PROJECT_SOURCE_DIR}/host/io/atomic_file.cpp)
 vkmocap_fuzzer(fuzz_smplx_model ${FORMATS} ${PROJECT_SOURCE_DIR}/smplx/model.cpp ${PROJECT_SOURCE_DIR}/smplx/params_file.cpp

@@ -17,7 +17,7 @@ cmake -S . -B build-fuzz -DVKMOCAP_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_
 rm -f build-fuzz-configure.log
 cmake --build build-fuzz -j"$(nproc)" > /dev/null
 C=build-fuzz/corpus
-rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,json,smplx,frames,tracks,batch} build-fuzz/crashes
+rm -rf "$C" && mkdir -p "$C"/{npy,npz,pickle,checkpoint,tflite,geometry,json,smplx,frames,tracks,batch} build-fuzz/crashes
 # Seeds: valid files of each kind (small ones; libFuzzer's -max_len caps the rest).
 for f in "$SHARED"/frankmocap/*.npz "$SHARED"/smplx/*.npz; do [ -f "$f" ] && cp "$f" "$C/npz/"; done
 python3 - "$C" <<'PY'
@@ -40,6 +40,7 @@ for z in sorted((c / "checkpoint").glob("*")):
                     (c / "pickle" / (z.stem + ".pkl")).write_bytes(a.read(n))
 PY
 for f in data/mediapipe/*.tflite; do [ -f "$f" ] && cp "$f" "$C/tflite/"; done
+for f in data/mediapipe/*.binarypb; do [ -f "$f" ] && cp "$f" "$C/geometry/"; done
 [ -f data/smplx_default.npz ] && cp data/smplx_default.npz "$C/smplx/"
 for f in "$SHARED"/smplx/case*.npz; do [ -f "$f" ] && cp "$f" "$C/smplx/"; done
 echo '{"body_bbox_list": [[10, 20, 100, 200]], "hand_bbox_list": [{"left_hand": [1, 2, 30, 30], "right_hand": null}]}' > "$C/json/bbox.json"
@@ -86,7 +87,7 @@ printf '\002{"error":"","exit_status":0,"frames":4,"host":"vm","input":"/d/a.mp4
 printf '\003{"error":"","exit_status":0,"frames":4,"input":"/d/a.mp4","name":"a","people":3,"seconds":4.3,"shard":"0/1","started":1.0,"status":"done","files":[{"path":"a.json","size":2}]}\n' > "$C/batch/marker"
 status=0
 printf '%-22s %12s %8s %8s\n' reader executions coverage features
-for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite detections_json:json smplx_model:smplx frame_source:frames tracks:tracks batch_records:batch; do
+for h in npy:npy npz:npz pickle:pickle checkpoint:checkpoint tflite:tflite face_geometry:geometry detections_json:json smplx_model:smplx frame_source:frames tracks:tracks batch_records:batch; do
   name=${h%%:*}; seeds=${h##*:}
   log=build-fuzz/fuzz_$name.log
   if ! build-fuzz/fuzz/fuzz_$name "$C/$seeds" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=1048576 -rss_limit_mb=4096 \
