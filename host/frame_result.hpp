@@ -20,6 +20,7 @@ namespace vkm::host {
 struct FaceResult {
   std::string status = "not run";  // "fitted", or why the face was kept as integration gave it
   int points = 0;                  // face points used
+  std::string source = "none";     // which: "face_mesh" (MediaPipe's 468), "openpose" (the 68), or "none"
   double error_px = -1;            // their mean distance to the fitted face's landmarks (-1: not fitted)
 };
 

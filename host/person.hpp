@@ -23,6 +23,7 @@ constexpr std::size_t kBodyKeypoints = 25, kHandKeypoints = 21, kFaceKeypoints =
 constexpr std::size_t kLeftHandFirst = kBodyKeypoints, kRightHandFirst = kLeftHandFirst + kHandKeypoints;
 constexpr std::size_t kFaceFirst = kRightHandFirst + kHandKeypoints;
 constexpr std::size_t kOpenPoseKeypoints = kFaceFirst + kFaceKeypoints;
+constexpr std::size_t kFaceMeshKeypoints = 468;
 
 struct PersonDetection {
   Box body;
@@ -33,6 +34,9 @@ struct PersonDetection {
   // down, z away from the camera), when the detector gives them (BlazePose's
   // world landmarks); empty otherwise. Confidences are the keypoints'.
   std::vector<Eigen::Vector3f> world;
+  // MediaPipe's 468 face-mesh points (image pixels, the face's presence as
+  // confidence) when built-in detection found the face; empty otherwise.
+  std::vector<Keypoint> face_mesh;
   // The same person across the frames of a video (-1: not tracked).
   int track_id = -1;
 };

@@ -20,7 +20,14 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
   model_f_ = model_.cast<float>();
   if (use_regression) regression_ = std::make_unique<regress::Regression>(ctx, rf);
   integrator_ = mode.make(ctx, model_, options_.integration_options);
-  if (options_.face) face_ = std::make_unique<face::FaceStage>(model_);
+  if (options_.face) {
+    if (f.face_mesh.empty()) {
+      face_ = std::make_unique<face::FaceStage>(model_);
+    } else {
+      const formats::CanonicalFaceMesh mesh = formats::read_canonical_face_mesh(f.face_mesh);
+      face_ = std::make_unique<face::FaceStage>(model_, &mesh);
+    }
+  }
   tracker_ = track::Tracker(options_.tracking);
   if (options_.smooth == smooth::SmoothLevel::light || options_.smooth == smooth::SmoothLevel::strong) {
     smooth::SmootherSettings settings = smooth::smoother_settings(options_.smooth);

@@ -26,6 +26,10 @@ namespace vkm::host {
 
 struct PipelineFiles {
   std::string smplx_model, body_checkpoint, hand_checkpoint, hand_mean;
+  // MediaPipe's canonical face mesh (models/formats/face_geometry.hpp): the
+  // face stage maps it onto the model and fits the detector's 468 face-mesh
+  // points; empty: OpenPose's 70 face points only.
+  std::string face_mesh;
 };
 
 struct PipelineOptions {

@@ -130,6 +130,12 @@ add_test(NAME cli_wrist_apply COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
   ${CMAKE_CURRENT_BINARY_DIR}/wrist_apply)
 set_tests_properties(cli_wrist_apply PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
 
+# The face stage on MediaPipe's 468-point face mesh through detect and run.
+add_test(NAME cli_face_mesh COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/face_mesh.py
+  $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${PROJECT_SOURCE_DIR}/data/mediapipe
+  ${CMAKE_CURRENT_BINARY_DIR}/face_mesh)
+set_tests_properties(cli_face_mesh PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}" FAIL_REGULAR_EXPRESSION "validation message")
+
 # FM-WI on arms of fitted photos and video frames it never trained on (bench/bench_wrist_photos.sh).
 add_test(NAME cli_wrist_photo_arms COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/wrist_photo_arms.py
   ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:vkmocap> ${PROJECT_SOURCE_DIR}/data/wrist_default.npz

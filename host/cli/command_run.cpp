@@ -31,6 +31,7 @@
 #include "host/io/tracks_writer.hpp"
 #include "host/pipeline.hpp"
 #include "host/smooth/window_smoother.hpp"
+#include "models/formats/face_geometry.hpp"
 #include "host/render/mesh_renderer.hpp"
 #include "host/render/overlay.hpp"
 
@@ -128,7 +129,16 @@ int run(const GlobalOptions& global, const RunArgs& a) {
                 << "the official SMPLX_NEUTRAL.npz, or data/smplx_default.npz made by setup)\n";
     return kUsageError;
   }
-  host::Pipeline pipeline(ctx, a.files, options);
+  // The face stage fits the 468 face-mesh points of built-in detection (or
+  // of `vkmocap detect`'s keypoint JSON) through MediaPipe's canonical mesh.
+  host::PipelineFiles files = a.files;
+  const fs::path mesh = fs::path(a.detector.model_dir) / formats::kCanonicalFaceMeshFile;
+  if (a.boxes.empty() && options.face && fs::is_regular_file(mesh))
+    files.face_mesh = mesh.string();
+  else if (a.boxes.empty() && a.keypoints.empty() && options.face)
+    std::cerr << "vkmocap: note: " << mesh.string() << ": no such file (scripts/fetch_mediapipe.sh fetches it); "
+              << "the face stage fits the 70 OpenPose face points\n";
+  host::Pipeline pipeline(ctx, files, options);
   // Without boxes or keypoints from JSON: built-in detection (MediaPipe's models).
   std::unique_ptr<Gemm> gemm;
   std::unique_ptr<host::detect::HolisticDetector> detector;

@@ -71,6 +71,8 @@ std::vector<PersonDetection> person_detections(const std::vector<PersonLandmarks
   for (const PersonLandmarks& p : people)
     if (std::optional<PersonDetection> d = detection_from_keypoints(openpose_keypoints(p))) {
       d->world = openpose_world(p);
+      if (p.face.found && p.face.points.size() == kFaceMeshKeypoints)
+        for (const Landmark& l : p.face.points) d->face_mesh.push_back(at(l));  // as the 70 face points
       out.push_back(std::move(*d));
     }
   return out;

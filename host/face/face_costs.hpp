@@ -4,9 +4,9 @@
 // the body's chain with the head's local rotation, the jaw and the
 // expression free, projected by a weak-perspective camera (image = s X_xy +
 // t). Parameter blocks, in this order: head rotation (3, joint 15's local
-// axis-angle), jaw (3), expression (fit::kExpressions), camera (s, tx, ty).
-// The rest of the body (pose, betas) is fixed: the stage runs after
-// integration.
+// axis-angle), jaw (3), expression (fit::kExpressions). The rest of the
+// body (pose, betas) and the camera (s, tx, ty) are fixed: the stage runs
+// after integration.
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -59,34 +59,58 @@ struct FacePointCost {
     Eigen::Vector2d target;  // image pixels
     double weight;           // confidence / sigma^2
   };
-  static constexpr int kMaxPoints = kFacePoints;
   const FacePoints& face;
   std::vector<Point> points;
-  std::vector<Eigen::Vector3d> offsets;
   std::array<double, 3> global{};
   std::array<double, 63> body{};
   std::array<double, fit::kBetas> betas{};
+  std::array<double, 3> camera{};  // s, tx, ty
   double robust_px = 3;  // Geman-McClure scale: a point this far off counts half
   std::array<bool, fit::kJoints> need{};
+  // The corners the points use, each posed once per evaluation (the 468
+  // mesh points share most of theirs), with what stays constant during the
+  // fit folded into `base`: the template, the shape blend (betas are fixed)
+  // and the other joints' pose correctives.
+  std::vector<int> corners;            // into face.corners()
+  std::vector<Eigen::Vector3d> base;   // per used corner
+  std::vector<std::array<int, 3>> point_corners;  // per point, into `corners`
 
-  // At most kMaxPoints points (unused residuals are zero).
-  static ceres::CostFunction* Create(const FacePoints& face, std::vector<Point> points, std::vector<Eigen::Vector3d> offsets,
-                                     const double* global, const double* body_pose, const double* betas, double robust_px) {
-    auto* cost = new FacePointCost{face, std::move(points), std::move(offsets)};
+  // Two residuals per point (the 68 OpenPose points or the 468 mesh points).
+  static ceres::CostFunction* Create(const FacePoints& face, std::vector<Point> points, const std::vector<Eigen::Vector3d>& offsets,
+                                     const double* global, const double* body_pose, const double* betas, const double* camera,
+                                     double robust_px) {
+    auto* cost = new FacePointCost{face, std::move(points)};
     std::copy(global, global + 3, cost->global.begin());
     std::copy(body_pose, body_pose + 63, cost->body.begin());
     std::copy(betas, betas + fit::kBetas, cost->betas.begin());
+    std::copy(camera, camera + 3, cost->camera.begin());
     cost->robust_px = robust_px;
     const fit::Rig& rig = face.rig();
-    for (const Point& p : cost->points)
-      for (int corner : p.landmark->corners)
-        for (const auto& [j, w] : face.corners()[std::size_t(corner)].weights)
-          for (int a = j; a >= 0 && !cost->need[a]; a = rig.parents[a]) cost->need[a] = true;
-    return new ceres::AutoDiffCostFunction<FacePointCost, 2 * kMaxPoints, 3, 3, fit::kExpressions, 3>(cost);
+    std::vector<int> local(face.corners().size(), -1);
+    for (const Point& p : cost->points) {
+      std::array<int, 3> mine{};
+      for (int i = 0; i < 3; ++i) {
+        const int corner = p.landmark->corners[std::size_t(i)];
+        if (local[std::size_t(corner)] < 0) {
+          local[std::size_t(corner)] = int(cost->corners.size());
+          cost->corners.push_back(corner);
+          const FaceCorner& c = face.corners()[std::size_t(corner)];
+          Eigen::Vector3d v = c.rest + offsets[std::size_t(corner)];
+          for (int b = 0; b < fit::kBetas; ++b) v += c.shape_dirs.col(b) * betas[b];
+          cost->base.push_back(v);
+          for (const auto& [j, w] : c.weights)
+            for (int a = j; a >= 0 && !cost->need[a]; a = rig.parents[a]) cost->need[a] = true;
+        }
+        mine[std::size_t(i)] = local[std::size_t(corner)];
+      }
+      cost->point_corners.push_back(mine);
+    }
+    const int residuals = 2 * int(cost->points.size());
+    return new ceres::AutoDiffCostFunction<FacePointCost, ceres::DYNAMIC, 3, 3, fit::kExpressions>(cost, residuals);
   }
 
   template <class T>
-  bool operator()(const T* head, const T* jaw, const T* expression, const T* camera, T* residual) const {
+  bool operator()(const T* head, const T* jaw, const T* expression, T* residual) const {
     T g[3], b[63], beta[fit::kBetas], features[kFreeFeatures];
     const T zero[45] = {};
     for (int i = 0; i < 3; ++i) g[i] = T(global[i]);
@@ -95,11 +119,27 @@ struct FacePointCost {
     for (int i = 0; i < fit::kBetas; ++i) beta[i] = T(betas[i]);
     free_features(head, jaw, features);
     const fit::Posed<T> posed = fit::pose_rig(face.rig(), g, b, zero, zero, jaw, beta, need, expression);
-    for (int i = 0; i < 2 * kMaxPoints; ++i) residual[i] = T(0);
+    // posed_landmark's steps, one corner at a time.
+    std::vector<fit::V3<T>> at(corners.size());
+    for (std::size_t k = 0; k < corners.size(); ++k) {
+      const FaceCorner& c = face.corners()[std::size_t(corners[k])];
+      fit::V3<T> v;
+      for (int r = 0; r < 3; ++r) {
+        T s = T(base[k][r]);
+        for (int e = 0; e < fit::kExpressions; ++e) s += expression[e] * c.expression_dirs(r, e);
+        for (int f = 0; f < kFreeFeatures; ++f) s += features[f] * c.free_correctives(r, f);
+        v[r] = s;
+      }
+      fit::V3<T> skinned = fit::V3<T>::Zero();
+      for (const auto& [j, w] : c.weights) skinned += (posed.R[j] * (v - posed.rest[j]) + posed.t[j]) * w;
+      at[k] = skinned;
+    }
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
-      const fit::V3<T> X = posed_landmark(face, posed, *p.landmark, beta, expression, offsets, features);
-      const T ex = camera[0] * X[0] + camera[1] - p.target.x(), ey = camera[0] * X[1] + camera[2] - p.target.y();
+      const fit::V3<T> X = at[std::size_t(point_corners[i][0])] * p.landmark->bary[0] +
+                           at[std::size_t(point_corners[i][1])] * p.landmark->bary[1] +
+                           at[std::size_t(point_corners[i][2])] * p.landmark->bary[2];
+      const T ex = X[0] * camera[0] + (camera[1] - p.target.x()), ey = X[1] * camera[0] + (camera[2] - p.target.y());
       const T robust = T(std::sqrt(p.weight) * robust_px) / sqrt(ex * ex + ey * ey + T(robust_px * robust_px));
       residual[2 * i] = robust * ex, residual[2 * i + 1] = robust * ey;
     }

@@ -54,32 +54,49 @@ const char* to_string(FaceStatus s) {
   return "?";
 }
 
-FaceFitter::FaceFitter(const smplx::Model& model, FaceFitOptions options) : points_(model), options_(options) {}
+FaceFitter::FaceFitter(const smplx::Model& model, FaceFitOptions options, const formats::CanonicalFaceMesh* mesh)
+    : points_(model), options_(options) {
+  if (mesh) points_.add_face_mesh(register_face_mesh(model, *mesh));
+}
 
-Eigen::Matrix<double, kFacePoints, 2> FaceFitter::project(const BodyParams& body, const fit::Camera& camera) const {
+Eigen::Matrix<double, Eigen::Dynamic, 2> FaceFitter::project_landmarks(const BodyParams& body, const fit::Camera& camera,
+                                                                       const std::vector<const FaceLandmark*>& landmarks) const {
   const Pose p = pose_of(body);
   const auto local = local_rotations(points_.rig(), body);
-  const int row = FacePoints::contour_row_for(local);
   const std::vector<Eigen::Vector3d> offsets = points_.corrective_offsets(local);
   const std::array<double, 45> flat{};  // the hands do not move the face
   const fit::Posed<double> posed = fit::pose_rig(points_.rig(), p.global.data(), p.body.data(), flat.data(), flat.data(),
                                                  p.jaw.data(), p.betas.data(), fit::all_joints(), p.expression.data());
   std::array<double, kFreeFeatures> features;
   free_features(p.head.data(), p.jaw.data(), features.data());
-  Eigen::Matrix<double, kFacePoints, 2> out;
-  for (int k = 0; k < kFacePoints; ++k) {
-    const FaceLandmark* l = points_.landmark(k, row);
-    if (!l) {
-      out.row(k).setConstant(std::nan(""));
+  Eigen::Matrix<double, Eigen::Dynamic, 2> out(Eigen::Index(landmarks.size()), 2);
+  for (std::size_t k = 0; k < landmarks.size(); ++k) {
+    if (!landmarks[k]) {
+      out.row(Eigen::Index(k)).setConstant(std::nan(""));
       continue;
     }
-    const fit::V3<double> X = posed_landmark(points_, posed, *l, p.betas.data(), p.expression.data(), offsets, features.data());
-    out.row(k) << camera[0] * X[0] + camera[1], camera[0] * X[1] + camera[2];
+    const fit::V3<double> X = posed_landmark(points_, posed, *landmarks[k], p.betas.data(), p.expression.data(), offsets, features.data());
+    out.row(Eigen::Index(k)) << camera[0] * X[0] + camera[1], camera[0] * X[1] + camera[2];
   }
   return out;
 }
 
-FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face) const {
+Eigen::Matrix<double, kFacePoints, 2> FaceFitter::project(const BodyParams& body, const fit::Camera& camera) const {
+  const int row = FacePoints::contour_row_for(local_rotations(points_.rig(), body));
+  std::vector<const FaceLandmark*> landmarks;
+  for (int k = 0; k < kFacePoints; ++k) landmarks.push_back(points_.landmark(k, row));
+  return project_landmarks(body, camera, landmarks);
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 2> FaceFitter::project_mesh(const BodyParams& body, const fit::Camera& camera) const {
+  if (!points_.has_mesh()) throw std::logic_error("the face fitter was built without the face mesh");
+  std::vector<const FaceLandmark*> landmarks;
+  for (int i = 0; i < points_.mesh_points(); ++i) landmarks.push_back(&points_.mesh_landmark(i));
+  return project_landmarks(body, camera, landmarks);
+}
+
+FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face,
+                        const std::vector<Keypoint>& mesh) const {
   const auto start = std::chrono::steady_clock::now();
   FaceFit result;
   result.head_local = body.body_pose.segment<3>(3 * (smplx::kHead - 1));
@@ -88,27 +105,35 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   result.camera = camera;
   const auto local = local_rotations(points_.rig(), body);
   const int row = FacePoints::contour_row_for(local);
-  // The usable points and their extent (the noise scale follows the face's size in the image).
+  // The usable points (the mesh's where it is given and registered, else
+  // OpenPose's 68) and their extent: the noise scale follows the face's size in the image.
+  const bool use_mesh = points_.has_mesh() && int(mesh.size()) == points_.mesh_points();
+  const std::vector<Keypoint>& observed = use_mesh ? mesh : face;
+  const int candidates = use_mesh ? points_.mesh_points() : kFacePoints;
   std::vector<int> used;
+  std::vector<const FaceLandmark*> landmarks;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e30), hi = Eigen::Vector2d::Constant(-1e30);
-  for (int k = 0; k < kFacePoints && k < int(face.size()); ++k) {
-    const Keypoint& q = face[std::size_t(k)];
-    if (!(q.confidence > options_.confidence) || !std::isfinite(q.x) || !std::isfinite(q.y) || !points_.landmark(k, row))
-      continue;
+  for (int k = 0; k < candidates && k < int(observed.size()); ++k) {
+    const Keypoint& q = observed[std::size_t(k)];
+    const FaceLandmark* l = use_mesh ? &points_.mesh_landmark(k) : points_.landmark(k, row);
+    if (!(q.confidence > options_.confidence) || !std::isfinite(q.x) || !std::isfinite(q.y) || !l) continue;
     used.push_back(k);
+    landmarks.push_back(l);
     lo = lo.cwiseMin(Eigen::Vector2d(q.x, q.y)), hi = hi.cwiseMax(Eigen::Vector2d(q.x, q.y));
   }
   result.points = int(used.size());
+  result.mesh = use_mesh;
   if (used.empty()) return result;
-  if (int(used.size()) < options_.min_points) {
+  const double share = double(candidates) / kFacePoints;
+  if (double(used.size()) < options_.min_points * share) {
     result.status = FaceStatus::too_few_points;
     return result;
   }
   const double sigma = std::max(1.0, 0.015 * (hi - lo).maxCoeff());
   std::vector<FacePointCost::Point> targets;
-  for (int k : used) {
-    const Keypoint& q = face[std::size_t(k)];
-    targets.push_back({points_.landmark(k, row), Eigen::Vector2d(q.x, q.y), q.confidence / (sigma * sigma)});
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const Keypoint& q = observed[std::size_t(used[i])];
+    targets.push_back({landmarks[i], Eigen::Vector2d(q.x, q.y), q.confidence / (sigma * sigma) / share});
   }
 
   Pose x = pose_of(body);
@@ -116,13 +141,14 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
   for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(x.jaw[i], kJawLow[i], kJawHigh[i]);
   const std::array<double, 3> head0 = x.head, jaw0 = x.jaw;
-  std::array<double, 3> cam = {camera[0], camera[1], camera[2]};
+  // The body's camera, kept (a constant of the cost): the face is read where
+  // the body put it, so the result is consistent with the body's mesh and keypoints.
+  const std::array<double, 3> cam = {camera[0], camera[1], camera[2]};
   ceres::Problem problem;
   problem.AddResidualBlock(
       FacePointCost::Create(points_, targets, points_.corrective_offsets(local), x.global.data(), x.body.data(), x.betas.data(),
-                            3.0 * sigma),
-      nullptr,
-      x.head.data(), x.jaw.data(), x.expression.data(), cam.data());
+                            cam.data(), 3.0 * sigma),
+      nullptr, x.head.data(), x.jaw.data(), x.expression.data());
   using V3 = Eigen::Vector3d;
   using VE = Eigen::Matrix<double, fit::kExpressions, 1>;
   const double h = 1 / (options_.head_sigma * options_.head_sigma);
@@ -137,9 +163,6 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   // closes hardly past rest; it turns sideways (y, z) a little.
   for (int i = 0; i < 3; ++i)
     problem.SetParameterLowerBound(x.jaw.data(), i, kJawLow[i]), problem.SetParameterUpperBound(x.jaw.data(), i, kJawHigh[i]);
-  // The body's camera, kept: the face is read where the body put it, so the
-  // result is consistent with the body's mesh and keypoints.
-  problem.SetParameterBlockConstant(cam.data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options_.max_iterations;
@@ -156,9 +179,12 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   BodyParams fitted = body;
   fitted.body_pose.segment<3>(3 * (smplx::kHead - 1)) = result.head_local;
   fitted.jaw_pose = result.jaw, fitted.expression = result.expression;
-  const Eigen::Matrix<double, kFacePoints, 2> projected = project(fitted, result.camera);
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> projected = project_landmarks(fitted, result.camera, landmarks);
   double total = 0;
-  for (int k : used) total += (projected.row(k) - Eigen::RowVector2d(face[std::size_t(k)].x, face[std::size_t(k)].y)).norm();
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const Keypoint& q = observed[std::size_t(used[i])];
+    total += (projected.row(Eigen::Index(i)) - Eigen::RowVector2d(q.x, q.y)).norm();
+  }
   result.error_px = total / double(used.size());
   result.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -1,14 +1,17 @@
 #pragma once
-// The face module: one small Ceres problem per face that turns OpenPose's 70
-// face points (from keypoint JSON, or built-in detection's face mesh mapped
-// to them) into SMPL-X jaw_pose and expression, with the head's local
-// rotation refined, for a body that integration has already placed:
+// The face module: one small Ceres problem per face that turns face points
+// into SMPL-X jaw_pose and expression, with the head's local rotation
+// refined, for a body that integration has already placed. The points are
+// MediaPipe's 468-point face mesh where built-in detection gives it and the
+// model has the mesh registered (mesh_correspondence.hpp), otherwise
+// OpenPose's 70 face points (keypoint JSON):
 //   min  sum_k c_k/sigma^2 rho(|s X_k(head, jaw, psi)_xy + t - x_k|)
 //        + |psi / sigma_psi|^2 + |(jaw - jaw0) / sigma_jaw|^2
 //        + |(head - head0) / sigma_head|^2
 // X_k the model's landmark for point k (face_points.hpp) skinned through the
 // body's chain, rho Geman-McClure, sigma the points' noise scale (1.5% of the
-// face's size, at least 1 px). The camera (s, t) is the body's and stays
+// face's size, at least 1 px); c_k the confidences, scaled by 68/N for N
+// mesh points so that the priors weigh the same against either set. The camera (s, t) is the body's and stays
 // fixed, so the face is consistent with the body's mesh and keypoints (the
 // head's rotation absorbs a head a little off). Faces with too few confident
 // points are left as integration made them (status says which).
@@ -29,7 +32,7 @@ struct FaceFitOptions {
   double jaw_side_sigma = 0.05;   // rad, about y and z (the jaw hardly turns sideways)
   double head_sigma = 0.5;        // rad, around the head rotation integration gave
   double confidence = 0.3;        // points below it are not used
-  int min_points = 30;            // of the 68 with a landmark; fewer: not fitted
+  int min_points = 30;            // of the 68 with a landmark (the same share of the mesh's 468); fewer: not fitted
   int max_iterations = 40;
 };
 
@@ -39,6 +42,7 @@ const char* to_string(FaceStatus status);
 struct FaceFit {
   FaceStatus status = FaceStatus::no_face_points;
   int points = 0;  // the points used
+  bool mesh = false;  // the 468 face-mesh points (else OpenPose's 68)
   Eigen::Vector3f head_local = Eigen::Vector3f::Zero();  // joint 15's local rotation (axis-angle)
   Eigen::Vector3f jaw = Eigen::Vector3f::Zero();
   Eigen::Matrix<float, fit::kExpressions, 1> expression = Eigen::Matrix<float, fit::kExpressions, 1>::Zero();
@@ -50,15 +54,24 @@ struct FaceFit {
 
 class FaceFitter {
  public:
-  explicit FaceFitter(const smplx::Model& model, FaceFitOptions options = {});
+  // With `mesh`, MediaPipe's canonical face mesh, its 468 points are
+  // registered onto the model (once, here) and used where a fit is given them.
+  explicit FaceFitter(const smplx::Model& model, FaceFitOptions options = {},
+                      const formats::CanonicalFaceMesh* mesh = nullptr);
 
-  // `face` holds OpenPose's 70 face points (image pixels, confidence).
-  FaceFit fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face) const;
+  // `face` holds OpenPose's 70 face points, `mesh` the 468 face-mesh points
+  // (image pixels, confidence; empty when there are none).
+  FaceFit fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face,
+              const std::vector<Keypoint>& mesh = {}) const;
   // The 68 landmarks of a body with that head, jaw and expression, projected (rows of points without a landmark: NaN).
   Eigen::Matrix<double, kFacePoints, 2> project(const BodyParams& body, const fit::Camera& camera) const;
+  // The 468 face-mesh points of such a body, projected (needs the mesh).
+  Eigen::Matrix<double, Eigen::Dynamic, 2> project_mesh(const BodyParams& body, const fit::Camera& camera) const;
   const FacePoints& points() const { return points_; }
 
  private:
+  Eigen::Matrix<double, Eigen::Dynamic, 2> project_landmarks(const BodyParams& body, const fit::Camera& camera,
+                                                             const std::vector<const FaceLandmark*>& landmarks) const;
   FacePoints points_;
   FaceFitOptions options_;
 };

@@ -56,6 +56,12 @@ FaceLandmark FacePoints::make_landmark(int face, const double* bary) {
   return l;
 }
 
+void FacePoints::add_face_mesh(const FaceMeshCorrespondence& mesh) {
+  if (!mesh_.empty()) throw std::logic_error("the face mesh is already on this model");
+  correspondence_ = mesh;
+  for (const MeshPointOnModel& p : mesh.points) mesh_.push_back(make_landmark(p.face, p.bary.data()));
+}
+
 const FaceLandmark* FacePoints::landmark(int k, int row) const {
   if (k >= kContourPoints) return &static_[k - kContourPoints];
   if (contour_.empty()) return nullptr;

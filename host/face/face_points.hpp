@@ -4,6 +4,8 @@
 // landmarks, points 0..16 (the jaw line) its 17 contour landmarks, whose row
 // of the dynamic tables follows the head's yaw (smplx::contour_row). Points
 // 68 and 69 (the pupils) have no landmark in the model and are not used.
+// MediaPipe's 468 face-mesh points, once registered onto the model
+// (mesh_correspondence.hpp), are landmarks of the same kind.
 //
 // A landmark is a barycentric point of a triangle; like the smplx package,
 // its three corners are posed first and then combined. Each corner keeps
@@ -16,6 +18,7 @@
 #include <array>
 #include <vector>
 
+#include "host/face/mesh_correspondence.hpp"
 #include "host/fit/rig.hpp"
 #include "smplx/model.hpp"
 
@@ -55,12 +58,21 @@ class FacePoints {
   // for these local rotations (all 55; the hands' include their mean pose).
   std::vector<Eigen::Vector3d> corrective_offsets(const std::array<Eigen::Matrix3d, smplx::kJoints>& local_rotations) const;
 
+  // MediaPipe's face-mesh points as landmarks (call once, before any fit).
+  void add_face_mesh(const FaceMeshCorrespondence& mesh);
+  bool has_mesh() const { return !mesh_.empty(); }
+  int mesh_points() const { return int(mesh_.size()); }
+  const FaceLandmark& mesh_landmark(int i) const { return mesh_[std::size_t(i)]; }
+  const FaceMeshCorrespondence& mesh_correspondence() const { return correspondence_; }
+
  private:
   const smplx::Model& model_;
   fit::Rig rig_;
   std::vector<FaceCorner> corners_;
   std::array<FaceLandmark, kFacePoints - kContourPoints> static_{};  // points 17..67
   std::vector<FaceLandmark> contour_;                               // row * 17 + point
+  std::vector<FaceLandmark> mesh_;                                  // face-mesh point i
+  FaceMeshCorrespondence correspondence_;
   FaceLandmark make_landmark(int face, const double* bary);
 };
 

@@ -4,7 +4,8 @@
 
 namespace vkm::host::face {
 
-FaceStage::FaceStage(const smplx::Model& model, FaceFitOptions options) : fitter_(model, options) {}
+FaceStage::FaceStage(const smplx::Model& model, const formats::CanonicalFaceMesh* mesh, FaceFitOptions options)
+    : fitter_(model, options, mesh) {}
 
 void FaceStage::fit(std::vector<PersonResult>& people, StageTimer& timer) const {
   ScopedStage s(timer, "face");
@@ -14,8 +15,8 @@ void FaceStage::fit(std::vector<PersonResult>& people, StageTimer& timer) const 
     if (k.size() >= kOpenPoseKeypoints) face.assign(k.begin() + kFaceFirst, k.begin() + kFaceFirst + kFaceKeypoints);
     const fit::Camera camera = regress::body_camera_in_image(
         p.body_camera, p.body_crop.scale_ratio, Eigen::Vector2d(p.body_crop.top_left.x, p.body_crop.top_left.y));
-    const FaceFit f = fitter_.fit(p.params, camera, face);
-    p.face = {to_string(f.status), f.points, f.error_px};
+    const FaceFit f = fitter_.fit(p.params, camera, face, p.detection.face_mesh);
+    p.face = {to_string(f.status), f.points, f.points == 0 ? "none" : f.mesh ? "face_mesh" : "openpose", f.error_px};
     if (f.status != FaceStatus::fitted) continue;
     p.params.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
     p.params.body_pose_72.segment<3>(3 * smplx::kHead) = f.head_local;

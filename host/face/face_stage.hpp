@@ -15,7 +15,8 @@ namespace vkm::host::face {
 
 class FaceStage {
  public:
-  explicit FaceStage(const smplx::Model& model, FaceFitOptions options = {});
+  // `mesh`: MediaPipe's canonical face mesh (registered onto the model here), or none.
+  explicit FaceStage(const smplx::Model& model, const formats::CanonicalFaceMesh* mesh = nullptr, FaceFitOptions options = {});
   void fit(std::vector<PersonResult>& people, StageTimer& timer) const;
 
  private:

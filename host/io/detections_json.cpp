@@ -86,6 +86,9 @@ void write_openpose_json(const std::string& path, const std::vector<PersonDetect
                            {"face_keypoints_3d", nlohmann::json::array()},
                            {"hand_left_keypoints_3d", nlohmann::json::array()},
                            {"hand_right_keypoints_3d", nlohmann::json::array()}});
+    // vkmocap's own field (OpenPose readers ignore it): MediaPipe's face mesh.
+    if (p.face_mesh.size() == kFaceMeshKeypoints)
+      j["people"].back()["face_mesh_keypoints_2d"] = flat(p.face_mesh, 0, kFaceMeshKeypoints);
   }
   {
     std::ofstream out(partial_path(path));
@@ -106,11 +109,15 @@ std::vector<PersonDetection> read_openpose_json(const std::string& path) {
     append_points(person, "hand_left_keypoints_2d", 21, p.keypoints, path);
     append_points(person, "hand_right_keypoints_2d", 21, p.keypoints, path);
     append_points(person, "face_keypoints_2d", 70, p.keypoints, path);
+    std::vector<Keypoint> mesh;
+    if (person.contains("face_mesh_keypoints_2d") && !person["face_mesh_keypoints_2d"].empty())
+      append_points(person, "face_mesh_keypoints_2d", kFaceMeshKeypoints, mesh, path);
     // The body box spans the body keypoints, grown for the head and feet the skeleton
     // misses; hand boxes span each hand's keypoints.
     std::optional<PersonDetection> detected = detection_from_keypoints(std::move(p.keypoints));
     if (!detected) continue;
     p = std::move(*detected);
+    p.face_mesh = std::move(mesh);
     people.push_back(p);
   }
   return people;

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "host/face/face_fitter.hpp"
+#include "models/formats/face_geometry.hpp"
 #include "models/rotations.hpp"
 #include "smplx/default_model.hpp"
 #include "smplx/forward.hpp"
@@ -204,6 +205,129 @@ TEST(FaceFit, TooFewOrNoPointsKeepTheFace) {
   // NaN coordinates and zero confidences are not points.
   for (Keypoint& k : c.points) k.x = std::nanf("");
   EXPECT_EQ(fitter.fit(start, c.camera, c.points).status, FaceStatus::no_face_points);
+}
+
+// MediaPipe's 468 face-mesh points (registered onto each model by
+// mesh_correspondence.hpp) as the fit's points.
+const formats::CanonicalFaceMesh& canonical_mesh() {
+  static const formats::CanonicalFaceMesh m = formats::read_canonical_face_mesh(
+      std::string(VKMOCAP_SOURCE_DIR "/data/mediapipe/") + formats::kCanonicalFaceMeshFile);
+  return m;
+}
+
+// The mesh points of a body by the exact forward pass: each point's triangle of posed vertices.
+std::vector<Eigen::Vector3d> mesh_points(const smplx::Model& m, const FacePoints& points, const BodyParams& b) {
+  const auto v = forward(m, b).vertices[0];
+  std::vector<Eigen::Vector3d> out;
+  for (const MeshPointOnModel& p : points.mesh_correspondence().points) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) x += p.bary[k] * v.row(m.faces(p.face, k)).transpose();
+    out.push_back(x);
+  }
+  return out;
+}
+
+TEST(FaceMeshFit, TheFittersMeshPointsAreTheForwardPasses) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m, {}, &canonical_mesh());
+    std::mt19937 rng(5);
+    double worst = 0;
+    for (int i = 0; i < 5; ++i) {
+      const Case c = make_case(m, rng);
+      const std::vector<Eigen::Vector3d> exact = mesh_points(m, fitter.points(), c.truth);
+      const auto mine = fitter.project_mesh(c.truth, fit::Camera(1, 0, 0));
+      ASSERT_EQ(mine.rows(), 468);
+      for (int k = 0; k < 468; ++k) worst = std::max(worst, (mine.row(k).transpose() - exact[std::size_t(k)].head<2>()).norm());
+    }
+    std::cout << (official ? "golden SMPL-X" : "default model") << ": fitter's mesh points within " << 1000 * worst
+              << " mm of the forward pass's\n";
+    EXPECT_LT(worst, 0.001);
+  }
+}
+
+TEST(FaceMeshFit, RecoversSyntheticExpressionsJawsAndHeadsFrom468Points) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m, {}, &canonical_mesh());
+    std::mt19937 rng(official ? 22 : 11);
+    std::normal_distribution<double> noise(0, 1);
+    const int n = 20;
+    double cosine = 0, error = 0, vertices = 0, neutral_vertices = 0, ms = 0, jaw = 0, error68 = 0, vertices68 = 0;
+    for (int i = 0; i < n; ++i) {
+      const Case c = make_case(m, rng);
+      std::vector<Keypoint> mesh;
+      for (const Eigen::Vector3d& x : mesh_points(m, fitter.points(), c.truth))
+        mesh.push_back({float(c.camera[0] * x.x() + c.camera[1] + noise(rng)), float(c.camera[0] * x.y() + c.camera[2] + noise(rng)), 0.9f});
+      BodyParams start = c.truth;
+      start.expression.setZero(), start.jaw_pose.setZero();
+      start.body_pose.segment<3>(3 * (smplx::kHead - 1)).setZero();
+      const FaceFit f = fitter.fit(start, c.camera, c.points, mesh);
+      ASSERT_EQ(f.status, FaceStatus::fitted);
+      EXPECT_TRUE(f.mesh);
+      EXPECT_EQ(f.points, 468);
+      BodyParams got = start;
+      got.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
+      got.jaw_pose = f.jaw, got.expression = f.expression;
+      const int ne = std::min(10, m.num_expression());
+      cosine += double(f.expression.head(ne).dot(c.truth.expression.head(ne))) /
+                (f.expression.head(ne).norm() * c.truth.expression.head(ne).norm() + 1e-12) / n;
+      error += f.error_px / n;
+      jaw += std::abs(f.jaw.x() - c.truth.jaw_pose.x()) / n;
+      vertices += aligned_face_error(m, got, c.truth) / n;
+      neutral_vertices += aligned_face_error(m, start, c.truth) / n;
+      ms += f.milliseconds / n;
+      // The 68 points of the same case, for the comparison.
+      const FaceFit f68 = fitter.fit(start, c.camera, c.points);
+      EXPECT_FALSE(f68.mesh);
+      BodyParams got68 = start;
+      got68.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f68.head_local;
+      got68.jaw_pose = f68.jaw, got68.expression = f68.expression;
+      error68 += f68.error_px / n;
+      vertices68 += aligned_face_error(m, got68, c.truth) / n;
+    }
+    std::cout << (official ? "golden SMPL-X" : "default model") << ", 20 faces, 468 mesh points with 1 px noise: expression "
+              << "cosine " << cosine << ", reprojection " << error << " px, jaw opening off by " << jaw
+              << " rad, face vertices after aligning the head " << 1000 * vertices << " mm (neutral face: "
+              << 1000 * neutral_vertices << " mm; from the 68 points " << 1000 * vertices68 << " mm, reprojection " << error68
+              << " px), " << ms << " ms per face\n";
+    EXPECT_GT(cosine, 0.8);
+    EXPECT_LT(error, 1.5);
+    EXPECT_LT(vertices, 0.5 * neutral_vertices);
+    EXPECT_LT(vertices, 0.003);
+  }
+}
+
+TEST(FaceMeshFit, PartialOrWrongMeshesFallBackOrKeepTheFace) {
+  const smplx::Model& m = model(false);
+  const FaceFitter fitter(m, {}, &canonical_mesh());
+  std::mt19937 rng(3);
+  const Case c = make_case(m, rng);
+  std::vector<Keypoint> mesh;
+  for (const Eigen::Vector3d& x : mesh_points(m, fitter.points(), c.truth))
+    mesh.push_back({float(c.camera[0] * x.x() + c.camera[1]), float(c.camera[0] * x.y() + c.camera[2]), 0.9f});
+  BodyParams start = c.truth;
+  start.expression.setConstant(0.1f);
+  // A mesh of the wrong length is not a face mesh: the 68 points are fitted.
+  std::vector<Keypoint> short_mesh(mesh.begin(), mesh.begin() + 400);
+  FaceFit f = fitter.fit(start, c.camera, c.points, short_mesh);
+  EXPECT_EQ(f.status, FaceStatus::fitted);
+  EXPECT_FALSE(f.mesh);
+  EXPECT_EQ(f.points, 68);
+  // A mostly hidden face (a tenth of the mesh confident) is kept as it was.
+  std::vector<Keypoint> hidden = mesh;
+  for (std::size_t k = 0; k < hidden.size(); ++k)
+    if (k % 10) hidden[k].confidence = 0;
+  f = fitter.fit(start, c.camera, c.points, hidden);
+  EXPECT_EQ(f.status, FaceStatus::too_few_points);
+  EXPECT_TRUE(f.mesh);
+  EXPECT_EQ(f.expression, start.expression);
+  // A fitter built without the mesh reads the 68 points whatever it is given.
+  const FaceFitter plain(m);
+  f = plain.fit(start, c.camera, c.points, mesh);
+  EXPECT_FALSE(f.mesh);
+  EXPECT_EQ(f.points, 68);
+  EXPECT_THROW(plain.project_mesh(start, c.camera), std::logic_error);
 }
 
 }  // namespace
