@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "host/face/face_costs.hpp"
 #include "host/fit/costs.hpp"
@@ -137,9 +139,8 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   }
 
   Pose x = pose_of(body);
-  // The jaw's limits (below); integration's jaw is brought inside them first.
-  constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
-  for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(x.jaw[i], kJawLow[i], kJawHigh[i]);
+  // The jaw's limits (fit::kJawLow/kJawHigh, below); integration's jaw is brought inside them first.
+  for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(x.jaw[i], fit::kJawLow[i], fit::kJawHigh[i]);
   const std::array<double, 3> head0 = x.head, jaw0 = x.jaw;
   // The body's camera, kept (a constant of the cost): the face is read where
   // the body put it, so the result is consistent with the body's mesh and keypoints.
@@ -159,10 +160,9 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   problem.AddResidualBlock(
       fit::DeviationCost<fit::kExpressions>::Create(VE::Zero(), 1 / (options_.expression_sigma * options_.expression_sigma)),
       nullptr, x.expression.data());
-  // The jaw within what a jaw does: it opens (x) up to about 35 degrees and
-  // closes hardly past rest; it turns sideways (y, z) a little.
-  for (int i = 0; i < 3; ++i)
-    problem.SetParameterLowerBound(x.jaw.data(), i, kJawLow[i]), problem.SetParameterUpperBound(x.jaw.data(), i, kJawHigh[i]);
+  // The jaw's limits, softly (hard bounds took up to 40 iterations where the
+  // jaw wants to be at one: Ceres projects its steps onto them).
+  problem.AddResidualBlock(fit::JawLimitCost::Create(options_.jaw_limit_weight), nullptr, x.jaw.data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options_.max_iterations;
@@ -173,6 +173,9 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
 
   result.status = FaceStatus::fitted;
   result.iterations = int(summary.iterations.size());
+  if (std::getenv("VKMOCAP_FIT_REPORT"))  // as the body fitter's
+    std::fprintf(stderr, "face fit: %zu iterations, %.1f ms, %s\n", summary.iterations.size(), summary.total_time_in_seconds * 1e3,
+                 ceres::TerminationTypeToString(summary.termination_type));
   for (int i = 0; i < 3; ++i) result.head_local[i] = float(x.head[i]), result.jaw[i] = float(x.jaw[i]);
   for (int i = 0; i < fit::kExpressions; ++i) result.expression[i] = float(x.expression[i]);
   result.camera = fit::Camera(cam[0], cam[1], cam[2]);

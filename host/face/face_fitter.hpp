@@ -7,7 +7,7 @@
 // OpenPose's 70 face points (keypoint JSON):
 //   min  sum_k c_k/sigma^2 rho(|s X_k(head, jaw, psi)_xy + t - x_k|)
 //        + |psi / sigma_psi|^2 + |(jaw - jaw0) / sigma_jaw|^2
-//        + |(head - head0) / sigma_head|^2
+//        + |(head - head0) / sigma_head|^2 + w_limit |jaw outside its limits|^2
 // X_k the model's landmark for point k (face_points.hpp) skinned through the
 // body's chain, rho Geman-McClure, sigma the points' noise scale (1.5% of the
 // face's size, at least 1 px); c_k the confidences, scaled by 68/N for N
@@ -31,6 +31,7 @@ struct FaceFitOptions {
   double jaw_open_sigma = 0.35;   // rad, about the jaw's x axis (the mouth opening)
   double jaw_side_sigma = 0.05;   // rad, about y and z (the jaw hardly turns sideways)
   double head_sigma = 0.5;        // rad, around the head rotation integration gave
+  double jaw_limit_weight = 1e4;  // per rad^2 outside fit::kJawLow..kJawHigh
   double confidence = 0.3;        // points below it are not used
   int min_points = 30;            // of the 68 with a landmark (the same share of the mesh's 468); fewer: not fitted
   int max_iterations = 40;

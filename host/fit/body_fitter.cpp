@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <array>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@ struct Parameters {
   std::array<double, 63> body{};
   std::array<double, 45> left{}, right{};
   std::array<double, kBetas> betas{};
+  std::array<double, kExpressions> expression{};
 };
 
 Parameters parameters_of(const BodyParams& c) {
@@ -28,6 +30,7 @@ Parameters parameters_of(const BodyParams& c) {
   for (int i = 0; i < 45; ++i) x.left[i] = c.left_hand_pose[i], x.right[i] = c.right_hand_pose[i];
   for (int i = 0; i < kBetas; ++i) x.betas[i] = c.betas[i];
   for (int i = 0; i < 3; ++i) x.jaw[i] = c.jaw_pose[i];
+  for (int i = 0; i < kExpressions; ++i) x.expression[i] = c.expression[i];
   return x;
 }
 
@@ -39,7 +42,8 @@ Parameters start_parameters(const FitInput& in) {
 }
 
 Posed<double> pose_of(const Rig& rig, const Parameters& x) {
-  return pose_rig(rig, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data());
+  return pose_rig(rig, x.global.data(), x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data(),
+                  all_joints(), x.expression.data());
 }
 
 BodyParams to_result(const Parameters& x) {
@@ -49,6 +53,7 @@ BodyParams to_result(const Parameters& x) {
   for (int i = 0; i < 45; ++i) c.left_hand_pose[i] = float(x.left[i]), c.right_hand_pose[i] = float(x.right[i]);
   for (int i = 0; i < kBetas; ++i) c.betas[i] = float(x.betas[i]);
   for (int i = 0; i < 3; ++i) c.jaw_pose[i] = float(x.jaw[i]);
+  for (int i = 0; i < kExpressions; ++i) c.expression[i] = float(x.expression[i]);
   c.body_pose_72.setZero();
   c.body_pose_72.head(3) = c.global_orient;
   c.body_pose_72.segment(3, 63) = c.body_pose;
@@ -59,7 +64,7 @@ BodyParams to_result(const Parameters& x) {
 Eigen::Matrix<double, Eigen::Dynamic, 3> model_points(const Rig& rig, const Parameters& x) {
   const Posed<double> p = pose_of(rig, x);
   Eigen::Matrix<double, Eigen::Dynamic, 3> out(kPoints, 3);
-  for (int k = 0; k < kPoints; ++k) out.row(k) = point(rig, p, k, x.betas.data()).transpose();
+  for (int k = 0; k < kPoints; ++k) out.row(k) = point(rig, p, k, x.betas.data(), x.expression.data()).transpose();
   return out;
 }
 
@@ -174,10 +179,14 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
       bool any = false;
       for (int i = 0; i < g.count; ++i) any |= kp[std::size_t(openpose_index(g.first + i))].confidence > 0.05f;
       if (!any) continue;
+      if (g.count == 51) {  // the face, with the expression free
+        problem.AddResidualBlock(FaceKeypointCost::Create(rig, g.first, kp, w), nullptr, x.global.data(), x.body.data(),
+                                 x.jaw.data(), x.betas.data(), x.camera.data(), x.expression.data());
+        continue;
+      }
       double* third = g.side == 0 ? x.left.data() : g.side == 1 ? x.right.data() : x.jaw.data();
-      ceres::CostFunction* cost = g.count == 25   ? KeypointCost<25>::Create(rig, g.first, g.side, kp, w)
-                                  : g.count == 21 ? KeypointCost<21>::Create(rig, g.first, g.side, kp, w)
-                                                  : KeypointCost<51>::Create(rig, g.first, g.side, kp, w);
+      ceres::CostFunction* cost = g.count == 25 ? KeypointCost<25>::Create(rig, g.first, g.side, kp, w)
+                                                : KeypointCost<21>::Create(rig, g.first, g.side, kp, w);
       problem.AddResidualBlock(cost, nullptr, x.global.data(), x.body.data(), third, x.betas.data(), x.camera.data());
     }
   };
@@ -191,6 +200,10 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
       problem.AddResidualBlock(DeviationCost<45>::Create(Eigen::Map<const Eigen::Matrix<double, 45, 1>>(hand0), w.hand_pose),
                                nullptr, hand);
     problem.AddResidualBlock(DeviationCost<3>::Create(Eigen::Vector3d::Zero(), w.pose), nullptr, x.jaw.data());
+    problem.AddResidualBlock(JawLimitCost::Create(w.bend_limit), nullptr, x.jaw.data());
+    if (problem.HasParameterBlock(x.expression.data()))
+      problem.AddResidualBlock(DeviationCost<kExpressions>::Create(Eigen::Matrix<double, kExpressions, 1>::Zero(), w.expression),
+                               nullptr, x.expression.data());
     problem.AddResidualBlock(HingeCost::Create(w.bend_limit, w.hinge), nullptr, x.body.data());
     if (in.world.size() >= 25 && w.world > 0)
       problem.AddResidualBlock(WorldCost::Create(rig, in.world, kp, w), nullptr, x.global.data(), x.body.data(),
@@ -244,7 +257,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     if (stage.hold_hands)
       for (double* block : {x.left.data(), x.right.data()}) problem.SetParameterBlockConstant(block);
     if (stage.camera_and_global_only)
-      for (double* block : {x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data()})
+      for (double* block : {x.body.data(), x.left.data(), x.right.data(), x.jaw.data(), x.betas.data(), x.expression.data()})
         if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
     solve(problem, stage.iterations(o));
     if (stage.ends_stage1) result.stage1_error_px = mean_error(rig, x, kp);

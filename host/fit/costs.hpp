@@ -7,6 +7,7 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "host/fit/fit_options.hpp"
@@ -36,6 +37,11 @@ struct KeypointCost {
   // `keypoints` in OpenPose order; face points (model points 67 on) weigh w.face.
   static ceres::CostFunction* Create(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints,
                                      const FitWeights& w) {
+    KeypointCost* cost = make(rig, first, side, keypoints, w);
+    if (side < 0) return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 3, kBetas, 3>(cost);
+    return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 45, kBetas, 3>(cost);
+  }
+  static KeypointCost* make(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints, const FitWeights& w) {
     auto* cost = new KeypointCost{rig, first, side};
     cost->sigma = w.sigma_px;
     std::vector<int> ids;
@@ -48,24 +54,45 @@ struct KeypointCost {
       cost->weight[i] = t.confidence > 0.05f ? w.keypoints * group * t.confidence : 0;
     }
     cost->need = rig.joints_for(ids, {});
-    if (side < 0) return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 3, kBetas, 3>(cost);
-    return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 45, kBetas, 3>(cost);
+    return cost;
   }
 
   template <class T>
   bool operator()(const T* global, const T* body, const T* third, const T* betas, const T* camera, T* residual) const {
+    return evaluate(global, body, third, betas, camera, static_cast<const T*>(nullptr), residual);
+  }
+  // With `expression` (kExpressions values, or null for the neutral face).
+  template <class T>
+  bool evaluate(const T* global, const T* body, const T* third, const T* betas, const T* camera, const T* expression,
+                T* residual) const {
     const T zero[45] = {};
     const Posed<T> p = pose_rig(rig, global, body, side == 0 ? third : zero, side == 1 ? third : zero,
-                                side < 0 ? third : zero, betas, need);
+                                side < 0 ? third : zero, betas, need, expression);
     for (int i = 0; i < kCount; ++i) {
       residual[2 * i] = residual[2 * i + 1] = T(0);
       if (weight[i] <= 0) continue;
-      const V3<T> X = point(rig, p, first + i, betas);
+      const V3<T> X = point(rig, p, first + i, betas, expression);
       const T ex = camera[0] * X[0] + camera[1] - target[i].x(), ey = camera[0] * X[1] + camera[2] - target[i].y();
       const T robust = T(std::sqrt(weight[i]) * sigma) / sqrt(ex * ex + ey * ey + T(sigma * sigma));
       residual[2 * i] = robust * ex, residual[2 * i + 1] = robust * ey;
     }
     return true;
+  }
+};
+
+// FM-OPT's face term: the 51 face landmarks with the jaw and the expression
+// free (the face stage then refines both from the full face points, starting
+// here). Blocks: global, body, jaw, betas, camera, expression (kExpressions).
+struct FaceKeypointCost {
+  std::unique_ptr<KeypointCost<51>> points;
+  static ceres::CostFunction* Create(const Rig& rig, int first, const std::vector<Keypoint>& keypoints, const FitWeights& w) {
+    auto* cost = new FaceKeypointCost{std::unique_ptr<KeypointCost<51>>(KeypointCost<51>::make(rig, first, -1, keypoints, w))};
+    return new ceres::AutoDiffCostFunction<FaceKeypointCost, 2 * 51, 3, 63, 3, kBetas, 3, kExpressions>(cost);
+  }
+  template <class T>
+  bool operator()(const T* global, const T* body, const T* jaw, const T* betas, const T* camera, const T* expression,
+                  T* residual) const {
+    return points->evaluate(global, body, jaw, betas, camera, expression, residual);
   }
 };
 
@@ -216,6 +243,24 @@ struct HingeCost {
       residual[3 * i] = T(std::sqrt(bend_weight)) * (v > T(0) ? v : T(0));
       residual[3 * i + 1] = T(std::sqrt(off_axis_weight)) * aa[(axis[i] + 1) % 3];
       residual[3 * i + 2] = T(std::sqrt(off_axis_weight)) * aa[(axis[i] + 2) % 3];
+    }
+    return true;
+  }
+};
+
+// The jaw within kJawLow..kJawHigh, softly: zero inside, sqrt(weight) times
+// the distance outside (hard bounds made the solver take twice the time:
+// Ceres projects its steps onto them). Block: jaw (3).
+struct JawLimitCost {
+  double weight;
+  static ceres::CostFunction* Create(double weight) {
+    return new ceres::AutoDiffCostFunction<JawLimitCost, 3, 3>(new JawLimitCost{weight});
+  }
+  template <class T>
+  bool operator()(const T* jaw, T* residual) const {
+    for (int i = 0; i < 3; ++i) {
+      const T over = jaw[i] - T(kJawHigh[i]), under = T(kJawLow[i]) - jaw[i];
+      residual[i] = T(std::sqrt(weight)) * (over > T(0) ? over : under > T(0) ? under : T(0));
     }
     return true;
   }

@@ -3,12 +3,18 @@
 // described in fit/body_fitter.hpp and written in fit/costs.hpp.
 namespace vkm::host::fit {
 
+// What a jaw does (axis-angle about its local axes): it opens (x) up to
+// about 35 degrees and closes hardly past rest; it turns sideways (y, z) a
+// little. FM-OPT and the face stage keep it within these.
+inline constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
+
 struct FitWeights {
   double keypoints = 1.0;      // F_2d, per pixel of robust error
   double sigma_px = 40;        // Geman-McClure scale
   double face = 0.3;           // face points count less than body and hands
   double mesh = 2000;          // F_mesh, per metre
   double shape = 5;            // ||beta||
+  double expression = 5;       // ||psi||^2 (unit-variance directions; 5, not 1: the default model's first direction opens the mouth like the jaw, and the face stage refines both)
   double pose = 10;            // deviation from the initial (regressed or mean) body pose, per radian
   double hand_pose = 1;        // deviation of the fingers from the initial hand pose
   double bend_limit = 1000;     // elbows and knees bending backwards

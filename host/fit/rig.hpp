@@ -160,10 +160,11 @@ V3<T> skin_vertex(const Rig& rig, const Posed<T>& p, int v, const T* betas, cons
   return out;
 }
 
+// `expression` may be null: the neutral face (`p` posed with the same expression).
 template <class T>
-V3<T> point(const Rig& rig, const Posed<T>& p, int k, const T* betas) {
+V3<T> point(const Rig& rig, const Posed<T>& p, int k, const T* betas, const T* expression = nullptr) {
   const Rig::Point& pt = rig.points[k];
-  return pt.joint >= 0 ? p.t[pt.joint] : skin_vertex(rig, p, pt.vertex, betas);
+  return pt.joint >= 0 ? p.t[pt.joint] : skin_vertex(rig, p, pt.vertex, betas, expression);
 }
 
 }  // namespace vkm::host::fit
