@@ -1,14 +1,19 @@
 // The face stage's cost per face on this CPU: one Ceres fit of head, jaw and
-// expression to OpenPose's 68 face points with a landmark (1 px noise), from
-// a neutral face, for the generated default model and, where given in
-// VKMOCAP_SMPLX, another model file (the golden or official SMPL-X). The
-// frame-time share is in the `run --profile` line ("face").
+// expression to OpenPose's 68 face points with a landmark, or to MediaPipe's
+// 468 face-mesh points (1 px noise), from a neutral face, for the generated
+// default model and, where given in VKMOCAP_SMPLX, another model file (the
+// golden or official SMPL-X); and the mesh's registration onto a model (once
+// per run). The frame-time share is in the `run --profile` line ("face").
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
 #include <random>
 
 #include "host/face/face_fitter.hpp"
+#include "models/formats/face_geometry.hpp"
 #include "smplx/model.hpp"
 
 namespace {
@@ -18,8 +23,14 @@ using namespace vkm;
 struct Case {
   host::BodyParams start;
   host::fit::Camera camera{1400, 640, 900};
-  std::vector<host::Keypoint> points;
+  std::vector<host::Keypoint> points, mesh;
 };
+
+const formats::CanonicalFaceMesh& canonical_mesh() {
+  static const formats::CanonicalFaceMesh m = formats::read_canonical_face_mesh(
+      std::string(VKMOCAP_SOURCE_DIR "/data/mediapipe/") + formats::kCanonicalFaceMeshFile);
+  return m;
+}
 
 Case make_case(const host::face::FaceFitter& fitter, int seed) {
   std::mt19937 rng(seed);
@@ -38,19 +49,23 @@ Case make_case(const host::face::FaceFitter& fitter, int seed) {
   c.points.resize(70);
   for (int k = 0; k < host::face::kFacePoints; ++k)
     c.points[k] = {float(l(k, 0) + n(rng)), float(l(k, 1) + n(rng)), 0.9f};
+  if (fitter.points().has_mesh()) {
+    const auto m = fitter.project_mesh(truth, c.camera);
+    for (int k = 0; k < m.rows(); ++k) c.mesh.push_back({float(m(k, 0) + n(rng)), float(m(k, 1) + n(rng)), 0.9f});
+  }
   return c;
 }
 
-void face_fit(benchmark::State& state, const std::string& path) {
+void face_fit(benchmark::State& state, const std::string& path, bool mesh) {
   const smplx::Model m = smplx::load_model(path);
-  const host::face::FaceFitter fitter(m);
+  const host::face::FaceFitter fitter(m, {}, mesh ? &canonical_mesh() : nullptr);
   std::vector<Case> cases;
   for (int i = 0; i < 8; ++i) cases.push_back(make_case(fitter, i));
   std::size_t i = 0;
   double error = 0, iterations = 0;
   for (auto _ : state) {
     const Case& c = cases[i++ % cases.size()];
-    const host::face::FaceFit f = fitter.fit(c.start, c.camera, c.points);
+    const host::face::FaceFit f = fitter.fit(c.start, c.camera, c.points, c.mesh);
     error += f.error_px, iterations += f.iterations;
     benchmark::DoNotOptimize(f);
   }
@@ -58,13 +73,21 @@ void face_fit(benchmark::State& state, const std::string& path) {
   state.counters["solver_iterations"] = iterations / double(state.iterations());
 }
 
+void mesh_registration(benchmark::State& state, const std::string& path) {
+  const smplx::Model m = smplx::load_model(path);
+  for (auto _ : state) benchmark::DoNotOptimize(host::face::register_face_mesh(m, canonical_mesh()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::RegisterBenchmark("face_fit/default_model", face_fit, VKMOCAP_SOURCE_DIR "/data/smplx_default.npz")
-      ->Unit(benchmark::kMillisecond);
-  if (const char* other = std::getenv("VKMOCAP_SMPLX"))
-    benchmark::RegisterBenchmark("face_fit/VKMOCAP_SMPLX", face_fit, std::string(other))->Unit(benchmark::kMillisecond);
+  std::vector<std::pair<std::string, std::string>> models = {{"default_model", VKMOCAP_SOURCE_DIR "/data/smplx_default.npz"}};
+  if (const char* other = std::getenv("VKMOCAP_SMPLX")) models.emplace_back("VKMOCAP_SMPLX", other);
+  for (const auto& [name, path] : models) {
+    benchmark::RegisterBenchmark(("face_fit_68/" + name).c_str(), face_fit, path, false)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("face_fit_468/" + name).c_str(), face_fit, path, true)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("mesh_registration/" + name).c_str(), mesh_registration, path)->Unit(benchmark::kMillisecond);
+  }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
 }

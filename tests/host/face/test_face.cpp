@@ -246,6 +246,26 @@ TEST(FaceMeshFit, TheFittersMeshPointsAreTheForwardPasses) {
   }
 }
 
+TEST(FaceMeshFit, EveryExpressionDirectionMovesSomeMeshPoint) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m, {}, &canonical_mesh());
+    std::mt19937 rng(1);
+    const BodyParams body = upright_body(rng);
+    const std::vector<Eigen::Vector3d> rest = mesh_points(m, fitter.points(), body);
+    for (int e = 0; e < std::min(10, m.num_expression()); ++e) {
+      BodyParams moved = body;
+      moved.expression[e] = 1;
+      const std::vector<Eigen::Vector3d> now = mesh_points(m, fitter.points(), moved);
+      double most = 0;
+      for (std::size_t k = 0; k < now.size(); ++k) most = std::max(most, (now[k] - rest[k]).norm());
+      std::cout << (official ? "golden SMPL-X" : "default model") << " expression " << e << ": up to " << 1000 * most
+                << " mm at the mesh points\n";
+      EXPECT_GT(most, 0.002) << (official ? "golden" : "default") << " expression " << e;
+    }
+  }
+}
+
 TEST(FaceMeshFit, RecoversSyntheticExpressionsJawsAndHeadsFrom468Points) {
   for (bool official : {false, true}) {
     const smplx::Model& m = model(official);
