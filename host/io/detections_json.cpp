@@ -36,7 +36,7 @@ void append_points(const nlohmann::json& person, const char* key, std::size_t co
   out.resize(first + count);
   if (!person.contains(key) || person[key].empty()) return;  // absent: zero confidence
   const auto& a = person[key];
-  if (!a.is_array() || a.size() != 3 * count)
+  if (!a.is_array() || a.size() != 3 * count || !std::all_of(a.begin(), a.end(), [](auto& v) { return v.is_number(); }))
     throw std::runtime_error(path + ": '" + key + "' must hold " + std::to_string(3 * count) + " numbers");
   for (std::size_t i = 0; i < count; ++i)
     out[first + i] = {a[3 * i].get<float>(), a[3 * i + 1].get<float>(), a[3 * i + 2].get<float>()};

@@ -52,6 +52,11 @@ person["face_mesh_keypoints_2d"] = mesh[:-3]
 json.dump(doc, open(f"{work}/short_mesh.json", "w"))
 r, _ = run("short_mesh", f"{work}/short_mesh.json")
 assert r.returncode == 1 and "short_mesh.json" in r.stderr and "face_mesh_keypoints_2d" in r.stderr, (r.returncode, r.stderr)
+# A value that is not a number (nlohmann's own type error named no file before).
+person["face_mesh_keypoints_2d"] = ["x"] + mesh[1:]
+json.dump(doc, open(f"{work}/text_mesh.json", "w"))
+r, _ = run("text_mesh", f"{work}/text_mesh.json")
+assert r.returncode == 1 and "text_mesh.json" in r.stderr and "must hold 1404 numbers" in r.stderr, (r.returncode, r.stderr)
 os.makedirs(f"{work}/bad_models")
 data = open(f"{mediapipe}/geometry_pipeline_metadata_landmarks.binarypb", "rb").read()
 open(f"{work}/bad_models/geometry_pipeline_metadata_landmarks.binarypb", "wb").write(data[:len(data) // 3])

@@ -45,6 +45,7 @@ for f in data/mediapipe/*.binarypb; do [ -f "$f" ] && cp "$f" "$C/geometry/"; do
 for f in "$SHARED"/smplx/case*.npz; do [ -f "$f" ] && cp "$f" "$C/smplx/"; done
 echo '{"body_bbox_list": [[10, 20, 100, 200]], "hand_bbox_list": [{"left_hand": [1, 2, 30, 30], "right_hand": null}]}' > "$C/json/bbox.json"
 python3 -c "import json; print(json.dumps({'people': [{'pose_keypoints_2d': [1.0] * 75, 'hand_left_keypoints_2d': [2.0] * 63, 'face_keypoints_2d': []}]}))" > "$C/json/openpose.json"
+python3 -c "import json; print(json.dumps({'people': [{'pose_keypoints_2d': [1.0] * 75, 'face_mesh_keypoints_2d': [0.5] * 1404}]}))" > "$C/json/openpose_mesh.json"
 # Frames: small images and the heads of short clips (opencv-doc), each behind
 # the harness's two bytes (extension: png jpg bmp webp tif avi mp4 mkv; start frame).
 python3 - "$C" <<'PY'
