@@ -10,6 +10,7 @@ build=${1:-build}
 weights=${2:-data/wrist_default.npz}
 seed=${3:-5}
 data=/usr/share/doc/opencv-doc/examples/data
+[ -f "$data/vtest.avi" ] || { echo "bench_wrist_photos: no $data (Debian's opencv-doc has the photos)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fit() {  # fit INPUT NAME [run options...]

@@ -129,8 +129,9 @@ int train(const GlobalOptions& global, const WristArgs& a) {
   return kOk;
 }
 
-// One row per arm: which body and side, the network's input (the arm in the
-// network's view and d) and the three distances, for finding the arms it misses.
+// One row per arm: its side and its index among that side's arms (the
+// bodies' order), the network's input (the arm in the network's view and d)
+// and the three distances, for finding the arms it misses.
 void write_per_arm(const std::string& path, const std::vector<const std::vector<integrate::WristSample>*>& cases,
                    const std::vector<const integrate::WristEvaluation*>& results) {
   std::ofstream out(path);

@@ -1,6 +1,7 @@
 #pragma once
-// The face fit's data term as a Ceres functor with Create(): OpenPose's face
-// points against the model's face landmarks (face_points.hpp), posed through
+// The face fit's data term as a Ceres functor with Create(): face points
+// (OpenPose's 68 or MediaPipe's 468 face-mesh points) against the model's
+// landmarks for them (face_points.hpp), posed through
 // the body's chain with the head's local rotation, the jaw and the
 // expression free, projected by a weak-perspective camera (image = s X_xy +
 // t). Parameter blocks, in this order: head rotation (3, joint 15's local

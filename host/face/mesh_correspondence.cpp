@@ -181,6 +181,9 @@ FaceMeshCorrespondence register_face_mesh(const smplx::Model& m, const formats::
       const double d = (w[0] * a + w[1] * b + w[2] * cc - x).squaredNorm();
       if (d < best_d) best_d = d, best = {f, w, 0};
     }
+    if (!(best_d < 1e30))
+      throw std::invalid_argument("the face mesh's point " + std::to_string(out.points.size()) +
+                                  " found no head triangle of the body model (non-finite vertices or landmarks)");
     best.distance_m = std::sqrt(best_d);
     out.points.push_back(best);
   }

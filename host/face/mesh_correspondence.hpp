@@ -1,8 +1,8 @@
 #pragma once
 // Where MediaPipe's 468 face-mesh points lie on an SMPL-X model's head: made
-// once per body model (when the face stage is built; about a tenth of a
-// second for the official topology, so it is kept in memory rather than on
-// disk), from MediaPipe's canonical face mesh:
+// once per body model (when the face stage is built; 12-19 ms on the
+// default model and the SMPL-X topology, bench_face, so it is kept in memory
+// rather than cached on disk), from MediaPipe's canonical face mesh:
 //   1. anchors: the canonical mesh's vertices behind the 68 iBUG points
 //      (detect/face_mesh_ibug.hpp) and the model's 51 static and 17 frontal
 //      contour landmarks at rest;
@@ -26,7 +26,7 @@ namespace vkm::host::face {
 
 struct MeshPointOnModel {
   int face = 0;                 // model triangle
-  Eigen::Vector3d bary;         // barycentric weights in it
+  Eigen::Vector3d bary = Eigen::Vector3d::Constant(1.0 / 3);  // barycentric weights in it
   double distance_m = 0;        // from the warped point to the surface
 };
 
@@ -38,7 +38,8 @@ struct FaceMeshCorrespondence {
   int head_faces = 0;              // triangles the points could land on
 };
 
-// Throws std::invalid_argument when the model has no face landmarks or no head faces.
+// Throws std::invalid_argument when the model has no face landmarks or no
+// head faces, or when a point finds no triangle (non-finite geometry).
 FaceMeshCorrespondence register_face_mesh(const smplx::Model& model, const formats::CanonicalFaceMesh& mesh);
 
 // A mesh point's position on the model's rest template (for tests and diagnostics).

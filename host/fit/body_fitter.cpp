@@ -179,6 +179,10 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
       bool any = false;
       for (int i = 0; i < g.count; ++i) any |= kp[std::size_t(openpose_index(g.first + i))].confidence > 0.05f;
       if (!any) continue;
+      // The expression is a parameter of the face term only: the body, world
+      // and 3D-joint terms pose a neutral face (its effect on the head's
+      // joints and the nose, eye and ear vertices is millimetres), while the
+      // result and its errors are the expressed model.
       if (g.count == 51) {  // the face, with the expression free
         problem.AddResidualBlock(FaceKeypointCost::Create(rig, g.first, kp, w), nullptr, x.global.data(), x.body.data(),
                                  x.jaw.data(), x.betas.data(), x.camera.data(), x.expression.data());
@@ -223,7 +227,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
       if (!(side == 0 ? in.left_hand_regressed : in.right_hand_regressed)) continue;
       std::array<Vec3, kHandSamples> target;
       for (int i = 0; i < kHandSamples; ++i)
-        target[i] = skin_vertex(rig, regressed, rig.hand_samples[side][i], x0.betas.data()) -
+        target[i] = skin_vertex(rig, regressed, rig.hand_samples[side][i], x0.betas.data(), x0.expression.data()) -
                     regressed.t[HandMeshCost::wrist(side)];
       problem.AddResidualBlock(HandMeshCost::Create(rig, side, target, w.mesh), nullptr, x.global.data(), x.body.data(),
                                side == 0 ? x.left.data() : x.right.data(), x.betas.data());

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "models/formats/npz.hpp"  // FormatError
 
@@ -22,10 +23,17 @@ class Wire {
     for (int shift = 0; shift < 64; shift += 7) {
       if (p_ == end_) fail("a varint runs past the end");
       const uint8_t byte = uint8_t(*p_++);
+      if (shift == 63 && byte > 1) fail("a varint overflows 64 bits");
       v |= uint64_t(byte & 0x7f) << shift;
       if (!(byte & 0x80)) return v;
     }
     fail("a varint is longer than 10 bytes");
+  }
+  // A field's key: its number (1 .. 2^29 - 1, protobuf's range) and wire type.
+  std::pair<int, int> key() {
+    const uint64_t k = varint();
+    if ((k >> 3) == 0 || (k >> 3) > (uint64_t(1) << 29) - 1) fail("field number " + std::to_string(k >> 3) + " out of range");
+    return {int(k >> 3), int(k & 7)};
   }
   float fixed32() {
     if (end_ - p_ < 4) fail("a 32-bit value runs past the end");
@@ -65,8 +73,7 @@ CanonicalFaceMesh parse_mesh(Wire w, const std::string& where) {
   std::vector<uint64_t> index_buffer;
   uint64_t vertex_type = 0, primitive_type = 0;
   while (!w.done()) {
-    const uint64_t key = w.varint();
-    const int field = int(key >> 3), type = int(key & 7);
+    const auto [field, type] = w.key();
     if (field == 1 && type == 0) {
       vertex_type = w.varint();
     } else if (field == 2 && type == 0) {
@@ -122,8 +129,7 @@ CanonicalFaceMesh parse_canonical_face_mesh(const std::string& bytes, const std:
   bool found = false;
   CanonicalFaceMesh mesh;
   while (!w.done()) {
-    const uint64_t key = w.varint();
-    const int field = int(key >> 3), type = int(key & 7);
+    const auto [field, type] = w.key();
     if (field == 1 && type == 2) {
       if (found) throw FormatError(where + ": two canonical meshes");
       mesh = parse_mesh(w.sub(), where);

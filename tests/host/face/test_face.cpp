@@ -7,9 +7,12 @@
 // aligning the head, printed and bounded; too few points keep the face.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <iostream>
+#include <memory>
 #include <random>
 
+#include "host/face/face_costs.hpp"
 #include "host/face/face_fitter.hpp"
 #include "models/formats/face_geometry.hpp"
 #include "models/rotations.hpp"
@@ -242,7 +245,57 @@ TEST(FaceMeshFit, TheFittersMeshPointsAreTheForwardPasses) {
     }
     std::cout << (official ? "golden SMPL-X" : "default model") << ": fitter's mesh points within " << 1000 * worst
               << " mm of the forward pass's\n";
-    EXPECT_LT(worst, 0.001);
+    EXPECT_LT(worst, 1e-7);  // metres: float-forward rounding only
+  }
+}
+
+// The fit's cost (which poses each corner once, with the constant parts
+// folded) against the fitter's projection (posed_landmark, checked above
+// against the forward pass): at the truth every residual is zero.
+TEST(FaceMeshFit, TheCostIsZeroAtTheTruth) {
+  for (bool official : {false, true}) {
+    const smplx::Model& m = model(official);
+    const FaceFitter fitter(m, {}, &canonical_mesh());
+    const FacePoints& fp = fitter.points();
+    std::mt19937 rng(9);
+    const Case c = make_case(m, rng);
+    const auto target = fitter.project_mesh(c.truth, c.camera);
+    // Local rotations as the forward pass poses them (hands relative to their mean, eyes at rest).
+    std::array<Eigen::Matrix3d, smplx::kJoints> R;
+    for (Eigen::Matrix3d& r : R) r.setIdentity();
+    auto rot = [](const Eigen::Vector3d& aa) { return smplx::rodrigues<double>(aa); };
+    R[0] = rot(c.truth.global_orient.cast<double>());
+    for (int j = 1; j <= smplx::kBodyJoints; ++j) R[j] = rot(c.truth.body_pose.segment<3>(3 * (j - 1)).cast<double>());
+    R[smplx::kJaw] = rot(c.truth.jaw_pose.cast<double>());
+    for (int k = 0; k < smplx::kHandJoints; ++k) {
+      R[smplx::kLeftHandFirst + k] = rot(fp.rig().hand_mean_left.segment<3>(3 * k));
+      R[smplx::kRightHandFirst + k] = rot(fp.rig().hand_mean_right.segment<3>(3 * k));
+    }
+    std::vector<FacePointCost::Point> points;
+    for (int i = 0; i < fp.mesh_points(); ++i) points.push_back({&fp.mesh_landmark(i), target.row(i).transpose(), 1.0});
+    double global[3], body[63], betas[fit::kBetas], head[3], jaw[3], expression[fit::kExpressions];
+    for (int i = 0; i < 3; ++i) global[i] = c.truth.global_orient[i], jaw[i] = c.truth.jaw_pose[i];
+    for (int i = 0; i < 63; ++i) body[i] = c.truth.body_pose[i];
+    for (int i = 0; i < 3; ++i) head[i] = body[3 * (smplx::kHead - 1) + i];
+    for (int i = 0; i < fit::kBetas; ++i) betas[i] = c.truth.betas[i];
+    for (int i = 0; i < fit::kExpressions; ++i) expression[i] = c.truth.expression[i];
+    const double camera[3] = {c.camera[0], c.camera[1], c.camera[2]};
+    std::unique_ptr<ceres::CostFunction> cost(
+        FacePointCost::Create(fp, points, fp.corrective_offsets(R), global, body, betas, camera, 3.0));
+    ASSERT_EQ(cost->num_residuals(), 2 * 468);
+    std::vector<double> residuals(std::size_t(cost->num_residuals()));
+    const double* parameters[] = {head, jaw, expression};
+    ASSERT_TRUE(cost->Evaluate(parameters, residuals.data(), nullptr));
+    double worst = 0;
+    for (double r : residuals) worst = std::max(worst, std::abs(r));
+    std::cout << (official ? "golden SMPL-X" : "default model") << ": cost at the truth, largest residual " << worst << "\n";
+    EXPECT_LT(worst, 1e-6);
+    // And it is not zero elsewhere: the jaw opened a little moves the mouth's points.
+    jaw[0] += 0.05;
+    ASSERT_TRUE(cost->Evaluate(parameters, residuals.data(), nullptr));
+    worst = 0;
+    for (double r : residuals) worst = std::max(worst, std::abs(r));
+    EXPECT_GT(worst, 0.1);
   }
 }
 
