@@ -32,8 +32,10 @@ if(NOT CLI11_FOUND)
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-# libflatbuffers' reading side is header-only (TFLite models).
+# libflatbuffers reads TFLite models (headers) and the FlexBuffer options of
+# MediaPipe's custom operators (its number parsing lives in the library).
 find_path(FLATBUFFERS_INCLUDE_DIR flatbuffers/flatbuffers.h REQUIRED)
+find_library(FLATBUFFERS_LIBRARY flatbuffers REQUIRED)
 
 if(VKMOCAP_FUZZ)
   add_subdirectory(tests/fuzz)

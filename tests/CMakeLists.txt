@@ -11,7 +11,7 @@
 
 add_executable(vkmocap_tests
   vulkan_test.cpp compute/test_device.cpp compute/test_runtime.cpp compute/test_gemm.cpp compute/test_elementwise.cpp
-  compute/test_conv.cpp compute/test_layout_ops.cpp compute/test_training.cpp)
+  compute/test_conv.cpp compute/test_layout_ops.cpp compute/test_landmark_crops.cpp compute/test_training.cpp)
 target_include_directories(vkmocap_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vkmocap_tests PRIVATE vkmocap_compute GTest::gtest_main Eigen3::Eigen)
 

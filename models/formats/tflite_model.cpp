@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "models/formats/mediapipe_operators.hpp"
 #include "models/formats/npz.hpp"
 #include "models/formats/tflite_schema.hpp"
 
@@ -313,6 +314,12 @@ const char* op_name(int32_t code) {
       "NON_MAX_SUPPRESSION_V4", "NON_MAX_SUPPRESSION_V5", "SCATTER_ND", "SELECT_V2", "DENSIFY", "SEGMENT_SUM",
       "BATCH_MATMUL"};
   if (code >= 0 && std::size_t(code) < std::size(names)) return names[code];
+  switch (OpCode(code)) {
+    case OpCode::landmarks_to_transform_matrix: return "Landmarks2TransformMatrix";
+    case OpCode::transform_tensor_bilinear: return "TransformTensorBilinear";
+    case OpCode::transform_landmarks: return "TransformLandmarks";
+    default: break;
+  }
   static thread_local std::string unknown;
   unknown = "builtin code " + std::to_string(code);
   return unknown.c_str();
@@ -409,16 +416,28 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
     const fb::OperatorCode& fcode = *codes->Get(fop.opcode_index());
     // Schema 3a moved codes above 127 to builtin_code; older files only set the deprecated byte.
     const int32_t code = std::max<int32_t>(fcode.builtin_code(), fcode.deprecated_builtin_code());
-    if (code == 32) fail(where, "custom operator '" + (fcode.custom_code() ? fcode.custom_code()->str() : std::string()) + "' is not supported");
-    const OperatorFormat* format = operator_format(code);
-    if (!format) fail(where, std::string("operator ") + op_name(code) + " (operator " + std::to_string(k) + ") is not supported");
     Operator op;
-    op.code = OpCode(code);
-    const std::string op_where = where + ": operator " + std::to_string(k) + " (" + op_name(code) + ")";
+    const OperatorFormat* format = nullptr;
+    if (code == 32) {
+      const std::string name = fcode.custom_code() ? fcode.custom_code()->str() : std::string();
+      if (!mediapipe_operator(name, op.code)) fail(where, "custom operator '" + name + "' is not supported");
+    } else {
+      format = operator_format(code);
+      if (!format) fail(where, std::string("operator ") + op_name(code) + " (operator " + std::to_string(k) + ") is not supported");
+      op.code = OpCode(code);
+    }
+    const std::string op_where = where + ": operator " + std::to_string(k) + " (" + op_name(int32_t(op.code)) + ")";
     if (fop.inputs()) for (int32_t i : *fop.inputs()) check_index(i, true), op.inputs.push_back(i);
     if (fop.outputs()) for (int32_t i : *fop.outputs()) check_index(i, false), op.outputs.push_back(i);
     if (op.outputs.empty()) fail(op_where, "no output");
-    op.options = read_options(fop, *format, verifier, op_where);
+    if (format) {
+      op.options = read_options(fop, *format, verifier, op_where);
+    } else {
+      if (fop.custom_options_format() != 0) fail(op_where, "custom options are not a FlexBuffer");
+      const auto* custom = fop.custom_options();
+      op.options = read_mediapipe_options(op.code, fcode.version(), custom ? custom->data() : nullptr,
+                                          custom ? custom->size() : 0, op_where);
+    }
     m.operators.push_back(std::move(op));
   }
 

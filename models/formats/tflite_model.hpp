@@ -33,8 +33,13 @@ enum class OpCode : int32_t {
   strided_slice = 45,
   prelu = 54,
   densify = 124,
+  // MediaPipe's custom operators (TFLite's CUSTOM, 32, with these names),
+  // numbered by vkmocap outside TFLite's builtin range.
+  landmarks_to_transform_matrix = 10001,  // "Landmarks2TransformMatrix" (version 2)
+  transform_tensor_bilinear = 10002,      // "TransformTensorBilinear" (version 2)
+  transform_landmarks = 10003,            // "TransformLandmarks" (version 2)
 };
-const char* op_name(int32_t builtin_code);  // TFLite's name for any builtin code ("code N" if unknown)
+const char* op_name(int32_t code);  // TFLite's name for any builtin code or MediaPipe operator ("builtin code N" if unknown)
 
 enum class Padding : int8_t { same = 0, valid = 1 };
 // Fused activations (TFLite's ActivationFunctionType).
@@ -52,6 +57,12 @@ struct OpOptions {
   bool align_corners = false, half_pixel_centers = false;  // resize
   int block_size = 1;              // depth to space
   int begin_mask = 0, end_mask = 0, shrink_axis_mask = 0, ellipsis_mask = 0, new_axis_mask = 0;  // strided slice
+  // MediaPipe's custom operators (their FlexBuffer options, mediapipe_operators.hpp).
+  int output_w = 0, output_h = 0;                 // the crop's size (both operators that make or use crops)
+  int left_rotation_idx = 0, right_rotation_idx = 0;  // the landmarks whose line sets the crop's rotation
+  float scale_x = 1.f, scale_y = 1.f;             // the crop's size over the landmarks' extent
+  float target_rotation = 0.f;                    // radians
+  std::vector<int32_t> subset_idxs;               // the landmarks whose extent sets the crop
 };
 
 enum class TensorType : int8_t { float32 = 0, float16 = 1, int32 = 2, uint8 = 3, int64 = 4, int8 = 9 };

@@ -98,11 +98,15 @@ struct Operator : flatbuffers::Table {
   const Vector<int32_t>* inputs() const { return GetPointer<const Vector<int32_t>*>(slot(1)); }
   const Vector<int32_t>* outputs() const { return GetPointer<const Vector<int32_t>*>(slot(2)); }
   const Options* builtin_options() const { return GetPointer<const Options*>(slot(4)); }
+  // A custom operator's options: a FlexBuffer (custom_options_format 0).
+  const Vector<uint8_t>* custom_options() const { return GetPointer<const Vector<uint8_t>*>(slot(5)); }
+  int8_t custom_options_format() const { return GetField<int8_t>(slot(6), 0); }
   // The options table itself is verified by the reader, which knows its fields.
   bool Verify(Verifier& v) const {
     return VerifyTableStart(v) && VerifyField<uint32_t>(v, slot(0), 4) && VerifyOffset(v, slot(1)) &&
            v.VerifyVector(inputs()) && VerifyOffset(v, slot(2)) && v.VerifyVector(outputs()) &&
-           VerifyField<uint8_t>(v, slot(3), 1) && VerifyOffset(v, slot(4)) && v.EndTable();
+           VerifyField<uint8_t>(v, slot(3), 1) && VerifyOffset(v, slot(4)) && VerifyOffset(v, slot(5)) &&
+           v.VerifyVector(custom_options()) && VerifyField<int8_t>(v, slot(6), 1) && v.EndTable();
   }
 };
 
@@ -133,6 +137,7 @@ struct Buffer : flatbuffers::Table {
 struct OperatorCode : flatbuffers::Table {
   int8_t deprecated_builtin_code() const { return GetField<int8_t>(slot(0), 0); }
   const String* custom_code() const { return GetPointer<const String*>(slot(1)); }
+  int32_t version() const { return GetField<int32_t>(slot(2), 1); }
   int32_t builtin_code() const { return GetField<int32_t>(slot(3), 0); }
   bool Verify(Verifier& v) const {
     return VerifyTableStart(v) && VerifyField<int8_t>(v, slot(0), 1) && VerifyOffset(v, slot(1)) &&

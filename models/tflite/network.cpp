@@ -99,6 +99,14 @@ const Tensor& Network::constant(std::vector<float> v) {
   return *owned_.back();
 }
 
+const Tensor& Network::constant_indices(const std::vector<int32_t>& v) {
+  // (an empty list still gets a buffer to bind)
+  std::vector<uint32_t> indices(std::max<std::size_t>(v.size(), 1), 0u);
+  std::copy(v.begin(), v.end(), indices.begin());
+  owned_.push_back(std::make_unique<Tensor>(Tensor::from<uint32_t>(ctx_, indices)));
+  return *owned_.back();
+}
+
 const Tensor& Network::value(int32_t t) {
   if (t < 0) throw formats::FormatError(model_.path + ": a required input is missing");
   if (values_[std::size_t(t)]) return *values_[std::size_t(t)];
@@ -267,6 +275,9 @@ const Tensor& OperatorRecorder::value(int32_t t) { return net_.value(t); }
 const Tensor& OperatorRecorder::define(int32_t t) { return net_.define(t); }
 const Tensor& OperatorRecorder::nhwc(int32_t t) { return net_.nhwc(t, temporaries_); }
 const Tensor& OperatorRecorder::constant(std::vector<float> values) { return net_.constant(std::move(values)); }
+const Tensor& OperatorRecorder::constant_indices(const std::vector<int32_t>& values) {
+  return net_.constant_indices(values);
+}
 
 const Conv2d& OperatorRecorder::keep(std::unique_ptr<Conv2d> conv) {
   net_.convs_.push_back(std::move(conv));

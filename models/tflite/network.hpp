@@ -48,6 +48,7 @@ class Network {
   const Tensor& define(int32_t tensor);                // allocates tensor's output storage
   const Tensor& nhwc(int32_t tensor, std::vector<const Tensor*>& temporaries);  // row-major view
   const Tensor& constant(std::vector<float> values);
+  const Tensor& constant_indices(const std::vector<int32_t>& values);
 
   Context& ctx_;
   const Gemm& gemm_;

@@ -4,7 +4,7 @@
 // a function that reads the operator's inputs and options through an
 // OperatorRecorder and records the engine's kernels for it. Recorders are
 // grouped by kind: ops_convolution.cpp, ops_elementwise.cpp, ops_pooling.cpp,
-// ops_shape.cpp. Adding an operator: its opcode (and options, if it has any)
+// ops_shape.cpp, ops_mediapipe.cpp (MediaPipe's custom operators). Adding an operator: its opcode (and options, if it has any)
 // in the reader (models/formats/tflite_model.*), one row in the table, a
 // recorder, and a test in tests/models/test_tflite.cpp.
 #include <cstdint>
@@ -53,6 +53,7 @@ class OperatorRecorder {
   const Tensor& define(int32_t tensor);       // allocates a model tensor's output storage
   const Tensor& nhwc(int32_t tensor);         // its values in TFLite's row-major order (a temporary if needed)
   const Tensor& constant(std::vector<float> values);
+  const Tensor& constant_indices(const std::vector<int32_t>& values);  // uint32 on the device (non-negative values)
   const Conv2d& keep(std::unique_ptr<Conv2d> conv);  // the network owns its convolutions
 
   // Operators fused into this one (see Network::find_fusions): the PAD before
@@ -93,5 +94,9 @@ void op_depth_to_space(OperatorRecorder& r);
 void op_reshape(OperatorRecorder& r);
 void op_concatenation(OperatorRecorder& r);
 void op_strided_slice(OperatorRecorder& r);
+// MediaPipe's custom operators (ops_mediapipe.cpp).
+void op_landmarks_to_transform_matrix(OperatorRecorder& r);
+void op_transform_tensor_bilinear(OperatorRecorder& r);
+void op_transform_landmarks(OperatorRecorder& r);
 
 }  // namespace vkm::models::tflite

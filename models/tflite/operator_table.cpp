@@ -26,6 +26,9 @@ constexpr OperatorKind kOperators[] = {
     {OpCode::reshape, op_reshape},
     {OpCode::concatenation, op_concatenation},
     {OpCode::strided_slice, op_strided_slice},
+    {OpCode::landmarks_to_transform_matrix, op_landmarks_to_transform_matrix},
+    {OpCode::transform_tensor_bilinear, op_transform_tensor_bilinear},
+    {OpCode::transform_landmarks, op_transform_landmarks},
 };
 
 }  // namespace

@@ -12,13 +12,22 @@ void op_add_mul(OperatorRecorder& r) {
   const fmt::Operator& op = r.op;
   const fmt::OpOptions& o = r.options;
   const TensorInfo &a = r.in_info(0), &b = r.in_info(1);
-  if (a.shape != b.shape || a.shape != r.out_info().shape)
-    r.unsupported("broadcasting between different shapes is not supported");
-  const Tensor &ta = r.value(op.inputs[0]), &tb = r.value(op.inputs[1]);
+  const std::size_t n = r.out_info().elements();
+  // A constant of one element (a scale, as face_landmark_with_attention's
+  // `multiply_by_constant`) broadcasts: it becomes a constant of the output's
+  // size, where every layout holds the same values.
+  auto is_scalar = [](const TensorInfo& t) { return t.constant && t.elements() == 1 && t.values.size() == 1; };
+  auto operand = [&](std::size_t i, const TensorInfo& t) -> const Tensor& {
+    if (is_scalar(t) && n != 1) return r.constant(std::vector<float>(n, t.values[0]));
+    if (t.shape != r.out_info().shape) r.unsupported("broadcasting between different shapes is not supported");
+    return r.value(op.inputs[i]);
+  };
+  if (is_scalar(a) && is_scalar(b)) r.unsupported("an operation on two constants");
+  const Tensor &ta = operand(0, a), &tb = operand(1, b);
   const Tensor& y = r.define(op.outputs[0]);
   const Activation act = r.fused(o.activation);
-  if (op.code == OpCode::add) record_add(r.ctx, r.seq, ta, tb, y, uint32_t(r.out_info().elements()), act);
-  else record_mul(r.ctx, r.seq, ta, tb, y, uint32_t(r.out_info().elements()), act);
+  if (op.code == OpCode::add) record_add(r.ctx, r.seq, ta, tb, y, uint32_t(n), act);
+  else record_mul(r.ctx, r.seq, ta, tb, y, uint32_t(n), act);
 }
 
 void op_activation(OperatorRecorder& r) {

@@ -5,13 +5,13 @@
 set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 set(FORMATS ${PROJECT_SOURCE_DIR}/models/formats/npz.cpp ${PROJECT_SOURCE_DIR}/models/formats/pickle.cpp
   ${PROJECT_SOURCE_DIR}/models/formats/checkpoint.cpp ${PROJECT_SOURCE_DIR}/models/formats/tflite_model.cpp
-  ${PROJECT_SOURCE_DIR}/models/formats/face_geometry.cpp)
+  ${PROJECT_SOURCE_DIR}/models/formats/mediapipe_operators.cpp ${PROJECT_SOURCE_DIR}/models/formats/face_geometry.cpp)
 function(vkmocap_fuzzer name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${FLATBUFFERS_INCLUDE_DIR})
   target_compile_options(${name} PRIVATE ${FUZZ_FLAGS})
   target_link_options(${name} PRIVATE ${FUZZ_FLAGS})
-  target_link_libraries(${name} PRIVATE PkgConfig::LIBZIP Eigen3::Eigen nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE PkgConfig::LIBZIP Eigen3::Eigen nlohmann_json::nlohmann_json ${FLATBUFFERS_LIBRARY})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 endfunction()
 vkmocap_fuzzer(fuzz_npy ${FORMATS})

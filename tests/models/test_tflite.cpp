@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <flatbuffers/flatbuffers.h>
+#include <flatbuffers/flexbuffers.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -173,6 +174,9 @@ struct GraphOp {
   std::vector<int32_t> inputs, outputs;
   std::vector<OptionField> options;
   uint8_t options_type = 0;  // the BuiltinOptions union tag, where the reader needs none it may stay 0
+  std::string custom;                 // a custom operator's name (code 32)
+  int32_t version = 1;
+  std::vector<uint8_t> custom_options;  // its FlexBuffer
 };
 
 std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vector<GraphOp>& ops,
@@ -237,6 +241,10 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
   }
   for (std::size_t k = 0; k < ops.size(); ++k) {
     auto in = b.CreateVector(ops[k].inputs), out = b.CreateVector(ops[k].outputs);
+    flatbuffers::Offset<flatbuffers::Vector<uint8_t>> custom_options;
+    if (!ops[k].custom_options.empty()) custom_options = b.CreateVector(ops[k].custom_options);
+    flatbuffers::Offset<flatbuffers::String> custom_name;
+    if (!ops[k].custom.empty()) custom_name = b.CreateString(ops[k].custom);
     flatbuffers::Offset<void> options;
     if (!ops[k].options.empty()) {
       auto start = b.StartTable();
@@ -252,9 +260,12 @@ std::string graph_model(const std::vector<GraphTensor>& tensors, const std::vect
     b.AddOffset(slot(2), out);
     b.AddElement<uint8_t>(slot(3), ops[k].options_type, 0);
     if (!ops[k].options.empty()) b.AddOffset(slot(4), options);
+    if (!ops[k].custom_options.empty()) b.AddOffset(slot(5), custom_options);
     op_tables.push_back(flatbuffers::Offset<void>(b.EndTable(start)));
     auto code_start = b.StartTable();
     b.AddElement<int8_t>(slot(0), int8_t(std::min(ops[k].code, 127)), 0);
+    if (!ops[k].custom.empty()) b.AddOffset(slot(1), custom_name);
+    b.AddElement<int32_t>(slot(2), ops[k].version, 1);
     b.AddElement<int32_t>(slot(3), ops[k].code, 0);
     code_tables.push_back(flatbuffers::Offset<void>(b.EndTable(code_start)));
   }
@@ -355,7 +366,181 @@ std::string strided_slice_model(const std::vector<int32_t>& in_shape, const std:
   return graph_model(tensors, {slice}, {0}, {4});
 }
 
+// --- MediaPipe's custom operators -------------------------------------------------------------
+
+// Landmarks2TransformMatrix's options as a FlexBuffer map; `drop` leaves one out.
+std::vector<uint8_t> crop_options(const std::string& drop = "", int subset_last = 2) {
+  flexbuffers::Builder fbb;
+  fbb.Map([&]() {
+    if (drop != "left_rotation_idx") fbb.Int("left_rotation_idx", 0);
+    if (drop != "right_rotation_idx") fbb.Int("right_rotation_idx", 1);
+    if (drop != "output_width") fbb.Int("output_width", 4);
+    if (drop != "output_height") fbb.Int("output_height", 2);
+    if (drop != "scale_x") fbb.Float("scale_x", 1.5f);
+    if (drop != "scale_y") fbb.Float("scale_y", 1.25f);
+    if (drop != "target_rotation_radians") fbb.Float("target_rotation_radians", 0.5f);
+    if (drop != "subset_idxs") fbb.TypedVector("subset_idxs", [&]() {
+      fbb.Int(0);
+      fbb.Int(1);
+      fbb.Int(subset_last);
+    });
+  });
+  fbb.Finish();
+  return fbb.GetBuffer();
+}
+
+// Landmarks [1, 3, 3] -> Landmarks2TransformMatrix -> [1, 4, 4].
+std::string crop_matrix_model(std::vector<uint8_t> options, int32_t version = 2) {
+  GraphOp op{32, {0}, {1}};
+  op.custom = "Landmarks2TransformMatrix", op.version = version, op.custom_options = std::move(options);
+  return graph_model({{{1, 3, 3}}, {{1, 4, 4}}}, {op}, {0}, {1});
+}
+
+std::string read_error(const std::string& bytes) {
+  try {
+    formats::tflite::parse_tflite(bytes, "custom.tflite");
+  } catch (const formats::FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TfliteReader, MediapipeOperatorOptionsAreRead) {
+  const formats::tflite::Model m = formats::tflite::parse_tflite(crop_matrix_model(crop_options()), "custom.tflite");
+  ASSERT_EQ(m.operators.size(), 1u);
+  const formats::tflite::OpOptions& o = m.operators[0].options;
+  EXPECT_EQ(m.operators[0].code, formats::tflite::OpCode::landmarks_to_transform_matrix);
+  EXPECT_EQ(o.left_rotation_idx, 0);
+  EXPECT_EQ(o.right_rotation_idx, 1);
+  EXPECT_EQ(o.output_w, 4);
+  EXPECT_EQ(o.output_h, 2);
+  EXPECT_FLOAT_EQ(o.scale_x, 1.5f);
+  EXPECT_FLOAT_EQ(o.scale_y, 1.25f);
+  EXPECT_FLOAT_EQ(o.target_rotation, 0.5f);
+  EXPECT_EQ(o.subset_idxs, (std::vector<int32_t>{0, 1, 2}));
+}
+
+TEST(TfliteReader, BadMediapipeOperatorsAreNamed) {
+  // Version 1 (other conventions), a missing option, a corrupt FlexBuffer, a
+  // negative index and an operator vkmocap does not know: errors naming the
+  // file, the operator and what is wrong.
+  std::string e = read_error(crop_matrix_model(crop_options(), 1));
+  EXPECT_NE(e.find("version 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("Landmarks2TransformMatrix"), std::string::npos) << e;
+  EXPECT_NE(e.find("custom.tflite"), std::string::npos) << e;
+  for (const char* field : {"subset_idxs", "scale_x", "output_height", "left_rotation_idx"}) {
+    e = read_error(crop_matrix_model(crop_options(field)));
+    EXPECT_NE(e.find(std::string("'") + field + "' is missing"), std::string::npos) << e;
+  }
+  e = read_error(crop_matrix_model(crop_options("", -3)));
+  EXPECT_NE(e.find("subset_idxs"), std::string::npos) << e;
+  std::vector<uint8_t> corrupt = crop_options();
+  corrupt.back() = 16;  // the root's byte width
+  e = read_error(crop_matrix_model(corrupt));
+  EXPECT_NE(e.find("FlexBuffer"), std::string::npos) << e;
+  e = read_error(crop_matrix_model({}));
+  EXPECT_NE(e.find("no options"), std::string::npos) << e;
+  GraphOp unknown{32, {0}, {1}};
+  unknown.custom = "MaxPoolingWithArgmax2D";
+  e = read_error(graph_model({{{1, 4}}, {{1, 4}}}, {unknown}, {0}, {1}));
+  EXPECT_NE(e.find("custom operator 'MaxPoolingWithArgmax2D' is not supported"), std::string::npos) << e;
+}
+
+TEST(TfliteReader, MediapipeOptionsNeverCrashTheReader) {
+  // Every byte of the options, in turn, set to values that break offsets,
+  // widths and types: an error or a model, never a crash (ASan run).
+  const std::vector<uint8_t> good = crop_options();
+  int rejected = 0;
+  for (std::size_t i = 0; i < good.size(); ++i)
+    for (uint8_t v : {uint8_t(0), uint8_t(0x7f), uint8_t(0xff), uint8_t(good[i] ^ 0x24)}) {
+      std::vector<uint8_t> bytes = good;
+      bytes[i] = v;
+      rejected += !read_error(crop_matrix_model(bytes)).empty();
+    }
+  EXPECT_GT(rejected, int(good.size()));
+}
+
 class TfliteEngine : public test::VulkanTest {};
+
+TEST_F(TfliteEngine, SubsetLandmarksOutsideTheTensorAreAnError) {
+  // Index 7 of three landmarks: the reader cannot know the tensor's size, the
+  // engine refuses to record it.
+  Gemm gemm(ctx());
+  formats::tflite::Model m = formats::tflite::parse_tflite(crop_matrix_model(crop_options("", 7)), "custom.tflite");
+  try {
+    tflite::Network net(ctx(), gemm, std::move(m));
+    ADD_FAILURE() << "an out-of-range subset was recorded";
+  } catch (const formats::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("subset landmark 7 of 3"), std::string::npos) << e.what();
+  }
+}
+
+// face_landmark_with_attention on the golden face crops: its mesh agrees
+// with face_landmark's golden mesh (another model: a few pixels), the lips
+// and eyes it re-reads through the custom operators' crops lie on the mesh's
+// lip and eye points, and each iris lies between its eye's corners. There is
+// no reference output of this model to compare with: a transposed crop
+// matrix puts the refined eye 7 px off (this fails); version 2's half-pixel
+// sampling (taken from the TFLite GPU delegate's description) moves the
+// refined points by up to 3 px against version 1's and fits the mesh better
+// in 5 of 6 comparisons, which this test is too coarse to tell apart.
+TEST_F(TfliteEngine, AttentionModelRefinesTheMeshThroughItsCrops) {
+  const fs::path path = model_dir() / "face_landmark_with_attention.tflite";
+  ASSERT_TRUE(fs::exists(path)) << path << " is missing: run scripts/setup.sh (fetches the models)";
+  Gemm gemm(ctx());
+  tflite::Network net(ctx(), gemm, formats::tflite::read_tflite(path.string()));
+  const formats::tflite::Model& m = net.model();
+  // The lips' and eyes' mesh indices are the subsets of the crops' options.
+  std::vector<std::vector<int32_t>> subsets;
+  for (const formats::tflite::Operator& op : m.operators)
+    if (op.code == formats::tflite::OpCode::landmarks_to_transform_matrix) subsets.push_back(op.options.subset_idxs);
+  ASSERT_EQ(subsets.size(), 3u);
+  auto output = [&](const std::vector<std::vector<float>>& out, const std::string& name) {
+    for (std::size_t i = 0; i < m.outputs.size(); ++i)
+      if (m.tensor(m.outputs[i]).name == name) return out[i];
+    ADD_FAILURE() << "no output " << name;
+    return std::vector<float>{};
+  };
+  int cases = 0;
+  for (const char* photo : {"messi5", "basketball1"}) {
+    SCOPED_TRACE(photo);
+    const fs::path file = golden() / (std::string("face_landmark__") + photo + ".npz");
+    if (!fs::exists(file)) continue;
+    formats::NpzFile arrays = formats::read_npz(file.string());
+    const formats::NpyArray& crop = arrays.at("input_1");
+    const std::vector<std::vector<float>> out = net.run({std::vector<float>(crop.values.begin(), crop.values.end())});
+    const formats::NpyArray& plain = arrays.at("conv2d_21");
+    const std::vector<float> mesh = output(out, "output_mesh_identity");
+    ASSERT_EQ(mesh.size(), 468u * 3);
+    double mesh_diff = 0;
+    for (std::size_t k = 0; k < 468; ++k)
+      mesh_diff += std::hypot(mesh[k * 3] - plain.values[k * 3], mesh[k * 3 + 1] - plain.values[k * 3 + 1]) / 468;
+    EXPECT_LT(mesh_diff, 4.0);
+    auto mean_distance = [&](const std::vector<float>& points, const std::vector<int32_t>& indices) {
+      double sum = 0;
+      for (std::size_t k = 0; k < indices.size(); ++k) {
+        const std::size_t v = std::size_t(indices[k]);
+        sum += std::hypot(points[k * 2] - mesh[v * 3], points[k * 2 + 1] - mesh[v * 3 + 1]);
+      }
+      return sum / double(indices.size());
+    };
+    EXPECT_LT(mean_distance(output(out, "output_lips"), subsets[0]), 5.0);
+    EXPECT_LT(mean_distance(output(out, "output_left_eye"), subsets[1]), 4.0);
+    EXPECT_LT(mean_distance(output(out, "output_right_eye"), subsets[2]), 4.0);
+    // Each iris centre (point 0) between its eye's corners (the crops' rotation landmarks).
+    for (const auto& [iris, eye] : {std::pair{"output_left_iris", 1}, std::pair{"output_right_iris", 2}}) {
+      const std::vector<float> i = output(out, iris);
+      const std::vector<int32_t>& s = subsets[std::size_t(eye)];
+      const float x0 = mesh[std::size_t(s[0]) * 3], x1 = mesh[std::size_t(s[8]) * 3];
+      EXPECT_GT(i[0], std::min(x0, x1)) << iris;
+      EXPECT_LT(i[0], std::max(x0, x1)) << iris;
+    }
+    EXPECT_GT(output(out, "conv_faceflag")[0], 0.f);  // a face (logit)
+    ++cases;
+  }
+  EXPECT_GE(cases, 1) << "no golden face crops";
+}
+
 
 // conv A -> conv B -> ADD(B, A) -> PRELU: B's GEMM takes A as its residual
 // and the PReLU in its epilogue. When the ADD's other operand is computed
