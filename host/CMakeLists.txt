@@ -13,7 +13,7 @@ add_library(vkmocap_host STATIC
   integrate/optimize_integrator.cpp integrate/arm.cpp integrate/wrist_network.cpp integrate/wrist_training.cpp
   integrate/wrist_integrator.cpp
   fit/body_fitter.cpp fit/rig.cpp fit/arm_fitter.cpp
-  face/face_points.cpp face/face_fitter.cpp face/face_stage.cpp face/mesh_correspondence.cpp
+  face/face_points.cpp face/face_fitter.cpp face/eye_fitter.cpp face/face_stage.cpp face/mesh_correspondence.cpp
   render/mesh_renderer.cpp render/cpu_rasterizer.cpp render/overlay.cpp render/skeleton_overlay.cpp render/mesh_preview.cpp
   io/frame_source.cpp io/usage_error.cpp io/atomic_file.cpp io/detections_json.cpp io/params_writers.cpp io/mesh_writer.cpp io/keypoints_writer.cpp
   io/overlay_writer.cpp io/tracks_writer.cpp

@@ -27,6 +27,8 @@ float* smplx_parameter(BodyParams& p, int i) {
     case 4: return p.jaw_pose.data();
     case 5: return p.betas.data();
     case 6: return p.expression.data();
+    case 7: return p.leye_pose.data();
+    case 8: return p.reye_pose.data();
   }
   throw std::out_of_range("smplx_parameter: no parameter " + std::to_string(i));
 }
@@ -37,6 +39,8 @@ void wrap_axis_angles(BodyParams& p) {
   for (int j = 0; j < 15; ++j) wrap_axis_angle(p.left_hand_pose.data() + 3 * j);
   for (int j = 0; j < 15; ++j) wrap_axis_angle(p.right_hand_pose.data() + 3 * j);
   wrap_axis_angle(p.jaw_pose.data());
+  wrap_axis_angle(p.leye_pose.data());
+  wrap_axis_angle(p.reye_pose.data());
   for (int j = 0; j < 24; ++j) wrap_axis_angle(p.body_pose_72.data() + 3 * j);
 }
 

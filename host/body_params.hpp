@@ -23,6 +23,7 @@ struct BodyParams {
   Eigen::Matrix<float, 10, 1> betas = Eigen::Matrix<float, 10, 1>::Zero();
   Eigen::Vector3f jaw_pose = Eigen::Vector3f::Zero();  // copy-paste leaves the jaw closed; the optimiser fits it
   Eigen::Matrix<float, 10, 1> expression = Eigen::Matrix<float, 10, 1>::Zero();
+  Eigen::Vector3f leye_pose = Eigen::Vector3f::Zero(), reye_pose = Eigen::Vector3f::Zero();  // the face stage fits them from the irises
   Eigen::Matrix3f right_wrist_local = Eigen::Matrix3f::Identity(),
                   left_wrist_local = Eigen::Matrix3f::Identity();  // the wrists' local rotations (copy-paste's Eq. 8)
 };
@@ -36,7 +37,7 @@ struct SmplxParameter {
 };
 inline constexpr SmplxParameter kSmplxParameters[] = {
     {"global_orient", 3}, {"body_pose", 63}, {"left_hand_pose", 45}, {"right_hand_pose", 45},
-    {"jaw_pose", 3},      {"betas", 10},     {"expression", 10}};
+    {"jaw_pose", 3},      {"betas", 10},     {"expression", 10},    {"leye_pose", 3},      {"reye_pose", 3}};
 inline constexpr int kSmplxParameterCount = int(std::size(kSmplxParameters));
 // The values of kSmplxParameters[i] in `p` (size kSmplxParameters[i].size).
 float* smplx_parameter(BodyParams& p, int i);
@@ -70,6 +71,8 @@ void set_smplx_row(smplx::Params<T>& s, int b, const BodyParams& p, bool with_ha
   s.global_orient.row(b) = p.global_orient.template cast<T>().transpose();
   s.body_pose.row(b) = p.body_pose.template cast<T>().transpose();
   s.jaw_pose.row(b) = p.jaw_pose.template cast<T>().transpose();
+  s.leye_pose.row(b) = p.leye_pose.template cast<T>().transpose();
+  s.reye_pose.row(b) = p.reye_pose.template cast<T>().transpose();
   if (with_hands) {
     s.left_hand_pose.row(b) = p.left_hand_pose.template cast<T>().transpose();
     s.right_hand_pose.row(b) = p.right_hand_pose.template cast<T>().transpose();

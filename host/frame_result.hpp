@@ -22,6 +22,8 @@ struct FaceResult {
   int points = 0;                  // face points used
   std::string source = "none";     // which: "face_mesh" (MediaPipe's 468), "openpose" (the 68), or "none"
   double error_px = -1;            // their mean distance to the fitted face's landmarks (-1: not fitted)
+  std::string eyes = "not run";    // "fitted" (from the irises), or why the eyes are at rest
+  double eye_error_px = -1;        // the iris centres' mean distance to the fitted eyes' (-1: not fitted)
 };
 
 struct PersonResult {

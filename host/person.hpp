@@ -24,6 +24,7 @@ constexpr std::size_t kLeftHandFirst = kBodyKeypoints, kRightHandFirst = kLeftHa
 constexpr std::size_t kFaceFirst = kRightHandFirst + kHandKeypoints;
 constexpr std::size_t kOpenPoseKeypoints = kFaceFirst + kFaceKeypoints;
 constexpr std::size_t kFaceMeshKeypoints = 468;
+constexpr std::size_t kIrisKeypoints = 10;
 
 struct PersonDetection {
   Box body;
@@ -37,6 +38,9 @@ struct PersonDetection {
   // MediaPipe's 468 face-mesh points (image pixels, the face's presence as
   // confidence) when built-in detection found the face; empty otherwise.
   std::vector<Keypoint> face_mesh;
+  // MediaPipe's iris points (kIrisKeypoints: the subject's right eye's 5, then
+  // the left eye's; the centre first) where the face mesh model gives them.
+  std::vector<Keypoint> iris;
   // The same person across the frames of a video (-1: not tracked).
   int track_id = -1;
 };

@@ -91,6 +91,10 @@ Command add_detect_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files")->default_val("data/mediapipe");
   sub->add_option("--pose-model", a->detector.pose_model, "pose_landmark_lite, pose_landmark_full or pose_landmark_heavy")
       ->check(CLI::IsMember({"pose_landmark_lite", "pose_landmark_full", "pose_landmark_heavy"}));
+  sub->add_option("--face-model", a->detector.face_model,
+                  "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
+      ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
+      ->capture_default_str();
   sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
   sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
   sub->add_option("--tile-size", a->detector.tile_fraction, "tile side for small people, fraction of the short side")

@@ -291,6 +291,10 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember(names));
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
       ->default_val("data/mediapipe");
+  sub->add_option("--face-model", a->detector.face_model,
+                  "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
+      ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
+      ->capture_default_str();
   sub->add_option("--wrist-weights", a->options.integration_options.wrist_weights,
                   "wrist network weights (--integration wrist; `vkmocap wrist train` makes them)")
       ->default_val("data/wrist_default.npz");

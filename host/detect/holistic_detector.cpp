@@ -74,7 +74,23 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
   palm_detector_ = load("palm_detection_full", 0.f, Border::zero, true);
   hand_landmarks_ = load("hand_landmark_full", 0.f, Border::replicate, true);
   face_detector_ = load("face_detection_short_range", -1.f, Border::zero, true);
-  face_mesh_ = load("face_landmark", 0.f, Border::replicate, false);
+  face_mesh_ = load(options_.face_model, 0.f, Border::replicate, false);
+  // face_landmark: mesh, presence; face_landmark_with_attention: mesh, lips,
+  // eyes, irises (the subject's right eye's, then the left's), face flag.
+  auto output_named = [&](const std::string& name) {
+    const auto& m = face_mesh_->network.model();
+    for (std::size_t i = 0; i < m.outputs.size(); ++i)
+      if (m.tensor(m.outputs[i]).name == name) return int(i);
+    return -1;
+  };
+  face_outputs_ = {output_named("output_mesh_identity"), output_named("conv_faceflag"), output_named("output_left_iris"),
+                   output_named("output_right_iris")};
+  if (face_outputs_.mesh < 0) face_outputs_ = {0, 1, -1, -1};  // the plain model
+  const auto& fm = face_mesh_->network.model();
+  auto outputs_hold = [&](int i, std::size_t n) { return i >= 0 && fm.tensor(fm.outputs[std::size_t(i)]).elements() == n; };
+  if (!outputs_hold(face_outputs_.mesh, 468 * 3) || !outputs_hold(face_outputs_.presence, 1) ||
+      (face_outputs_.right_iris >= 0 && (!outputs_hold(face_outputs_.right_iris, 10) || !outputs_hold(face_outputs_.left_iris, 10))))
+    throw Error(fm.path + ": not a MediaPipe face mesh model (468 x 3 points and a presence score)");
   pose_anchors_ = ssd_anchors(224, {8, 16, 32, 32, 32});
   palm_anchors_ = ssd_anchors(192, {8, 16, 16, 16});
   face_anchors_ = ssd_anchors(128, {8, 16, 16, 16});
@@ -208,14 +224,25 @@ void HolisticDetector::face(const cv::Mat& rgb, PersonLandmarks& p) {
   std::vector<std::vector<float>> out = face_mesh_->run(rgb, roi, crop);
   FaceLandmarks& f = p.face;
   f.roi = crop.roi;
-  f.presence = sigmoid(out[1][0]);
+  const std::vector<float>& mesh = out[std::size_t(face_outputs_.mesh)];
+  f.presence = sigmoid(out[std::size_t(face_outputs_.presence)][0]);
   f.found = f.presence >= options_.presence;
   const double z_scale = 1.0 / crop.tensor_px_per_image_px();
   f.points.clear();
   for (int k = 0; k < 468; ++k) {
-    const cv::Point2d image = crop.to_image({out[0][k * 3], out[0][k * 3 + 1]});
-    f.points.push_back({image.x, image.y, out[0][k * 3 + 2] * z_scale, f.presence});
+    const cv::Point2d image = crop.to_image({mesh[k * 3], mesh[k * 3 + 1]});
+    f.points.push_back({image.x, image.y, mesh[k * 3 + 2] * z_scale, f.presence});
   }
+  f.iris.clear();
+  if (face_outputs_.right_iris < 0) return;
+  // The model's "left" iris is the one on the image's left of a frontal face:
+  // the subject's right eye (its crop follows mesh points 33 and 133).
+  for (int eye : {face_outputs_.right_iris, face_outputs_.left_iris})
+    for (int k = 0; k < 5; ++k) {
+      const std::vector<float>& v = out[std::size_t(eye)];
+      const cv::Point2d image = crop.to_image({v[std::size_t(k) * 2], v[std::size_t(k) * 2 + 1]});
+      f.iris.push_back({image.x, image.y, 0.0, f.presence});
+    }
 }
 
 std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool video) {

@@ -44,6 +44,10 @@ struct FaceLandmarks {
   Roi roi;
   float presence = 0;
   std::vector<Landmark> points;  // 468 face-mesh points
+  // The irises (face_landmark_with_attention only; empty otherwise): the
+  // subject's right eye's 5 points, then the left eye's; point 0 of each is
+  // the iris centre, 1..4 its edge.
+  std::vector<Landmark> iris;
 };
 
 struct PersonLandmarks {
@@ -59,6 +63,9 @@ struct PersonLandmarks {
 struct DetectorOptions {
   std::string model_dir = "data/mediapipe";
   std::string pose_model = "pose_landmark_full";  // or _lite, _heavy
+  // The face mesh: with attention (the 468 points and the irises, which the
+  // eye poses need) or the plain 468-point model (about 20 ms a face less).
+  std::string face_model = "face_landmark_with_attention";  // or face_landmark
   float detection_score = 0.7f;  // people: above MediaPipe's 0.5, as the tiles see more clutter
   float part_detection_score = 0.5f;  // palms and faces (MediaPipe's threshold)
   // Hands from the pose's wrist, index and pinky points first (holistic), the
@@ -115,6 +122,11 @@ class HolisticDetector {
   DetectorOptions options_;
   std::unique_ptr<Net> pose_detector_, pose_landmarks_, palm_detector_, hand_landmarks_, face_detector_, face_mesh_;
   std::vector<Anchor> pose_anchors_, palm_anchors_, face_anchors_;
+  // The face mesh model's outputs by index (-1: the model has none): the
+  // irises by the subject's sides.
+  struct FaceOutputs {
+    int mesh = 0, presence = 1, right_iris = -1, left_iris = -1;
+  } face_outputs_;
   std::vector<Roi> tracks_;
   int frames_since_detection_ = 0;
 };

@@ -73,6 +73,8 @@ std::vector<PersonDetection> person_detections(const std::vector<PersonLandmarks
       d->world = openpose_world(p);
       if (p.face.found && p.face.points.size() == kFaceMeshKeypoints)
         for (const Landmark& l : p.face.points) d->face_mesh.push_back(at(l));  // as the 70 face points
+      if (p.face.found && p.face.iris.size() == kIrisKeypoints)
+        for (const Landmark& l : p.face.iris) d->iris.push_back(at(l));
       out.push_back(std::move(*d));
     }
   return out;

@@ -4,9 +4,12 @@
 // rotation from the face fitter, in every integration mode (the paper copies
 // its face module's jaw and expression into SMPL-X; the optimiser's own jaw
 // is the starting point here). People without usable face points keep what
-// integration gave; PersonResult::face says which happened.
+// integration gave; PersonResult::face says which happened. Where the face
+// was fitted and the detector gave irises, the eye fitter turns the eyes
+// (leye_pose, reye_pose) toward them; elsewhere the eyes stay at rest.
 #include <vector>
 
+#include "host/face/eye_fitter.hpp"
 #include "host/face/face_fitter.hpp"
 #include "host/frame_result.hpp"
 #include "host/stage_timer.hpp"
@@ -21,6 +24,7 @@ class FaceStage {
 
  private:
   FaceFitter fitter_;
+  EyeFitter eyes_;
 };
 
 }  // namespace vkm::host::face

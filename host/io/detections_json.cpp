@@ -89,6 +89,7 @@ void write_openpose_json(const std::string& path, const std::vector<PersonDetect
     // vkmocap's own field (OpenPose readers ignore it): MediaPipe's face mesh.
     if (p.face_mesh.size() == kFaceMeshKeypoints)
       j["people"].back()["face_mesh_keypoints_2d"] = flat(p.face_mesh, 0, kFaceMeshKeypoints);
+    if (p.iris.size() == kIrisKeypoints) j["people"].back()["iris_keypoints_2d"] = flat(p.iris, 0, kIrisKeypoints);
   }
   {
     std::ofstream out(partial_path(path));
@@ -114,10 +115,14 @@ std::vector<PersonDetection> read_openpose_json(const std::string& path) {
       append_points(person, "face_mesh_keypoints_2d", kFaceMeshKeypoints, mesh, path);
     // The body box spans the body keypoints, grown for the head and feet the skeleton
     // misses; hand boxes span each hand's keypoints.
+    std::vector<Keypoint> iris;
+    if (person.contains("iris_keypoints_2d") && !person["iris_keypoints_2d"].empty())
+      append_points(person, "iris_keypoints_2d", kIrisKeypoints, iris, path);
     std::optional<PersonDetection> detected = detection_from_keypoints(std::move(p.keypoints));
     if (!detected) continue;
     p = std::move(*detected);
     p.face_mesh = std::move(mesh);
+    p.iris = std::move(iris);
     people.push_back(p);
   }
   return people;

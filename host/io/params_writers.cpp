@@ -55,7 +55,7 @@ void ParamsJsonWriter::write(const FrameResult& frame) {
       person["smplx"][kSmplxParameters[i].key] = std::vector<float>(v, v + kSmplxParameters[i].size);
     }
     person["face"] = {{"status", p.face.status}, {"points", p.face.points}, {"source", p.face.source},
-                      {"error_px", p.face.error_px}};
+                      {"error_px", p.face.error_px}, {"eyes", p.face.eyes}, {"eye_error_px", p.face.eye_error_px}};
     person["body_box"] = box(p.detection.body);
     person["left_hand_box"] = box(p.detection.left_hand);
     person["right_hand_box"] = box(p.detection.right_hand);
