@@ -322,10 +322,7 @@ TEST(TracksFileReader, RejectsBadFiles) {
   expect_error(npz, "fps");
   npz["fps"] = {{}, {10}};
   npz["frame"] = {{2}, {0, 0}, false, true};
-  for (auto [key, width] : std::vector<std::pair<const char*, std::size_t>>{
-           {"global_orient", 3}, {"body_pose", 63}, {"left_hand_pose", 45}, {"right_hand_pose", 45},
-           {"jaw_pose", 3}, {"betas", 10}, {"expression", 10}})
-    column(key, width);
+  for (const SmplxParameter& k : kSmplxParameters) column(k.key, std::size_t(k.size));
   expect_error(npz, "transl");
   column("transl", 2);  // the wrong width
   expect_error(npz, "'transl' should hold 2 rows of 3");
