@@ -25,9 +25,9 @@ void record_landmarks_to_transform_matrix(Context& ctx, Sequence& seq, const Ten
   if (subset.bytes() < std::size_t(subset_count) * 4) throw Error("landmarks_to_transform_matrix: subset too small");
   need(matrix, 16, "landmarks_to_transform_matrix");
   struct {
-    uint32_t stride, left, right, subset_count;
+    uint32_t stride, count, left, right, subset_count;
     float output_w, output_h, scale_x, scale_y, target_rotation;
-  } p{stride, crop.left, crop.right, subset_count, float(crop.output_w), float(crop.output_h),
+  } p{stride, count, crop.left, crop.right, subset_count, float(crop.output_w), float(crop.output_h),
       crop.scale_x, crop.scale_y, crop.target_rotation};
   seq.dispatch(ctx.kernel(shaders::id::landmarks_to_transform_matrix), {in(landmarks), in(subset), out(matrix)}, p,
                Groups{});

@@ -15,15 +15,18 @@ class Sequence;
 class Tensor;
 
 struct LandmarkCrop {
-  uint32_t left = 0, right = 0;  // the crop's x axis runs along right - left ...
-  float target_rotation = 0.f;   // ... turned by this much (radians)
+  // The crop's x axis lies at angle(right - left) - target_rotation (radians,
+  // image axes) in the landmarks' frame.
+  uint32_t left = 0, right = 0;
+  float target_rotation = 0.f;
   float scale_x = 1.f, scale_y = 1.f;  // the crop's extent over the subset's
   uint32_t output_w = 1, output_h = 1;
 };
 
 // matrix (16 floats) from landmarks ([count][stride] floats, stride 2 or 3)
 // and the subset whose extent the crop covers (`subset`: uint32 indices,
-// `subset_count` of them, each < count; checked by the caller, which knows them).
+// `subset_count` of them; indices >= count are skipped by the kernel, so the
+// caller should refuse them where it knows them).
 void record_landmarks_to_transform_matrix(Context& ctx, Sequence& seq, const Tensor& landmarks, uint32_t count,
                                           uint32_t stride, const Tensor& subset, uint32_t subset_count,
                                           const LandmarkCrop& crop, const Tensor& matrix);

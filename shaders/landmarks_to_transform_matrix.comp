@@ -7,13 +7,17 @@
 //   in the turned frame p' = R(r) p, the subset spans [lo, hi];
 //   centre c = R(-r) (lo + hi) / 2, scale s = scale * (hi - lo) / output size;
 //   M = T(c) R(-r) S(s) T(-output size / 2), written row-major as 4 x 4.
-// One invocation: the subset is a few dozen points.
+// One invocation: the subset is a few dozen points. Subset indices past the
+// landmarks are skipped (the recorder refuses them; the kernel stays in
+// bounds whatever it is given), and two rotation landmarks in one place turn
+// the crop by the target alone.
 layout(local_size_x = 1) in;
 layout(std430, binding = 0) readonly buffer Landmarks { float landmarks[]; };  // [N][stride], x and y first
 layout(std430, binding = 1) readonly buffer Subset { uint subset[]; };
 layout(std430, binding = 2) writeonly buffer Matrix { float m[16]; };
 layout(push_constant) uniform Params {
   uint stride;  // floats per landmark (2 or 3)
+  uint count;   // landmarks
   uint left, right, subset_count;
   float output_w, output_h, scale_x, scale_y, target_rotation;
 } p;
@@ -22,10 +26,11 @@ vec2 point(uint i) { return vec2(landmarks[i * p.stride], landmarks[i * p.stride
 
 void main() {
   const vec2 d = point(p.right) - point(p.left);
-  const float r = p.target_rotation - atan(d.y, d.x);
+  const float r = p.target_rotation - (d == vec2(0.0) ? 0.0 : atan(d.y, d.x));
   const float cr = cos(r), sr = sin(r);
   vec2 lo = vec2(1e30), hi = vec2(-1e30);
   for (uint k = 0u; k < p.subset_count; ++k) {
+    if (subset[k] >= p.count) continue;
     const vec2 q = point(subset[k]);
     const vec2 turned = vec2(cr * q.x - sr * q.y, sr * q.x + cr * q.y);
     lo = min(lo, turned);

@@ -1,5 +1,4 @@
 #version 450
-#extension GL_GOOGLE_include_directive : require
 // MediaPipe's TransformTensorBilinear (version 2) on [C][H][W]: output pixel
 // (x, y) of channel c samples the input at M (x + 1/2, y + 1/2) - 1/2 (pixel
 // centres map to pixel centres), bilinearly; a position outside

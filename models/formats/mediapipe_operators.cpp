@@ -71,7 +71,7 @@ class FlexOptions {
     return r;
   }
 
-  const std::string& where_;
+  const std::string where_;
   flexbuffers::Map map_ = flexbuffers::Map::EmptyMap();
 };
 

@@ -74,6 +74,21 @@ TEST_F(LandmarkCropsTest, MatrixMatchesTheReference) {
   }
 }
 
+TEST_F(LandmarkCropsTest, DegenerateInputsGiveAFiniteMatrix) {
+  // The two rotation landmarks in one place (a collapsed mesh): the crop is
+  // turned by the target alone, not by atan(0, 0); and a subset index past the
+  // landmarks is skipped, not read.
+  const std::vector<float> landmarks = {5, 5, 5, 5, 9, 7, 1, 2};
+  LandmarkCrop crop;
+  crop.left = 0, crop.right = 1, crop.output_w = 4, crop.output_h = 4;
+  const std::vector<float> m = matrix_of(landmarks, 4, 2, {0, 2, 3, 1000}, crop);
+  const Matrix want = crop_matrix(landmarks, 2, {0, 2, 3}, crop);
+  for (int k = 0; k < 16; ++k) {
+    ASSERT_TRUE(std::isfinite(m[std::size_t(k)])) << k;
+    EXPECT_NEAR(m[std::size_t(k)], want[std::size_t(k)], 1e-4) << k;
+  }
+}
+
 TEST_F(LandmarkCropsTest, CropAroundATurnedRectangleMapsOntoIt) {
   // The corners of a 40 x 20 rectangle turned by 0.6 rad about (50, 30); its
   // long side runs from landmark 0 to landmark 1. With scale 1 the crop's
@@ -145,7 +160,9 @@ TEST_F(LandmarkCropsTest, LandmarksGoThroughTheMatrixAndKeepDepth) {
       const float u = x[k * stride], v = x[k * stride + 1];
       EXPECT_NEAR(y[k * stride], m[0] * u + m[1] * v + m[3], 1e-5);
       EXPECT_NEAR(y[k * stride + 1], m[4] * u + m[5] * v + m[7], 1e-5);
-      if (stride == 3) EXPECT_EQ(y[k * stride + 2], x[k * stride + 2]);
+      if (stride == 3) {
+        EXPECT_EQ(y[k * stride + 2], x[k * stride + 2]);
+      }
     }
   }
 }
