@@ -52,8 +52,13 @@ TracksFile read_tracks(const std::string& path) {
   file.fps = fps_it->second.values[0];
   const auto& ids = in.column("person_id", 1);
   const auto& frames = in.column("frame", 1);
+  // Every parameter of the table; the eye poses, which files written before
+  // the face stage fitted eyes lack, are optional (the eyes at rest).
   std::vector<const formats::NpyArray*> parameters;
-  for (const SmplxParameter& k : kSmplxParameters) parameters.push_back(&in.column(k.key, std::size_t(k.size)));
+  for (const SmplxParameter& k : kSmplxParameters) {
+    const bool optional = std::string(k.key) == "leye_pose" || std::string(k.key) == "reye_pose";
+    parameters.push_back(optional && !npz.count(k.key) ? nullptr : &in.column(k.key, std::size_t(k.size)));
+  }
   const auto& transl = in.column("transl", 3);
   auto joints_it = npz.find("joints_3d");
   if (joints_it == npz.end() || joints_it->second.shape.size() != 3 || joints_it->second.dim(2) != 3)
@@ -78,7 +83,8 @@ TracksFile read_tracks(const std::string& path) {
     for (int i = 0; i < kSmplxParameterCount; ++i) {
       const std::size_t n = std::size_t(kSmplxParameters[i].size);
       float* v = smplx_parameter(tf.params, i);
-      for (std::size_t k = 0; k < n; ++k) v[k] = float(parameters[std::size_t(i)]->values[r * n + k]);
+      const formats::NpyArray* a = parameters[std::size_t(i)];
+      for (std::size_t k = 0; k < n; ++k) v[k] = a ? float(a->values[r * n + k]) : 0.f;
     }
     tf.transl = in.row<3>(transl, r).cast<double>();
     tf.joints_3d.resize(Eigen::Index(J), 3);

@@ -84,9 +84,24 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
     return -1;
   };
   face_outputs_ = {output_named("output_mesh_identity"), output_named("conv_faceflag"), output_named("output_left_iris"),
-                   output_named("output_right_iris")};
-  if (face_outputs_.mesh < 0) face_outputs_ = {0, 1, -1, -1};  // the plain model
+                   output_named("output_right_iris"), {}};
+  if (face_outputs_.mesh < 0) face_outputs_ = {0, 1, -1, -1, {}};  // the plain model
   const auto& fm = face_mesh_->network.model();
+  // The attention model's three crops, in its order (lips, the subject's
+  // right eye, the left eye), re-read points of the mesh: their subsets, in
+  // the order of the refined outputs (tests/models/test_tflite.cpp checks the pairing).
+  std::vector<const std::vector<int32_t>*> subsets;
+  for (const formats::tflite::Operator& op : fm.operators)
+    if (op.code == formats::tflite::OpCode::landmarks_to_transform_matrix) subsets.push_back(&op.options.subset_idxs);
+  const char* refined[] = {"output_lips", "output_left_eye", "output_right_eye"};
+  if (face_outputs_.right_iris >= 0 && subsets.size() == 3)
+    for (int k = 0; k < 3; ++k) {
+      const int out = output_named(refined[k]);
+      if (out < 0 || fm.tensor(fm.outputs[std::size_t(out)]).elements() != subsets[std::size_t(k)]->size() * 2) continue;
+      bool in_mesh = true;
+      for (int32_t i : *subsets[std::size_t(k)]) in_mesh &= i >= 0 && i < 468;
+      if (in_mesh) face_outputs_.refinements.push_back({out, *subsets[std::size_t(k)]});
+    }
   auto outputs_hold = [&](int i, std::size_t n) { return i >= 0 && fm.tensor(fm.outputs[std::size_t(i)]).elements() == n; };
   if (!outputs_hold(face_outputs_.mesh, 468 * 3) || !outputs_hold(face_outputs_.presence, 1) ||
       (face_outputs_.right_iris >= 0 && (!outputs_hold(face_outputs_.right_iris, 10) || !outputs_hold(face_outputs_.left_iris, 10))))
@@ -232,6 +247,16 @@ void HolisticDetector::face(const cv::Mat& rgb, PersonLandmarks& p) {
   for (int k = 0; k < 468; ++k) {
     const cv::Point2d image = crop.to_image({mesh[k * 3], mesh[k * 3 + 1]});
     f.points.push_back({image.x, image.y, mesh[k * 3 + 2] * z_scale, f.presence});
+  }
+  // As MediaPipe does with this model: the lips' and eyes' points from their
+  // own crops replace the mesh's (x and y; the mesh keeps the depth).
+  for (const FaceOutputs::Refinement& r : face_outputs_.refinements) {
+    const std::vector<float>& v = out[std::size_t(r.output)];
+    for (std::size_t k = 0; k < r.mesh_points.size(); ++k) {
+      const cv::Point2d image = crop.to_image({v[k * 2], v[k * 2 + 1]});
+      Landmark& l = f.points[std::size_t(r.mesh_points[k])];
+      l.x = image.x, l.y = image.y;
+    }
   }
   f.iris.clear();
   if (face_outputs_.right_iris < 0) return;

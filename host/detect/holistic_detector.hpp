@@ -122,10 +122,16 @@ class HolisticDetector {
   DetectorOptions options_;
   std::unique_ptr<Net> pose_detector_, pose_landmarks_, palm_detector_, hand_landmarks_, face_detector_, face_mesh_;
   std::vector<Anchor> pose_anchors_, palm_anchors_, face_anchors_;
-  // The face mesh model's outputs by index (-1: the model has none): the
-  // irises by the subject's sides.
+  // The face mesh model's outputs by index (-1: the model has none), the
+  // eyes and irises by the subject's sides; and the mesh points the refined
+  // lips and eyes replace (the model's crop subsets).
   struct FaceOutputs {
     int mesh = 0, presence = 1, right_iris = -1, left_iris = -1;
+    struct Refinement {
+      int output = -1;
+      std::vector<int32_t> mesh_points;
+    };
+    std::vector<Refinement> refinements;  // lips, right eye, left eye
   } face_outputs_;
   std::vector<Roi> tracks_;
   int frames_since_detection_ = 0;

@@ -29,7 +29,7 @@ double model_eyeball_radius(const smplx::Model& model, const fit::Rig& rig) {
   return n >= 10 ? sum / n : kDefaultEyeballRadius;
 }
 
-// The heads' world rotation: the eyes' parent (both eyes share it).
+// The head's world rotation: the eyes' parent (both eyes share it).
 Eigen::Matrix3d head_rotation(const fit::Rig& rig, const BodyParams& b) {
   std::array<double, 3> global, jaw;
   std::array<double, 63> body;
@@ -44,36 +44,37 @@ Eigen::Matrix3d head_rotation(const fit::Rig& rig, const BodyParams& b) {
   return posed.R[std::size_t(rig.parents[smplx::kLeftEye])];
 }
 
-// d(e): the iris's move in the image for an eye turned by (about x, about y).
+// o(e) / s: the iris against the corners' middle, in the head's frame turned
+// to the image's, for an eye turned by (about x, about y).
 template <class T>
-void iris_offset(const Eigen::Matrix3d& head, double scaled_radius, const T* turn, T* offset) {
+void iris_offset(const Eigen::Matrix3d& head, double radius, double scale, const T* turn, T* offset) {
   const T aa[3] = {turn[0], turn[1], T(0)};
-  const T forward[3] = {T(0), T(0), T(1)};
-  T gaze[3];
-  ceres::AngleAxisRotatePoint(aa, forward, gaze);
-  gaze[2] -= T(1);  // R(e) f - f
+  const T forward[3] = {T(0), T(0), T(radius)};
+  T iris[3];
+  ceres::AngleAxisRotatePoint(aa, forward, iris);   // r R(e) f, from the ball's centre
+  iris[2] -= T(radius - EyeFitter::kIrisAhead);     // the centre is a - r along f
   for (int r = 0; r < 2; ++r) {
     T x = T(0);
-    for (int c = 0; c < 3; ++c) x += T(head(r, c)) * gaze[c];
-    offset[r] = T(scaled_radius) * x;
+    for (int c = 0; c < 3; ++c) x += T(head(r, c)) * iris[c];
+    offset[r] = T(scale) * x;
   }
 }
 
 // One eye's iris offset against the observed one, in units of sigma.
 struct IrisCost {
   Eigen::Matrix3d head;
-  double scaled_radius;  // s r: pixels per unit of gaze
+  double radius, scale;  // the eyeball's (m); the camera's pixels per metre
   Eigen::Vector2d observed;
   double inv_sigma;
 
-  static ceres::CostFunction* Create(const Eigen::Matrix3d& head, double scaled_radius, const Eigen::Vector2d& observed,
-                                     double sigma) {
-    return new ceres::AutoDiffCostFunction<IrisCost, 2, 2>(new IrisCost{head, scaled_radius, observed, 1 / sigma});
+  static ceres::CostFunction* Create(const Eigen::Matrix3d& head, double radius, double scale,
+                                     const Eigen::Vector2d& observed, double sigma) {
+    return new ceres::AutoDiffCostFunction<IrisCost, 2, 2>(new IrisCost{head, radius, scale, observed, 1 / sigma});
   }
   template <class T>
   bool operator()(const T* turn, T* residual) const {
     T offset[2];
-    iris_offset(head, scaled_radius, turn, offset);
+    iris_offset(head, radius, scale, turn, offset);
     for (int r = 0; r < 2; ++r) residual[r] = (offset[r] - T(observed[r])) * T(inv_sigma);
     return true;
   }
@@ -101,6 +102,7 @@ const char* to_string(EyeStatus s) {
   switch (s) {
     case EyeStatus::fitted: return "fitted";
     case EyeStatus::no_iris: return "no iris points: eyes at rest";
+    case EyeStatus::no_eye_corners: return "no face-mesh eye corners: eyes at rest";
     case EyeStatus::face_not_fitted: return "face not fitted: eyes at rest";
   }
   return "?";
@@ -115,7 +117,7 @@ std::array<Eigen::Vector2d, 2> EyeFitter::iris_offsets(const BodyParams& body, c
   for (int k = 0; k < 2; ++k) {
     const Eigen::Vector3f& pose = k == 0 ? body.reye_pose : body.leye_pose;
     const double turn[2] = {pose[0], pose[1]};
-    iris_offset(head, camera[0] * radius_, turn, out[std::size_t(k)].data());
+    iris_offset(head, radius_, camera[0], turn, out[std::size_t(k)].data());
   }
   return out;
 }
@@ -124,7 +126,11 @@ EyeFit EyeFitter::fit(const BodyParams& body, const fit::Camera& camera, const s
                       const std::vector<Keypoint>& mesh) const {
   const auto start = std::chrono::steady_clock::now();
   EyeFit result;
-  if (iris.size() != kIrisKeypoints || mesh.size() != kFaceMeshKeypoints) return result;
+  if (iris.size() != kIrisKeypoints) return result;
+  if (mesh.size() != kFaceMeshKeypoints) {
+    result.status = EyeStatus::no_eye_corners;
+    return result;
+  }
   const Eigen::Matrix3d head = head_rotation(rig_, body);
   constexpr int kCorners[2][2] = {{33, 133}, {362, 263}};  // the right eye's, the left eye's (face-mesh indices)
   std::array<std::array<double, 2>, 2> turn{};
@@ -141,7 +147,7 @@ EyeFit EyeFitter::fit(const BodyParams& body, const fit::Camera& camera, const s
     // The iris's edge points span its diameter.
     const double diameter = 0.5 * (std::hypot(p[1].x - p[3].x, p[1].y - p[3].y) + std::hypot(p[2].x - p[4].x, p[2].y - p[4].y));
     const double sigma = std::max(0.5, 0.2 * diameter);
-    problem.AddResidualBlock(IrisCost::Create(head, camera[0] * radius_, observed[std::size_t(k)], sigma), nullptr,
+    problem.AddResidualBlock(IrisCost::Create(head, radius_, camera[0], observed[std::size_t(k)], sigma), nullptr,
                              turn[std::size_t(k)].data());
     problem.AddResidualBlock(
         fit::DeviationCost<2>::Create(Eigen::Vector2d::Zero(), 1 / (options_.eye_sigma * options_.eye_sigma)), nullptr,

@@ -1,18 +1,21 @@
 #pragma once
 // The eyes' rotations (SMPL-X leye_pose, reye_pose) from MediaPipe's iris
-// centres, for a body whose head the face stage has placed. An eye is a ball
-// of the model's eyeball radius r (its vertices skinned to the eye joint;
-// 12 mm where the model has none) turning about its centre; at rest its iris
-// is the middle of the eye's opening. Turned by e, the iris moves in the
-// image by
-//   d(e) = s r (R_head (R(e) f - f))_xy
+// centres, for a body whose head the face stage has placed. What is
+// observed is the iris centre's offset from the middle of the eye's corners
+// (face-mesh points 33 and 133 for the right eye, 362 and 263 for the left),
+// so neither the face fit's residual nor where a model puts its eye joints
+// enters (the generated default model's sit 18 mm outside its eye corners).
+// The eye is a ball of the model's eyeball radius r (its vertices skinned to
+// the eye joint; 12 mm where the model has none) whose iris, at rest, lies
+// a = 4 mm in front of the corners' middle (MediaPipe's canonical face mesh
+// puts the eyelids' middle 3.6 mm in front of it): the ball's centre is
+// a - r along the gaze. Turned by e, the offset in the image is
+//   o(e) = s (R_head (r R(e) f - (r - a) f))_xy
 // R_head the head's world rotation (the eyes' parent), f = +z the rest gaze
 // (SMPL-X's faces look along +z), s the body camera's scale, e the eye's
-// local rotation about x and y only (an eye does not roll). What is observed
-// is the same offset: the iris centre minus the middle of the eye's corners
-// (face-mesh points 33 and 133 for the right eye, 362 and 263 for the left),
-// so neither the head's fit nor where a model puts its eye joints enters:
-//   min_e |d(e) - (iris - corners' middle)|^2 / sigma^2 + |e / sigma_eye|^2
+// local rotation about x and y only (an eye does not roll). A turned head
+// moves a resting iris by s a sin(turn): the fit does not read that as gaze.
+//   min_e |o(e) - (iris - corners' middle)|^2 / sigma^2 + |e / sigma_eye|^2
 // with sigma a fifth of the iris's diameter in the image (at least half a
 // pixel) and e kept within max_angle (a soft limit, as the jaw's).
 #include <Eigen/Dense>
@@ -33,7 +36,7 @@ struct EyeFitOptions {
   int max_iterations = 20;
 };
 
-enum class EyeStatus { fitted, no_iris, face_not_fitted };
+enum class EyeStatus { fitted, no_iris, no_eye_corners, face_not_fitted };
 const char* to_string(EyeStatus status);
 
 struct EyeFit {
@@ -51,10 +54,11 @@ class EyeFitter {
   // none); `mesh`: the 468 face-mesh points (the eyes' corners).
   EyeFit fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& iris,
              const std::vector<Keypoint>& mesh) const;
-  // How far this body's eyes move their irises from the middle of the eye
-  // openings in the image (right eye, then left): d(e) above.
+  // Where this body's irises are in the image relative to the middle of
+  // their eyes' corners (right eye, then left): o(e) above.
   std::array<Eigen::Vector2d, 2> iris_offsets(const BodyParams& body, const fit::Camera& camera) const;
   double eyeball_radius() const { return radius_; }
+  static constexpr double kIrisAhead = 0.004;  // a (m): the resting iris in front of the corners' middle
 
  private:
   fit::Rig rig_;

@@ -113,11 +113,11 @@ std::vector<PersonDetection> read_openpose_json(const std::string& path) {
     std::vector<Keypoint> mesh;
     if (person.contains("face_mesh_keypoints_2d") && !person["face_mesh_keypoints_2d"].empty())
       append_points(person, "face_mesh_keypoints_2d", kFaceMeshKeypoints, mesh, path);
-    // The body box spans the body keypoints, grown for the head and feet the skeleton
-    // misses; hand boxes span each hand's keypoints.
     std::vector<Keypoint> iris;
     if (person.contains("iris_keypoints_2d") && !person["iris_keypoints_2d"].empty())
       append_points(person, "iris_keypoints_2d", kIrisKeypoints, iris, path);
+    // The body box spans the body keypoints, grown for the head and feet the skeleton
+    // misses; hand boxes span each hand's keypoints.
     std::optional<PersonDetection> detected = detection_from_keypoints(std::move(p.keypoints));
     if (!detected) continue;
     p = std::move(*detected);

@@ -6,7 +6,7 @@
 //   d["frame"][m], d["body_pose"][m], d["joints_3d"][m] ...
 // Keys: person_id, frame (int64, N); global_orient (N,3), body_pose (N,63),
 // left_hand_pose, right_hand_pose (N,45), jaw_pose (N,3), betas (N,10),
-// expression (N,10), image_scale (N), image_translation (N,2), transl (N,3), joints_3d
+// expression (N,10), leye_pose, reye_pose (N,3), image_scale (N), image_translation (N,2), transl (N,3), joints_3d
 // (N,J,3, metres), joints_2d (N,J,2, pixels): float32, as in <frame>.npz; fps (float64 scalar).
 // Rows are spooled to a file as frames come (memory stays flat over a long
 // video) and gathered into the .npz by finish(); no file when no one was tracked.

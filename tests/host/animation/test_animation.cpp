@@ -340,6 +340,15 @@ TEST(TracksFileReader, RejectsBadFiles) {
   ASSERT_EQ(ok.tracks.size(), 1u);
   EXPECT_EQ(ok.tracks[0].frames.size(), 2u);
   EXPECT_EQ(ok.fps, 10);
+  // A file from before the eye poses (no leye_pose / reye_pose) reads with the eyes at rest.
+  column("leye_pose", 3, 0.25);
+  formats::write_npz((dir / "t_tracks.npz").string(), npz);
+  EXPECT_FLOAT_EQ(read_tracks((dir / "t_tracks.npz").string()).tracks[0].frames[0].params.leye_pose[1], 0.25f);
+  npz.erase("leye_pose"), npz.erase("reye_pose");
+  formats::write_npz((dir / "t_tracks.npz").string(), npz);
+  const TracksFile old = read_tracks((dir / "t_tracks.npz").string());
+  EXPECT_EQ(old.tracks[0].frames[0].params.leye_pose, Eigen::Vector3f::Zero());
+  EXPECT_EQ(old.tracks[0].frames[1].params.reye_pose, Eigen::Vector3f::Zero());
 }
 
 }  // namespace

@@ -1,25 +1,21 @@
 // The eye fitter on synthetic eyes, per model: random head turns and eye
 // poses rendered to iris offsets (the iris centre against the middle of the
 // eye's corners) with 0.2 px noise are recovered; an iris in the middle of
-// the opening is an eye at rest; no irises or unconfident ones leave the eyes
-// at rest and say so.
+// a frontal face's eye is an eye at rest, and so is the offset a turned head
+// gives a resting iris; no irises or unconfident ones leave the eyes at rest
+// and say so.
 #include <gtest/gtest.h>
 
 #include <iostream>
 #include <random>
 
 #include "host/face/eye_fitter.hpp"
-#include "smplx/default_model.hpp"
-#include "tests/golden.hpp"
+#include "tests/host/face/face_test_models.hpp"
 
 namespace vkm::host::face {
 namespace {
 
-const smplx::Model& model(bool official) {
-  static const smplx::Model d = smplx::make_default_model();
-  static const smplx::Model g = smplx::load_model((test::golden_dir() / "smplx" / "SMPLX_NEUTRAL.npz").string());
-  return official ? g : d;
-}
+using test_models::model;
 
 // A body facing the camera (the image's y down: half a turn about x) with its
 // head turned at random.
@@ -90,21 +86,52 @@ INSTANTIATE_TEST_SUITE_P(Models, EyeRecovery, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "golden" : "default"; });
 
 TEST(EyeFitter, AnIrisInTheMiddleOfTheEyeIsAnEyeAtRest) {
+  // A face straight at the camera: the resting iris, in front of the
+  // corners' middle, is seen on it.
   const EyeFitter fitter(model(false));
   std::mt19937 rng(3);
-  const BodyParams body = facing_body(rng);
+  BodyParams body;
+  body.global_orient = Eigen::Vector3f(3.14159265f, 0.f, 0.f);
   std::vector<Keypoint> iris, mesh;
   observe({Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}, iris, mesh, rng, 0.0);
   const EyeFit f = fitter.fit(body, fit::Camera(4000, 0, 0), iris, mesh);
   ASSERT_EQ(f.status, EyeStatus::fitted);
   EXPECT_LT(f.right.norm(), 1e-6);
   EXPECT_LT(f.left.norm(), 1e-6);
-  // Looking towards the image's right moves both irises right.
+  // Turned about +y (the model's up, the image's down for a body facing the
+  // camera), both eyes look towards the image's right: the irises move right.
   BodyParams turned = body;
+  turned.body_pose.setZero();
   turned.reye_pose = turned.leye_pose = Eigen::Vector3f(0.f, 0.3f, 0.f);
   const auto offsets = fitter.iris_offsets(turned, fit::Camera(4000, 0, 0));
-  EXPECT_NEAR(offsets[0].x(), offsets[1].x(), 1e-9);
-  EXPECT_GT(std::abs(offsets[0].x()), 10 * std::abs(offsets[0].y()));
+  for (const Eigen::Vector2d& o : offsets) {
+    EXPECT_NEAR(o.x(), 4000 * fitter.eyeball_radius() * std::sin(0.3), 1e-6);
+    EXPECT_LT(std::abs(o.y()), 1e-6 * o.x());
+  }
+}
+
+TEST(EyeFitter, ATurnedHeadIsNotReadAsGaze) {
+  // The head turned 0.3 rad towards the image's right, the eyes at rest: the
+  // iris, 4 mm in front of the corners' middle, shows s a sin(0.3) to the
+  // right of it. The fit finds the eyes at rest (read as gaze, that offset
+  // would be a tenth of a radian).
+  const EyeFitter fitter(model(false));
+  BodyParams body;
+  body.global_orient = Eigen::Vector3f(3.14159265f, 0.f, 0.f);
+  body.body_pose.segment<3>(3 * (smplx::kHead - 1)) = Eigen::Vector3f(0.f, 0.3f, 0.f);
+  const fit::Camera camera(4000, 0, 0);
+  const auto rest = fitter.iris_offsets(body, camera);
+  for (const Eigen::Vector2d& o : rest) {
+    EXPECT_NEAR(o.x(), 4000 * EyeFitter::kIrisAhead * std::sin(0.3), 1e-6);
+    EXPECT_NEAR(o.y(), 0, 1e-4);  // (float pi)
+  }
+  std::mt19937 rng(9);
+  std::vector<Keypoint> iris, mesh;
+  observe(rest, iris, mesh, rng, 0.0);
+  const EyeFit f = fitter.fit(body, camera, iris, mesh);
+  ASSERT_EQ(f.status, EyeStatus::fitted);
+  EXPECT_LT(f.right.norm(), 1e-4);
+  EXPECT_LT(f.left.norm(), 1e-4);
 }
 
 TEST(EyeFitter, NoOrUnconfidentIrisesLeaveTheEyesAtRest) {
@@ -114,7 +141,7 @@ TEST(EyeFitter, NoOrUnconfidentIrisesLeaveTheEyesAtRest) {
   std::vector<Keypoint> iris, mesh;
   observe({Eigen::Vector2d(3, 1), Eigen::Vector2d(3, 1)}, iris, mesh, rng, 0.0);
   EXPECT_EQ(fitter.fit(body, fit::Camera(4000, 0, 0), {}, mesh).status, EyeStatus::no_iris);
-  EXPECT_EQ(fitter.fit(body, fit::Camera(4000, 0, 0), iris, {}).status, EyeStatus::no_iris);
+  EXPECT_EQ(fitter.fit(body, fit::Camera(4000, 0, 0), iris, {}).status, EyeStatus::no_eye_corners);
   for (Keypoint& k : iris) k.confidence = 0.1f;
   const EyeFit f = fitter.fit(body, fit::Camera(4000, 0, 0), iris, mesh);
   EXPECT_EQ(f.status, EyeStatus::no_iris);
