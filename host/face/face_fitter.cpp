@@ -47,6 +47,22 @@ Pose pose_of(const BodyParams& b) {
 
 }  // namespace
 
+void apply_face(BodyParams& body, const FaceFit& fit) {
+  body.body_pose.segment<3>(3 * (smplx::kHead - 1)) = fit.head_local;
+  body.body_pose_72.segment<3>(3 * smplx::kHead) = fit.head_local;
+  body.jaw_pose = fit.jaw;
+  body.expression = fit.expression;
+}
+
+const char* reason(FaceStatus s) {
+  switch (s) {
+    case FaceStatus::fitted: return "";
+    case FaceStatus::too_few_points: return "too few face points";
+    case FaceStatus::no_face_points: return "no face points";
+  }
+  return "?";
+}
+
 const char* to_string(FaceStatus s) {
   switch (s) {
     case FaceStatus::fitted: return "fitted";
@@ -180,8 +196,7 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   for (int i = 0; i < fit::kExpressions; ++i) result.expression[i] = float(x.expression[i]);
   result.camera = fit::Camera(cam[0], cam[1], cam[2]);
   BodyParams fitted = body;
-  fitted.body_pose.segment<3>(3 * (smplx::kHead - 1)) = result.head_local;
-  fitted.jaw_pose = result.jaw, fitted.expression = result.expression;
+  apply_face(fitted, result);
   const Eigen::Matrix<double, Eigen::Dynamic, 2> projected = project_landmarks(fitted, result.camera, landmarks);
   double total = 0;
   for (std::size_t i = 0; i < used.size(); ++i) {

@@ -39,6 +39,7 @@ struct FaceFitOptions {
 
 enum class FaceStatus { fitted, too_few_points, no_face_points };
 const char* to_string(FaceStatus status);
+const char* reason(FaceStatus status);  // why a face was not fitted ("" when it was)
 
 struct FaceFit {
   FaceStatus status = FaceStatus::no_face_points;
@@ -52,6 +53,10 @@ struct FaceFit {
   double milliseconds = 0;
   int iterations = 0;  // the solver's
 };
+
+// The body with a fitted face: the head's local rotation (body_pose and
+// body_pose_72), jaw and expression from `fit`.
+void apply_face(BodyParams& body, const FaceFit& fit);
 
 class FaceFitter {
  public:

@@ -14,6 +14,8 @@ void for_each_rotation(P& p, F f) {
   for (int j = 0; j < 15; ++j) f(22 + j, p.left_hand_pose.data() + 3 * j);
   for (int j = 0; j < 15; ++j) f(37 + j, p.right_hand_pose.data() + 3 * j);
   f(52, p.jaw_pose.data());
+  f(53, p.leye_pose.data());
+  f(54, p.reye_pose.data());
 }
 
 Eigen::Vector4d quaternion_of(const float* aa) {

@@ -8,8 +8,8 @@
 
 namespace vkm::host::smooth {
 
-// Global orient, body (21), left hand (15), right hand (15), jaw.
-constexpr int kRotations = 1 + 21 + 15 + 15 + 1;
+// Global orient, body (21), left hand (15), right hand (15), jaw, left and right eye.
+constexpr int kRotations = 1 + 21 + 15 + 15 + 1 + 2;
 
 // 4 * kRotations values (w, x, y, z per rotation); with `align_to`, each
 // quaternion is taken on the side of the one there (q and -q are the same

@@ -14,20 +14,20 @@
 
 #include "host/face/face_costs.hpp"
 #include "host/face/face_fitter.hpp"
+#include "host/face/face_stage.hpp"
+#include "host/regress/weak_perspective.hpp"
 #include "models/formats/face_geometry.hpp"
 #include "models/rotations.hpp"
 #include "smplx/default_model.hpp"
 #include "smplx/forward.hpp"
 #include "tests/golden.hpp"
+#include "tests/host/face/face_test_models.hpp"
 
 namespace vkm::host::face {
 namespace {
 
-const smplx::Model& model(bool official) {
-  static const smplx::Model d = smplx::make_default_model();
-  static const smplx::Model g = smplx::load_model((test::golden_dir() / "smplx" / "SMPLX_NEUTRAL.npz").string());
-  return official ? g : d;
-}
+using test_models::canonical_mesh;
+using test_models::model;
 
 smplx::Params<double> params_of(const smplx::Model& m, const BodyParams& b) {
   smplx::Params<double> p = smplx::Params<double>::zeros(1, m.num_betas(), m.num_expression(), 45);
@@ -150,8 +150,7 @@ TEST(FaceFit, RecoversSyntheticExpressionsJawsAndHeads) {
       ASSERT_EQ(f.status, FaceStatus::fitted);
       EXPECT_EQ(f.points, 68);
       BodyParams got = start;
-      got.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
-      got.jaw_pose = f.jaw, got.expression = f.expression;
+      apply_face(got, f);
       const int ne = std::min(10, m.num_expression());
       cosine += double(f.expression.head(ne).dot(c.truth.expression.head(ne))) /
                 (f.expression.head(ne).norm() * c.truth.expression.head(ne).norm() + 1e-12) / n;
@@ -212,11 +211,6 @@ TEST(FaceFit, TooFewOrNoPointsKeepTheFace) {
 
 // MediaPipe's 468 face-mesh points (registered onto each model by
 // mesh_correspondence.hpp) as the fit's points.
-const formats::CanonicalFaceMesh& canonical_mesh() {
-  static const formats::CanonicalFaceMesh m = formats::read_canonical_face_mesh(
-      std::string(VKMOCAP_SOURCE_DIR "/data/mediapipe/") + formats::kCanonicalFaceMeshFile);
-  return m;
-}
 
 // The mesh points of a body by the exact forward pass: each point's triangle of posed vertices.
 std::vector<Eigen::Vector3d> mesh_points(const smplx::Model& m, const FacePoints& points, const BodyParams& b) {
@@ -340,8 +334,7 @@ TEST(FaceMeshFit, RecoversSyntheticExpressionsJawsAndHeadsFrom468Points) {
       EXPECT_TRUE(f.mesh);
       EXPECT_EQ(f.points, 468);
       BodyParams got = start;
-      got.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f.head_local;
-      got.jaw_pose = f.jaw, got.expression = f.expression;
+      apply_face(got, f);
       const int ne = std::min(10, m.num_expression());
       cosine += double(f.expression.head(ne).dot(c.truth.expression.head(ne))) /
                 (f.expression.head(ne).norm() * c.truth.expression.head(ne).norm() + 1e-12) / n;
@@ -354,8 +347,7 @@ TEST(FaceMeshFit, RecoversSyntheticExpressionsJawsAndHeadsFrom468Points) {
       const FaceFit f68 = fitter.fit(start, c.camera, c.points);
       EXPECT_FALSE(f68.mesh);
       BodyParams got68 = start;
-      got68.body_pose.segment<3>(3 * (smplx::kHead - 1)) = f68.head_local;
-      got68.jaw_pose = f68.jaw, got68.expression = f68.expression;
+      apply_face(got68, f68);
       error68 += f68.error_px / n;
       vertices68 += aligned_face_error(m, got68, c.truth) / n;
     }
@@ -401,6 +393,56 @@ TEST(FaceMeshFit, PartialOrWrongMeshesFallBackOrKeepTheFace) {
   EXPECT_FALSE(f.mesh);
   EXPECT_EQ(f.points, 68);
   EXPECT_THROW(plain.project_mesh(start, c.camera), std::logic_error);
+}
+
+// The face stage over a sequence: a track's face fitted in one frame is
+// kept, saying so, in the frames where the track's face points are gone, up
+// to FaceStage::kKeepFrames frames; a new track, or a lone image, falls back
+// to integration's (neutral) face.
+TEST(FaceStage, TracksKeepTheirLastFaceThroughMissingFrames) {
+  const smplx::Model& m = model(false);
+  FaceStage stage(m);
+  std::mt19937 rng(5);
+  const Case c = make_case(m, rng);
+  auto person = [&](int track, bool with_face) {
+    PersonResult p;
+    p.detection.track_id = track;
+    p.detection.keypoints.assign(kOpenPoseKeypoints, Keypoint{0, 0, 0});
+    if (with_face) std::copy(c.points.begin(), c.points.end(), p.detection.keypoints.begin() + kFaceFirst);
+    p.params = c.truth;
+    p.params.jaw_pose.setZero(), p.params.expression.setZero();  // integration's neutral face
+    p.body_crop.scale_ratio = 1, p.body_crop.top_left = {0, 0};
+    p.body_camera = regress::body_camera_from_image(c.camera, 1.0, Eigen::Vector2d::Zero());
+    return p;
+  };
+  StageTimer timer;
+  std::vector<PersonResult> frame = {person(3, true), person(-1, false)};
+  stage.fit(frame, timer);
+  ASSERT_EQ(frame[0].face.status, "fitted");
+  const Eigen::Matrix<float, 10, 1> fitted = frame[0].params.expression;
+  const Eigen::Vector3f jaw = frame[0].params.jaw_pose;
+  EXPECT_GT(fitted.norm(), 0.5f);
+  EXPECT_EQ(frame[1].face.status, to_string(FaceStatus::no_face_points));
+  // Track 3 without its face keeps it; a new track 4 is neutral.
+  for (int k = 0; k < FaceStage::kKeepFrames; ++k) {
+    frame = {person(3, false), person(4, false)};
+    stage.fit(frame, timer);
+    ASSERT_EQ(frame[0].face.status, "no face points: kept the previous frame's face") << k;
+    EXPECT_EQ(frame[0].params.expression, fitted);
+    EXPECT_EQ(frame[0].params.jaw_pose, jaw);
+    EXPECT_EQ(frame[1].face.status, to_string(FaceStatus::no_face_points));
+    EXPECT_EQ(frame[1].params.expression.norm(), 0.f);
+  }
+  // One frame more: too old to keep.
+  frame = {person(3, false)};
+  stage.fit(frame, timer);
+  EXPECT_EQ(frame[0].face.status, to_string(FaceStatus::no_face_points));
+  EXPECT_EQ(frame[0].params.expression.norm(), 0.f);
+  // The face back: fitted again (from the neutral start), and kept again after.
+  frame = {person(3, true)};
+  stage.fit(frame, timer);
+  EXPECT_EQ(frame[0].face.status, "fitted");
+  EXPECT_LT((frame[0].params.expression - fitted).norm(), 0.05f * fitted.norm());
 }
 
 }  // namespace

@@ -15,22 +15,15 @@
 #include "models/formats/npz.hpp"
 #include "smplx/default_model.hpp"
 #include "tests/golden.hpp"
+#include "tests/host/face/face_test_models.hpp"
 
 namespace vkm::host::face {
 namespace {
 
-const std::string kMeshPath = std::string(VKMOCAP_SOURCE_DIR "/data/mediapipe/") + formats::kCanonicalFaceMeshFile;
+const std::string kMeshPath = test_models::canonical_mesh_path();
+const formats::CanonicalFaceMesh& canonical() { return test_models::canonical_mesh(); }
 
-const formats::CanonicalFaceMesh& canonical() {
-  static const formats::CanonicalFaceMesh m = formats::read_canonical_face_mesh(kMeshPath);
-  return m;
-}
-
-const smplx::Model& model(bool official) {
-  static const smplx::Model d = smplx::make_default_model();
-  static const smplx::Model g = smplx::load_model((test::golden_dir() / "smplx" / "SMPLX_NEUTRAL.npz").string());
-  return official ? g : d;
-}
+using test_models::model;
 
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
