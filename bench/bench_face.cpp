@@ -2,8 +2,9 @@
 // expression to OpenPose's 68 face points with a landmark, or to MediaPipe's
 // 468 face-mesh points (1 px noise), from a neutral face, for the generated
 // default model and, where given in VKMOCAP_SMPLX, another model file (the
-// golden or official SMPL-X); and the mesh's registration onto a model (once
-// per run). The frame-time share is in the `run --profile` line ("face").
+// golden or official SMPL-X); the eye fit from both irises (0.2 px noise);
+// and the mesh's registration onto a model (once per run). The frame-time
+// share is in the `run --profile` line ("face").
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <vector>
 #include <random>
 
+#include "host/face/eye_fitter.hpp"
 #include "host/face/face_fitter.hpp"
 #include "models/formats/face_geometry.hpp"
 #include "smplx/model.hpp"
@@ -73,6 +75,51 @@ void face_fit(benchmark::State& state, const std::string& path, bool mesh) {
   state.counters["solver_iterations"] = iterations / double(state.iterations());
 }
 
+// Both eyes turned at random under a turned head, seen as iris centres and
+// edges (8 px across) beside fixed eye corners.
+void eye_fit(benchmark::State& state, const std::string& path) {
+  const smplx::Model m = smplx::load_model(path);
+  const host::face::EyeFitter fitter(m);
+  struct EyeCase {
+    host::BodyParams body;
+    std::vector<host::Keypoint> iris, mesh;
+  };
+  const host::fit::Camera camera(4000, 320, 240);
+  std::vector<EyeCase> cases;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-0.4f, 0.4f);
+  std::normal_distribution<double> noise(0, 0.2);
+  for (int i = 0; i < 8; ++i) {
+    EyeCase c;
+    c.body.global_orient = Eigen::Vector3f(float(M_PI), 0, 0);
+    c.body.body_pose.segment<3>(3 * (smplx::kHead - 1)) = Eigen::Vector3f(0.5f * u(rng), 0.5f * u(rng), 0);
+    host::BodyParams truth = c.body;
+    truth.reye_pose = Eigen::Vector3f(u(rng), u(rng), 0), truth.leye_pose = Eigen::Vector3f(u(rng), u(rng), 0);
+    const auto offsets = fitter.iris_offsets(truth, camera);
+    c.mesh.assign(host::kFaceMeshKeypoints, host::Keypoint{0, 0, 0.9f});
+    const int corners[2][2] = {{33, 133}, {362, 263}};
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d middle(400 + 70 * k, 300);
+      c.mesh[std::size_t(corners[k][0])] = {float(middle.x() - 15), float(middle.y()), 0.9f};
+      c.mesh[std::size_t(corners[k][1])] = {float(middle.x() + 15), float(middle.y()), 0.9f};
+      const Eigen::Vector2d centre = middle + offsets[std::size_t(k)] + Eigen::Vector2d(noise(rng), noise(rng));
+      c.iris.push_back({float(centre.x()), float(centre.y()), 0.9f});
+      for (const auto& [dx, dy] : {std::pair{4.0, 0.0}, {0.0, -4.0}, {-4.0, 0.0}, {0.0, 4.0}})
+        c.iris.push_back({float(centre.x() + dx), float(centre.y() + dy), 0.9f});
+    }
+    cases.push_back(std::move(c));
+  }
+  std::size_t i = 0;
+  double error = 0;
+  for (auto _ : state) {
+    const EyeCase& c = cases[i++ % cases.size()];
+    const host::face::EyeFit f = fitter.fit(c.body, camera, c.iris, c.mesh);
+    error += f.error_px;
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["error_px"] = error / double(state.iterations());
+}
+
 void mesh_registration(benchmark::State& state, const std::string& path) {
   const smplx::Model m = smplx::load_model(path);
   for (auto _ : state) benchmark::DoNotOptimize(host::face::register_face_mesh(m, canonical_mesh()));
@@ -86,6 +133,7 @@ int main(int argc, char** argv) {
   for (const auto& [name, path] : models) {
     benchmark::RegisterBenchmark(("face_fit_68/" + name).c_str(), face_fit, path, false)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("face_fit_468/" + name).c_str(), face_fit, path, true)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("eye_fit/" + name).c_str(), eye_fit, path)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("mesh_registration/" + name).c_str(), mesh_registration, path)->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);
