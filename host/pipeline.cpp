@@ -109,7 +109,10 @@ std::vector<PersonResult> Pipeline::estimate(const cv::Mat& image, std::vector<P
     if (!regress::body_crop_geometry(d.body, r.body_crop)) continue;
     results.push_back(std::move(r));
   }
-  if (results.empty()) return results;
+  if (results.empty()) {
+    if (face_ && time) face_->fit(results, timer);  // an empty frame ages the faces the stage keeps
+    return results;
+  }
   if (regression_) {
     regression_->bodies(image, results, timer);
     if (options_.fast) fast_hand_boxes(results, timer);

@@ -114,8 +114,8 @@ Eigen::Matrix<double, Eigen::Dynamic, 2> FaceFitter::project_mesh(const BodyPara
 }
 
 FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face,
-                        const std::vector<Keypoint>& mesh) const {
-  const auto start = std::chrono::steady_clock::now();
+                        const std::vector<Keypoint>& mesh, const FaceStart* from) const {
+  const auto started = std::chrono::steady_clock::now();
   FaceFit result;
   result.head_local = body.body_pose.segment<3>(3 * (smplx::kHead - 1));
   result.jaw = body.jaw_pose;
@@ -158,6 +158,10 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
   // The jaw's limits (fit::kJawLow/kJawHigh, below); integration's jaw is brought inside them first.
   for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(x.jaw[i], fit::kJawLow[i], fit::kJawHigh[i]);
   const std::array<double, 3> head0 = x.head, jaw0 = x.jaw;
+  if (from) {
+    for (int i = 0; i < 3; ++i) x.jaw[i] = std::clamp(double(from->jaw[i]), fit::kJawLow[i], fit::kJawHigh[i]);
+    for (int i = 0; i < fit::kExpressions; ++i) x.expression[i] = from->expression[i];
+  }
   // The body's camera, kept (a constant of the cost): the face is read where
   // the body put it, so the result is consistent with the body's mesh and keypoints.
   const std::array<double, 3> cam = {camera[0], camera[1], camera[2]};
@@ -204,7 +208,7 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
     total += (projected.row(Eigen::Index(i)) - Eigen::RowVector2d(q.x, q.y)).norm();
   }
   result.error_px = total / double(used.size());
-  result.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  result.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   return result;
 }
 

@@ -38,6 +38,12 @@ struct FaceFitOptions {
 };
 
 enum class FaceStatus { fitted, too_few_points, no_face_points };
+
+// Where a face fit starts, when not from the body's own jaw and expression.
+struct FaceStart {
+  Eigen::Vector3f jaw = Eigen::Vector3f::Zero();
+  Eigen::Matrix<float, fit::kExpressions, 1> expression = Eigen::Matrix<float, fit::kExpressions, 1>::Zero();
+};
 const char* to_string(FaceStatus status);
 const char* reason(FaceStatus status);  // why a face was not fitted ("" when it was)
 
@@ -66,9 +72,12 @@ class FaceFitter {
                       const formats::CanonicalFaceMesh* mesh = nullptr);
 
   // `face` holds OpenPose's 70 face points, `mesh` the 468 face-mesh points
-  // (image pixels, confidence; empty when there are none).
+  // (image pixels, confidence; empty when there are none). The solver starts
+  // from `start` where given (a track's last face), else from the body's jaw
+  // and expression; the priors stay centred on the body's jaw and a neutral
+  // expression either way, so a video's faces cannot drift from frame to frame.
   FaceFit fit(const BodyParams& body, const fit::Camera& camera, const std::vector<Keypoint>& face,
-              const std::vector<Keypoint>& mesh = {}) const;
+              const std::vector<Keypoint>& mesh = {}, const FaceStart* start = nullptr) const;
   // The 68 landmarks of a body with that head, jaw and expression, projected (rows of points without a landmark: NaN).
   Eigen::Matrix<double, kFacePoints, 2> project(const BodyParams& body, const fit::Camera& camera) const;
   // The 468 face-mesh points of such a body, projected (needs the mesh).

@@ -19,11 +19,12 @@ void FaceStage::fit(std::vector<PersonResult>& people, StageTimer& timer) {
     const int track = p.detection.track_id;
     auto last = track >= 0 ? tracks_.find(track) : tracks_.end();
     if (last != tracks_.end() && frame_ - last->second.last_frame > kKeepFrames) last = tracks_.end();
-    // A tracked face starts where the track's last one ended (integration's
-    // head, which the body's own warm start and smoothing carry).
-    BodyParams start = p.params;
-    if (last != tracks_.end()) start.jaw_pose = last->second.jaw, start.expression = last->second.expression;
-    const FaceFit f = fitter_.fit(start, camera, face, p.detection.face_mesh);
+    // A tracked face starts where the track's last one ended (the head from
+    // integration, which the body's own warm start and smoothing carry).
+    FaceStart start;
+    if (last != tracks_.end()) start = {last->second.jaw, last->second.expression};
+    const FaceFit f =
+        fitter_.fit(p.params, camera, face, p.detection.face_mesh, last != tracks_.end() ? &start : nullptr);
     p.face = {to_string(f.status), f.points, f.points == 0 ? "none" : f.mesh ? "face_mesh" : "openpose", f.error_px};
     p.face.eyes = to_string(p.detection.iris.empty() ? EyeStatus::no_iris : EyeStatus::face_not_fitted);
     if (f.status != FaceStatus::fitted) {
@@ -31,6 +32,7 @@ void FaceStage::fit(std::vector<PersonResult>& people, StageTimer& timer) {
       // The track's last face, jaw, expression and eyes, for a face that is
       // missing in this frame.
       p.face.status = std::string(reason(f.status)) + ": kept the previous frame's face";
+      p.face.eyes = "kept the previous frame's eyes";
       p.params.jaw_pose = last->second.jaw;
       p.params.expression = last->second.expression;
       p.params.leye_pose = last->second.leye, p.params.reye_pose = last->second.reye;

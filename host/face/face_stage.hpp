@@ -8,10 +8,12 @@
 // was fitted and the detector gave irises, the eye fitter turns the eyes
 // (leye_pose, reye_pose) toward them; elsewhere the eyes stay at rest.
 // In a sequence (people with a track id) each track's last fitted face is
-// kept: the next frame's fit starts from its jaw and expression, and a frame
-// where the track's face cannot be fitted (turned away, occluded) keeps it
-// for up to kKeepFrames frames, saying so, rather than falling back to the
-// neutral face.
+// kept: the next frame's fit starts from its jaw and expression (the priors
+// stay on integration's jaw and a neutral expression), and a frame where the
+// track's face cannot be fitted (turned away, occluded) keeps it for up to
+// kKeepFrames frames, saying so, rather than falling back to the neutral
+// face. Every frame of a sequence is one call, empty ones included (they
+// age the kept faces).
 #include <map>
 #include <vector>
 

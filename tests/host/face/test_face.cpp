@@ -443,6 +443,47 @@ TEST(FaceStage, TracksKeepTheirLastFaceThroughMissingFrames) {
   stage.fit(frame, timer);
   EXPECT_EQ(frame[0].face.status, "fitted");
   EXPECT_LT((frame[0].params.expression - fitted).norm(), 0.05f * fitted.norm());
+  frame = {person(3, false)};
+  stage.fit(frame, timer);
+  EXPECT_EQ(frame[0].face.status, "no face points: kept the previous frame's face");
+  EXPECT_EQ(frame[0].face.eyes, "kept the previous frame's eyes");
+  // Empty frames age the kept faces too (a video's frames without people).
+  for (int k = 0; k <= FaceStage::kKeepFrames; ++k) {
+    std::vector<PersonResult> none;
+    stage.fit(none, timer);
+  }
+  frame = {person(3, false)};
+  stage.fit(frame, timer);
+  EXPECT_EQ(frame[0].face.status, to_string(FaceStatus::no_face_points));
+  // A person without a track (a lone image) is never remembered.
+  frame = {person(-1, true)};
+  stage.fit(frame, timer);
+  ASSERT_EQ(frame[0].face.status, "fitted");
+  frame = {person(-1, false)};
+  stage.fit(frame, timer);
+  EXPECT_EQ(frame[0].face.status, to_string(FaceStatus::no_face_points));
+}
+
+TEST(FaceFit, AStartMovesTheSolverNotThePriors) {
+  // Started from its own converged face (as a track's next frame starts from
+  // the last), the fit ends where it ended from the neutral start, in fewer
+  // iterations: the start is used, the priors (on integration's jaw and a
+  // neutral expression) are not moved to it.
+  const smplx::Model& m = model(false);
+  const FaceFitter fitter(m);
+  std::mt19937 rng(8);
+  const Case c = make_case(m, rng);
+  BodyParams neutral = c.truth;
+  neutral.jaw_pose.setZero(), neutral.expression.setZero();
+  const FaceFit cold = fitter.fit(neutral, c.camera, c.points);
+  ASSERT_EQ(cold.status, FaceStatus::fitted);
+  const FaceStart start{cold.jaw, cold.expression};
+  const FaceFit warm = fitter.fit(neutral, c.camera, c.points, {}, &start);
+  ASSERT_EQ(warm.status, FaceStatus::fitted);
+  std::cout << "from neutral " << cold.iterations << " iterations, from the converged face " << warm.iterations << "\n";
+  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_LT((warm.expression - cold.expression).norm(), 0.02f * (1 + cold.expression.norm()));
+  EXPECT_LT((warm.jaw - cold.jaw).norm(), 0.005f);
 }
 
 }  // namespace
