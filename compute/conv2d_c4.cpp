@@ -135,15 +135,16 @@ std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Co
 }
 
 Conv2dC4::Conv2dC4(Context& ctx, Conv2dShape s, std::span<const float> weights, std::span<const float> bias,
-                   Activation activation, ConvC4Tile tile)
-    : ctx_(ctx), shape_(s), activation_(activation), tile_(tile), weights_(ctx, 4), bias_(ctx, 4),
+                   Activation activation, ConvC4Tile tile, std::span<const float> prelu_slopes)
+    : ctx_(ctx), shape_(s), activation_(activation), tile_(tile), weights_(ctx, 4), bias_(ctx, 4), slopes_(ctx, 16),
       no_residual_(ctx, 16) {
   if (s.groups != 1) throw Error("Conv2dC4: grouped convolutions are not supported");
-  if (activation == Activation::prelu) throw Error("Conv2dC4: PReLU is not among its epilogues (Conv2d's GEMM path has it)");
+  if ((activation == Activation::prelu) != !prelu_slopes.empty() ||
+      (!prelu_slopes.empty() && prelu_slopes.size() != s.cout))
+    throw Error("Conv2dC4: PReLU takes one slope per output channel, and only PReLU takes slopes");
   if (s.cout % 4 != 0) throw Error("Conv2dC4: output channels must be a multiple of 4");
   if (s.kh == 0 || s.kw == 0 || s.sh == 0 || s.sw == 0 || s.dh == 0 || s.dw == 0)
     throw Error("Conv2dC4: zero kernel, stride or dilation");
-  if (s.pb >= 0 || s.pr >= 0) throw Error("Conv2dC4: asymmetric padding is not supported");
   if (weights.size() != std::size_t(s.cout) * s.cin * s.kh * s.kw) throw Error("Conv2dC4: weight count does not match the shape");
   if (!bias.empty() && bias.size() != s.cout) throw Error("Conv2dC4: bias count does not match the output channels");
   if (tile.r * tile.s % 4 != 0) throw Error("Conv2dC4: a tile's channels must be a multiple of 4");
@@ -154,6 +155,11 @@ Conv2dC4::Conv2dC4(Context& ctx, Conv2dShape s, std::span<const float> weights, 
   std::vector<float> b(std::size_t(ceil_div(s.cout, tile_channels)) * tile_channels, 0.f);
   std::copy(bias.begin(), bias.end(), b.begin());
   bias_ = Tensor::from<float>(ctx, b);
+  if (!prelu_slopes.empty()) {
+    std::vector<float> slopes(s.cout, 0.f);
+    std::copy(prelu_slopes.begin(), prelu_slopes.end(), slopes.begin());
+    slopes_ = Tensor::from<float>(ctx, slopes);
+  }
 }
 
 void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w,
@@ -174,14 +180,14 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   if (const uint32_t pixels = tile_.channel_lane_pixels(columns, s.cout)) {
     const Groups groups{ceil_div(s.cout, tile_.channel_lane_channels()), ceil_div(columns, pixels), 1};
     seq.dispatch(ctx_.kernel(shaders::id::conv_c4_channel_lanes),
-                 {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
+                 {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4), texels(slopes_, 4)}, push, groups,
                  {tile_.s, pixels, uint32_t(activation_), residual ? 1u : 0u});
     return;
   }
   const Groups groups{ceil_div(s.cout, tile_.s * tile_.r), ceil_div(columns, tile_.s * tile_.tn), 1};
   seq.dispatch(ctx_.kernel(shaders::id::conv_c4),
-               {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4)}, push, groups,
-               {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u, uint32_t(activation_), residual ? 1u : 0u});
+               {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(res, 4), texels(slopes_, 4)}, push,
+               groups, {tile_.s, tile_.r, tile_.tn, input_quads() <= 2 ? 1u : 0u, uint32_t(activation_), residual ? 1u : 0u});
 }
 
 void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
@@ -192,17 +198,15 @@ void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& o
 }
 
 void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns) {
-  if (c % 4 != 0) throw Error("from_c4: channels must be a multiple of 4");
-  need(in, uint64_t(c) * columns, "from_c4: input");
+  need(in, uint64_t(c + 3) / 4 * 4 * columns, "from_c4: input");
   need(out, uint64_t(c) * columns, "from_c4: output");
   seq.dispatch(ctx.kernel(shaders::id::from_c4), {texels(in, 4), vkm::out(out)}, LayoutPush{c, columns},
-               grid(ctx, uint64_t(c / 4) * columns));
+               grid(ctx, uint64_t(c + 3) / 4 * columns));
 }
 
 void record_pool2d_c4(Context& ctx, Sequence& seq, const Tensor& input, const Tensor& output, uint32_t c, uint32_t n,
                       uint32_t h, uint32_t w, const Pool2dShape& s, bool plain_output) {
   if (c % 4 != 0) throw Error("pooling (C4): channels must be a multiple of 4");
-  if (s.pb >= 0 || s.pr >= 0) throw Error("pooling (C4): asymmetric padding is not supported");
   if (h + s.pad_h() < s.kh || w + s.pad_w() < s.kw) throw Error("pooling: input smaller than the window");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   need(input, uint64_t(c) * n * h * w, "pooling (C4): input");

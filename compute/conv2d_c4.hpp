@@ -55,9 +55,11 @@ std::vector<float> pack_conv_c4_weights(std::span<const float> weights, const Co
 
 class Conv2dC4 {
  public:
-  // shape.groups must be 1 and shape.cout a multiple of 4; any cin (padded to quads).
+  // shape.groups must be 1 and shape.cout a multiple of 4; any cin (padded to
+  // quads) and any padding (reads outside the input are zeros).
+  // Activation::prelu takes prelu_slopes [cout].
   Conv2dC4(Context& context, Conv2dShape shape, std::span<const float> weights, std::span<const float> bias,
-           Activation activation, ConvC4Tile tile);
+           Activation activation, ConvC4Tile tile, std::span<const float> prelu_slopes = {});
 
   const Conv2dShape& shape() const { return shape_; }
   uint32_t input_quads() const { return (shape_.cin + 3) / 4; }
@@ -70,10 +72,10 @@ class Conv2dC4 {
   Conv2dShape shape_;
   Activation activation_;
   ConvC4Tile tile_;
-  Tensor weights_, bias_, no_residual_;
+  Tensor weights_, bias_, slopes_, no_residual_;
 };
 
-// Plain [c][columns] -> C4 [ceil(c/4)][columns] (zero channels past c), and back (c a multiple of 4).
+// Plain [c][columns] -> C4 [ceil(c/4)][columns] (zero channels past c), and back (dropping them).
 void record_to_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns);
 void record_from_c4(Context& ctx, Sequence& seq, const Tensor& in, const Tensor& out, uint32_t c, uint32_t columns);
 

@@ -9,3 +9,9 @@ float activate(float x, uint activation) {
   if (activation == 3u) return 1.0 / (1.0 + exp(-x));
   return x;
 }
+
+// Four channels at once (the C4 kernels' epilogues); slope: their PReLU slopes.
+vec4 activate4(vec4 v, uint activation, vec4 slope) {
+  if (activation == 4u) return vec4(prelu(v.x, slope.x), prelu(v.y, slope.y), prelu(v.z, slope.z), prelu(v.w, slope.w));
+  return vec4(activate(v.x, activation), activate(v.y, activation), activate(v.z, activation), activate(v.w, activation));
+}

@@ -38,6 +38,7 @@ layout(binding = 1) uniform samplerBuffer w4;  // weights, packed as above
 layout(binding = 2) uniform samplerBuffer bias4;  // four output channels per texel
 layout(std430, binding = 3) writeonly buffer Out { vec4 y4[]; };       // output, C4
 layout(binding = 4) uniform samplerBuffer r4;                         // residual, C4, added before the activation
+layout(binding = 5) uniform samplerBuffer slopes4;  // PReLU slopes, four output channels per texel (ACTIVATION 4)
 layout(push_constant) uniform Params {
   uint Cin4, N, H, W;
   uint kh, kw, sh, sw;
@@ -122,8 +123,7 @@ void main() {
       const uint at = (m / 4u) * columns + n;
       vec4 v = vec4(acc[i][j], acc[i + 1][j], acc[i + 2][j], acc[i + 3][j]) + b;
       if (RESIDUAL) v += texelFetch(r4, int(at));
-      y4[at] = vec4(activate(v.x, ACTIVATION), activate(v.y, ACTIVATION), activate(v.z, ACTIVATION),
-                    activate(v.w, ACTIVATION));
+      y4[at] = activate4(v, ACTIVATION, ACTIVATION == 4u ? texelFetch(slopes4, int(m / 4u)) : vec4(0.0));
     }
   }
 }

@@ -102,6 +102,9 @@ target_compile_definitions(vkmocap_tflite_tests PRIVATE VKMOCAP_SOURCE_DIR="${PR
 target_link_libraries(vkmocap_tflite_tests PRIVATE vkmocap_models GTest::gtest_main nlohmann_json::nlohmann_json)
 add_test(NAME tflite COMMAND vkmocap_tflite_tests)
 set_tests_properties(tflite PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}")
+# The plain layout (what GPUs run) on lavapipe too; the default there is C4.
+add_test(NAME tflite_plain_layout COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*)
+set_tests_properties(tflite_plain_layout PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};VKMOCAP_TFLITE_LAYOUT=plain")
 foreach(width 128 256)
   add_test(NAME tflite_vector_width_${width} COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
   set_tests_properties(tflite_vector_width_${width} PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")

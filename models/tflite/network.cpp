@@ -1,8 +1,11 @@
 #include "models/tflite/network.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "compute/context.hpp"
+#include "compute/conv2d_c4.hpp"
+#include "compute/device.hpp"
 #include "compute/elementwise.hpp"
 #include "compute/error.hpp"
 #include "compute/layout_ops.hpp"
@@ -31,12 +34,34 @@ Activation fused(const fmt::Model& m, std::size_t op, fmt::Fused f) {
   }
 }
 
+// Floats of an image's C4 value: whole quads of channels.
+std::size_t quad_floats(Chw s) { return std::size_t((s.c + 3) / 4) * 4 * s.h * s.w; }
+
 }  // namespace
 
+Network::Layout Network::layout_for(const Context& ctx) {
+  const DeviceInfo& device = ctx.device().info();
+  if (const char* env = std::getenv("VKMOCAP_TFLITE_LAYOUT")) {
+    const std::string name = env;
+    if (name == "plain") return Layout::plain;
+    if (name == "c4" && device.runs_shuffle_kernels()) return Layout::c4;
+    if (name != "c4") throw Error("VKMOCAP_TFLITE_LAYOUT must be plain or c4, not '" + name + "'");
+  }
+  return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels() ? Layout::c4 : Layout::plain;
+}
+
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed)
-    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), seq_(ctx), pool_(ctx) {
+    : Network(ctx, gemm, std::move(model), outputs_needed, layout_for(ctx)) {}
+
+Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
+                 Layout layout)
+    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), seq_(ctx), pool_(ctx) {
+  if (layout_ == Layout::c4 && !ctx_.device().info().runs_shuffle_kernels())
+    throw Error(model_.path + ": the C4 layout needs subgroup shuffles, which this device lacks");
   const std::size_t n = model_.tensors.size();
   values_.assign(n, nullptr);
+  quads_.assign(n, nullptr);
+  quads_pooled_.assign(n, false);
   last_use_.assign(n, -1);
   is_output_.assign(n, false);
   pooled_.assign(n, false);
@@ -111,6 +136,23 @@ const Tensor& Network::value(int32_t t) {
   if (t < 0) throw formats::FormatError(model_.path + ": a required input is missing");
   if (values_[std::size_t(t)]) return *values_[std::size_t(t)];
   const TensorInfo& info = model_.tensor(t);
+  if (const Tensor* q = quads_[std::size_t(t)]) {
+    // Computed in C4: this reader wants it plain (a copy kept until its last
+    // reader, or for good where it is a graph output).
+    const Chw s = chw_of(info);
+    const std::size_t floats = std::max<std::size_t>(info.elements(), 1);
+    const Tensor* plain = nullptr;
+    if (is_output_[std::size_t(t)]) {
+      owned_.push_back(std::make_unique<Tensor>(ctx_, floats * 4));
+      plain = owned_.back().get();
+    } else {
+      plain = &pool_.acquire(floats);
+      pooled_[std::size_t(t)] = true;
+    }
+    record_from_c4(ctx_, seq_, *q, *plain, s.c, s.h * s.w);
+    values_[std::size_t(t)] = plain;
+    return *plain;
+  }
   if (!info.constant)
     throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is read before it is computed");
   if (info.values.empty()) throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is not a float tensor");
@@ -129,6 +171,40 @@ const Tensor& Network::define(int32_t t) {
     pooled_[std::size_t(t)] = true;
   }
   return *values_[std::size_t(t)];
+}
+
+const Tensor& Network::quads(int32_t t) {
+  if (t < 0) throw formats::FormatError(model_.path + ": a required input is missing");
+  if (quads_[std::size_t(t)]) return *quads_[std::size_t(t)];
+  const TensorInfo& info = model_.tensor(t);
+  if (!is_chw(info)) throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is not an image");
+  const Chw s = chw_of(info);
+  if (info.constant && !values_[std::size_t(t)]) {
+    if (info.values.empty()) throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is not a float tensor");
+    // NHWC -> C4 on the host, zeros past the last channel.
+    std::vector<float> q(quad_floats(s), 0.f);
+    for (uint32_t p = 0; p < s.h * s.w; ++p)
+      for (uint32_t c = 0; c < s.c; ++c) q[(std::size_t(c / 4) * s.h * s.w + p) * 4 + c % 4] = info.values[std::size_t(p) * s.c + c];
+    quads_[std::size_t(t)] = &constant(std::move(q));
+    return *quads_[std::size_t(t)];
+  }
+  const Tensor& plain = value(t);  // (the graph's inputs, and what plain operators computed)
+  const Tensor& q = pool_.acquire(quad_floats(s));
+  record_to_c4(ctx_, seq_, plain, q, s.c, s.h * s.w);
+  quads_[std::size_t(t)] = &q;
+  quads_pooled_[std::size_t(t)] = true;
+  return q;
+}
+
+bool Network::may_define_quads(int32_t t) const {
+  return layout_ == Layout::c4 && t >= 0 && is_chw(model_.tensor(t));
+}
+
+const Tensor& Network::define_quads(int32_t t) {
+  if (!may_define_quads(t)) throw Error(model_.path + ": tensor '" + model_.tensor(t).name + "' cannot be C4");
+  quads_[std::size_t(t)] = &pool_.acquire(quad_floats(chw_of(model_.tensor(t))));
+  quads_pooled_[std::size_t(t)] = true;
+  return *quads_[std::size_t(t)];
 }
 
 const Tensor& Network::nhwc(int32_t t, std::vector<const Tensor*>& temporaries) {
@@ -215,20 +291,36 @@ void Network::record() {
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
     seq_.set_label(std::string(fmt::op_name(int32_t(model_.operators[k].code))) + " " + std::to_string(k));
     if (needed_[k] && !fused_away_[k]) record_op(k);
-    // Hand back what no later operator reads (a convolution with a PAD folded
-    // in also reads the PAD's input).
-    std::vector<int32_t> reads = model_.operators[k].inputs;
-    if (pad_of_[k] >= 0) {
-      const std::vector<int32_t>& pad_inputs = model_.operators[std::size_t(pad_of_[k])].inputs;
-      reads.insert(reads.end(), pad_inputs.begin(), pad_inputs.end());
-    }
-    for (int32_t t : reads) {
-      if (t < 0 || !pooled_[std::size_t(t)] || last_use_[std::size_t(t)] != int(k)) continue;
-      pool_.release(*values_[std::size_t(t)]);
-      pooled_[std::size_t(t)] = false;  // an operator may read one tensor twice (x + x)
-    }
+    release_after(k);
+  }
+  // Graph outputs computed in C4 go to their own plain tensors at the end.
+  seq_.set_label("outputs");
+  for (std::size_t i = 0; i < model_.outputs.size(); ++i) {
+    const int32_t t = model_.outputs[i];
+    if (!outputs_wanted_[i] || values_[std::size_t(t)] || !quads_[std::size_t(t)]) continue;
+    const Chw s = chw_of(model_.tensor(t));
+    owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(model_.tensor(t).elements(), 1) * 4));
+    record_from_c4(ctx_, seq_, *quads_[std::size_t(t)], *owned_.back(), s.c, s.h * s.w);
+    values_[std::size_t(t)] = owned_.back().get();
   }
   seq_.set_label("");
+}
+
+void Network::release_after(std::size_t k) {
+  // A convolution with a PAD folded in also reads the PAD's input.
+  std::vector<int32_t> reads = model_.operators[k].inputs;
+  if (pad_of_[k] >= 0) {
+    const std::vector<int32_t>& pad_inputs = model_.operators[std::size_t(pad_of_[k])].inputs;
+    reads.insert(reads.end(), pad_inputs.begin(), pad_inputs.end());
+  }
+  for (int32_t t : reads) {
+    if (t < 0 || last_use_[std::size_t(t)] != int(k)) continue;
+    // (flags cleared: an operator may read one tensor twice, x + x)
+    if (pooled_[std::size_t(t)]) pool_.release(*values_[std::size_t(t)]), pooled_[std::size_t(t)] = false;
+    // (a graph output's C4 value is read once more, at the end of the graph)
+    if (quads_pooled_[std::size_t(t)] && !is_output_[std::size_t(t)])
+      pool_.release(*quads_[std::size_t(t)]), quads_pooled_[std::size_t(t)] = false;
+  }
 }
 
 void Network::record_op(std::size_t k) {
@@ -273,6 +365,11 @@ const std::vector<int32_t>& OperatorRecorder::constant_ints(std::size_t i) const
 Activation OperatorRecorder::fused(fmt::Fused f) const { return tflite::fused(model, index_, f); }
 const Tensor& OperatorRecorder::value(int32_t t) { return net_.value(t); }
 const Tensor& OperatorRecorder::define(int32_t t) { return net_.define(t); }
+bool OperatorRecorder::c4() const { return net_.layout_ == Network::Layout::c4; }
+const Tensor& OperatorRecorder::quads(int32_t t) { return net_.quads(t); }
+const Tensor& OperatorRecorder::define_quads(int32_t t) { return net_.define_quads(t); }
+bool OperatorRecorder::may_define_quads(int32_t t) const { return net_.may_define_quads(t); }
+bool OperatorRecorder::has_quads(int32_t t) const { return t >= 0 && net_.quads_[std::size_t(t)]; }
 const Tensor& OperatorRecorder::nhwc(int32_t t) { return net_.nhwc(t, temporaries_); }
 const Tensor& OperatorRecorder::constant(std::vector<float> values) { return net_.constant(std::move(values)); }
 const Tensor& OperatorRecorder::constant_indices(const std::vector<int32_t>& values) {
@@ -282,6 +379,16 @@ const Tensor& OperatorRecorder::constant_indices(const std::vector<int32_t>& val
 const Conv2d& OperatorRecorder::keep(std::unique_ptr<Conv2d> conv) {
   net_.convs_.push_back(std::move(conv));
   return *net_.convs_.back();
+}
+
+const Conv2dC4& OperatorRecorder::keep(std::unique_ptr<Conv2dC4> conv) {
+  net_.convs_c4_.push_back(std::move(conv));
+  return *net_.convs_c4_.back();
+}
+
+const DepthwiseConvC4& OperatorRecorder::keep(std::unique_ptr<DepthwiseConvC4> conv) {
+  net_.depthwise_c4_.push_back(std::move(conv));
+  return *net_.depthwise_c4_.back();
 }
 
 const fmt::Operator* OperatorRecorder::fused_add() const {

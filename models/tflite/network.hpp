@@ -7,11 +7,22 @@
 // the graph's inputs and outputs convert between the two where it matters.
 // Intermediate tensors are reused after their last reader (TensorPool).
 // Each operator is recorded by its row of the operator table (operator.hpp).
+//
+// On CPU devices (lavapipe) the convolutions, element-wise sums and products,
+// max pooling and channel concatenations run on channel quads instead, C4 =
+// [ceil(C/4)][H][W][4] (compute/conv2d_c4.hpp): there one texel fetch reads a
+// pixel's four channels, whatever the width, which is what made ResNet-50
+// fast. A tensor then has a C4 value, a plain one or both: an operator that
+// needs the other layout converts (to_c4 / from_c4) once, and the copy lives
+// as long as the tensor. Padding channels of a C4 value are always zero, so
+// every C4 operator may run on whole quads.
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "compute/conv2d.hpp"
+#include "compute/conv2d_c4.hpp"
+#include "compute/conv_depthwise_c4.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor_pool.hpp"
 #include "models/formats/tflite_model.hpp"
@@ -22,14 +33,22 @@ class OperatorRecorder;
 
 class Network {
  public:
+  enum class Layout { plain, c4 };
+  // c4 on CPU devices with subgroup shuffles (the C4 convolution's kernels
+  // need them), plain elsewhere; VKMOCAP_TFLITE_LAYOUT=plain|c4 overrides.
+  static Layout layout_for(const Context& context);
+
   // outputs_needed: the indices of the graph outputs the caller reads (empty:
   // all). Operators no needed output depends on are not recorded (the pose
   // landmark model's segmentation mask and heatmap cost a third of its time).
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
           const std::vector<std::size_t>& outputs_needed = {});
+  Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
+          const std::vector<std::size_t>& outputs_needed, Layout layout);
   ~Network();
 
   const formats::tflite::Model& model() const { return model_; }
+  Layout layout() const { return layout_; }
   // Inputs in the graph's input order, NHWC as TFLite lays them out; returns
   // the outputs in the graph's output order, NHWC as well (empty where not needed).
   std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
@@ -46,6 +65,10 @@ class Network {
   void record_op(std::size_t index);
   const Tensor& value(int32_t tensor);                 // device tensor holding tensor's value
   const Tensor& define(int32_t tensor);                // allocates tensor's output storage
+  const Tensor& quads(int32_t tensor);                 // its value in C4 (converted once if needed)
+  const Tensor& define_quads(int32_t tensor);          // allocates its C4 output storage
+  bool may_define_quads(int32_t tensor) const;         // the C4 layout and an image
+  void release_after(std::size_t op);                  // hands back what no later operator reads
   const Tensor& nhwc(int32_t tensor, std::vector<const Tensor*>& temporaries);  // row-major view
   const Tensor& constant(std::vector<float> values);
   const Tensor& constant_indices(const std::vector<int32_t>& values);
@@ -53,9 +76,11 @@ class Network {
   Context& ctx_;
   const Gemm& gemm_;
   formats::tflite::Model model_;
+  Layout layout_;
   Sequence seq_;
   TensorPool pool_;
-  std::vector<const Tensor*> values_;           // per model tensor, once computed
+  std::vector<const Tensor*> values_;           // per model tensor, once computed (plain layout)
+  std::vector<const Tensor*> quads_;            // per rank-4 model tensor, its C4 value once computed
   std::vector<bool> needed_;                    // per operator: a needed output depends on it
   std::vector<int> last_use_;                   // per model tensor: index of the last operator reading it
   // Epilogue fusions (find_fusions): a CONV_2D whose output only an ADD reads
@@ -68,9 +93,11 @@ class Network {
   std::vector<bool> fused_away_;
   std::vector<bool> outputs_wanted_;            // per graph output
   std::vector<bool> is_output_;                 // per model tensor: a needed graph output
-  std::vector<bool> pooled_;                    // per model tensor: its storage came from pool_
+  std::vector<bool> pooled_, quads_pooled_;     // per model tensor: its (C4) storage came from pool_
   std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants
   std::vector<std::unique_ptr<Conv2d>> convs_;
+  std::vector<std::unique_ptr<Conv2dC4>> convs_c4_;
+  std::vector<std::unique_ptr<DepthwiseConvC4>> depthwise_c4_;
   std::vector<Tensor*> inputs_;
   std::vector<const Tensor*> outputs_;
   double macs_ = 0;

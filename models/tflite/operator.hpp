@@ -14,6 +14,8 @@
 
 #include "compute/activation.hpp"
 #include "compute/conv2d.hpp"
+#include "compute/conv2d_c4.hpp"
+#include "compute/conv_depthwise_c4.hpp"
 #include "compute/layout_ops.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor_pool.hpp"
@@ -52,9 +54,21 @@ class OperatorRecorder {
   const Tensor& value(int32_t tensor);        // the device tensor holding a model tensor's value
   const Tensor& define(int32_t tensor);       // allocates a model tensor's output storage
   const Tensor& nhwc(int32_t tensor);         // its values in TFLite's row-major order (a temporary if needed)
+  // The C4 layout (network.hpp): whether the network uses it, an image's C4
+  // value (converted once if it was computed plain), whether it has one, and
+  // its C4 output storage where it may (an image; a graph output is
+  // converted to its plain tensor after the last operator).
+  bool c4() const;
+  const Tensor& quads(int32_t tensor);
+  bool has_quads(int32_t tensor) const;
+  bool may_define_quads(int32_t tensor) const;
+  const Tensor& define_quads(int32_t tensor);
   const Tensor& constant(std::vector<float> values);
   const Tensor& constant_indices(const std::vector<int32_t>& values);  // uint32 on the device (non-negative values)
-  const Conv2d& keep(std::unique_ptr<Conv2d> conv);  // the network owns its convolutions
+  // The network owns its convolutions.
+  const Conv2d& keep(std::unique_ptr<Conv2d> conv);
+  const Conv2dC4& keep(std::unique_ptr<Conv2dC4> conv);
+  const DepthwiseConvC4& keep(std::unique_ptr<DepthwiseConvC4> conv);
 
   // Operators fused into this one (see Network::find_fusions): the PAD before
   // a convolution, and CONV_2D epilogues.

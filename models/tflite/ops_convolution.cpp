@@ -1,5 +1,9 @@
 // CONV_2D, DEPTHWISE_CONV_2D and FULLY_CONNECTED: the engine's convolution
 // (with the fused ADD / PRELU epilogues) and GEMM.
+#include "compute/context.hpp"
+#include "compute/conv2d_c4.hpp"
+#include "compute/conv_depthwise_c4.hpp"
+#include "compute/device.hpp"
 #include "compute/gemm.hpp"
 #include "models/tflite/layout.hpp"
 #include "models/tflite/operator.hpp"
@@ -53,10 +57,28 @@ void op_convolution(OperatorRecorder& r) {
   Activation act = r.fused(add ? add->options.activation : o.activation);
   std::vector<float> slopes;
   if (prelu) act = Activation::prelu, slopes = r.model.tensor(prelu->inputs[1]).values;
-  const Conv2d& conv = r.keep(std::make_unique<Conv2d>(r.ctx, r.gemm, s, w, bias, act, slopes));
   r.macs += double(cout) * os.h * os.w * cin_per_group * kh * kw;
+  const int32_t residual_input = add ? (add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : -1;
+  // On channel quads (network.hpp): the implicit-GEMM convolution for whole
+  // quads of outputs, the depthwise kernel for one filter per channel.
+  const bool c4_depthwise = depthwise && cout == is.c && kw <= 9 && s.sw <= 4 && s.dw <= 4;
+  if (r.may_define_quads(output) && (depthwise ? c4_depthwise : cout % 4 == 0)) {
+    if (depthwise) {
+      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes));
+      const Tensor& x = r.quads(input);
+      conv.record(r.seq, x, r.define_quads(output), is.h, is.w);
+    } else {
+      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, s, w, bias, act,
+                                                              ConvC4Tile::for_device(r.ctx.device().info()), slopes));
+      const Tensor& x = r.quads(input);
+      const Tensor* residual = add ? &r.quads(residual_input) : nullptr;
+      conv.record(r.seq, x, r.define_quads(output), 1, is.h, is.w, residual);
+    }
+    return;
+  }
+  const Conv2d& conv = r.keep(std::make_unique<Conv2d>(r.ctx, r.gemm, s, w, bias, act, slopes));
   const Tensor& x = r.value(input);
-  const Tensor* residual = add ? &r.value(add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : nullptr;
+  const Tensor* residual = add ? &r.value(residual_input) : nullptr;
   const Tensor& y = r.define(output);
   const std::size_t scratch_floats = conv.scratch_floats(1, is.h, is.w);
   const Tensor* scratch = scratch_floats ? &r.pool.acquire(scratch_floats) : nullptr;

@@ -7,6 +7,7 @@
 
 #include "compute/conv2d.hpp"
 #include "compute/conv2d_c4.hpp"
+#include "compute/conv_depthwise_c4.hpp"
 #include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/sequence.hpp"
@@ -200,6 +201,120 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Which kernel a call takes: conv_c4 where its 32-pixel tiles fit, channel
 // lanes with the tile that pads least otherwise (ResNet-50 at batch 1 and 3).
+// PReLU in the C4 epilogues and TFLite's SAME padding (the odd pixel after):
+// both kernels (conv_c4, and channel lanes at 13 pixels a tile), the
+// reference padding only at the top and left and reading zeros past the end.
+TEST_F(ConvPReluTest, C4KernelsTakeSlopesAndPaddingAfter) {
+  if (!ctx().device().info().runs_shuffle_kernels()) GTEST_SKIP() << "no subgroup shuffles";
+  for (const Conv2dShape s : {same_padded(conv(6, 12, 3, 2, 0), 1, 1), same_padded(conv(16, 8, 1, 1, 0), 0, 0),
+                              same_padded(conv(5, 4, 5, 2, 1), 2, 2)}) {
+    const uint32_t h = 12, w = 14, ho = s.out_h(h), wo = s.out_w(w), columns = ho * wo;
+    std::vector<float> x = test::random_floats(std::size_t(s.cin) * h * w, 61);
+    std::vector<float> wt = test::random_floats(std::size_t(s.cout) * s.cin * s.kh * s.kw, 62);
+    std::vector<float> b = test::random_floats(s.cout, 63), slopes = test::random_floats(s.cout, 64);
+    std::vector<float> want = conv_reference(x, wt, b, s, 1, h, w, Activation::none);
+    Tensor tx = Tensor::from<float>(ctx(), x);
+    for (uint32_t pixels : {0u, 13u}) {
+      const ConvC4Tile tile{ctx().device().info().subgroup_size, 16 / ctx().device().info().subgroup_size, 2, pixels};
+      Conv2dC4 c(ctx(), s, wt, b, Activation::prelu, tile, slopes);
+      Tensor x4 = Tensor::of<float>(ctx(), std::size_t(c.input_quads()) * 4 * h * w);
+      Tensor y4 = Tensor::of<float>(ctx(), want.size()), ty = Tensor::of<float>(ctx(), want.size());
+      Sequence seq(ctx());
+      record_to_c4(ctx(), seq, tx, x4, s.cin, h * w);
+      c.record(seq, x4, y4, 1, h, w);
+      record_from_c4(ctx(), seq, y4, ty, s.cout, columns);
+      seq.submit();
+      std::vector<float> got = ty.download<float>();
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        const float e = want[i] < 0 ? want[i] * slopes[i / columns] : want[i];
+        ASSERT_NEAR(got[i], e, 1e-5f * std::sqrt(float(s.cin * s.kh * s.kw)) + 1e-6f) << i << " pixels " << pixels;
+      }
+    }
+  }
+  const std::vector<float> w44(4 * 4), b4(4), slopes4(4);
+  const ConvC4Tile tile = ConvC4Tile::for_device(ctx().device().info());
+  EXPECT_THROW(Conv2dC4(ctx(), conv(4, 4, 1, 1, 0), w44, b4, Activation::prelu, tile), Error) << "no slopes";
+  EXPECT_THROW(Conv2dC4(ctx(), conv(4, 4, 1, 1, 0), w44, b4, Activation::relu, tile, slopes4), Error) << "slopes for ReLU";
+}
+
+// Depthwise convolution on channel quads (DepthwiseConvC4) against the same
+// reference: widths that are not a multiple of 4 (14, 7, 5), SAME padding
+// after, strides, dilation, channel counts with a partial quad (its padding
+// channels stay zero), every epilogue and runs of 1 to 8 outputs.
+struct DepthwiseC4Case {
+  Conv2dShape shape;
+  uint32_t h, w;
+  Activation act;
+  uint32_t run;
+};
+
+class DepthwiseC4Test : public test::VulkanTest, public ::testing::WithParamInterface<DepthwiseC4Case> {};
+
+TEST_P(DepthwiseC4Test, MatchesTheCpuReference) {
+  const DepthwiseC4Case c = GetParam();
+  const Conv2dShape& s = c.shape;
+  const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), quads = (s.cin + 3) / 4;
+  std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.h * c.w, 71);
+  std::vector<float> wt = test::random_floats(std::size_t(s.cin) * s.kh * s.kw, 72);
+  std::vector<float> b = test::random_floats(s.cin, 73), slopes = test::random_floats(s.cin, 74);
+  std::vector<float> want = conv_reference(x, wt, b, s, 1, c.h, c.w, Activation::none);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    double v = want[i];
+    if (c.act == Activation::relu) v = std::max(v, 0.0);
+    if (c.act == Activation::relu6) v = std::clamp(v, 0.0, 6.0);
+    if (c.act == Activation::prelu && v < 0) v *= slopes[i / (std::size_t(ho) * wo)];
+    want[i] = float(v);
+  }
+  DepthwiseConvC4 conv(ctx(), s, wt, b, c.act, c.act == Activation::prelu ? std::span<const float>(slopes) : std::span<const float>(),
+                       c.run);
+  Tensor tx = Tensor::from<float>(ctx(), x);
+  Tensor x4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * c.h * c.w);
+  Tensor y4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * ho * wo);
+  Tensor ty = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * ho * wo);
+  Sequence seq(ctx());
+  seq.fill(y4, 0x7fc00000u);  // NaN: every output texel must be written
+  record_to_c4(ctx(), seq, tx, x4, s.cin, c.h * c.w);
+  conv.record(seq, x4, y4, c.h, c.w);
+  record_from_c4(ctx(), seq, y4, ty, quads * 4, ho * wo);
+  Tensor channels = Tensor::of<float>(ctx(), want.size() + 1);  // from_c4 drops the padding channels
+  seq.fill(channels, 0x7fc00000u);
+  record_from_c4(ctx(), seq, y4, channels, s.cin, ho * wo);
+  seq.submit();
+  std::vector<float> got = ty.download<float>(), dropped = channels.download<float>();
+  const float tol = 1e-5f * std::sqrt(float(s.kh * s.kw)) + 1e-6f;
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], tol) << i;
+  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_EQ(dropped[i], got[i]) << i;
+  EXPECT_TRUE(std::isnan(dropped[want.size()])) << "from_c4 wrote past its channels";
+  // The partial quad's padding channels: zero in, zero out.
+  for (std::size_t i = want.size(); i < got.size(); ++i) ASSERT_EQ(got[i], 0.f) << i;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AwkwardShapes, DepthwiseC4Test,
+    ::testing::Values(DepthwiseC4Case{conv(8, 8, 3, 1, 1, 1, 8), 14, 14, Activation::none, 4},   // 14 wide, 3 full runs + a half
+                      DepthwiseC4Case{conv(6, 6, 3, 1, 1, 1, 6), 7, 7, Activation::relu, 4},     // 7 wide, a partial quad
+                      DepthwiseC4Case{same_padded(conv(12, 12, 3, 2, 0, 1, 12), 1, 1), 14, 14, Activation::relu6, 4},  // SAME stride 2
+                      DepthwiseC4Case{same_padded(conv(4, 4, 5, 2, 1, 1, 4), 2, 2), 13, 10, Activation::prelu, 2},   // 5x5 SAME, odd
+                      DepthwiseC4Case{conv(9, 9, 5, 1, 2, 1, 9), 5, 5, Activation::prelu, 8},    // run past the row
+                      DepthwiseC4Case{conv(4, 4, 3, 1, 2, 2, 4), 11, 13, Activation::relu, 1},   // dilated, runs of 1
+                      DepthwiseC4Case{conv(16, 16, 7, 3, 3, 1, 16), 17, 23, Activation::none, 3},  // 7x7 stride 3
+                      DepthwiseC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4}));  // 1x1, three channels
+
+TEST_F(DepthwiseC4Test, RefusesWhatItCannotCompute) {
+  const std::vector<float> w(4 * 9), b(4), slopes(4);
+  EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 8, 3, 1, 1, 1, 4), std::vector<float>(8 * 9), b, Activation::none), Error)
+      << "depth multiplier 2";
+  EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 4, 3, 1, 1, 1, 2), w, b, Activation::none), Error) << "two groups";
+  EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 4, 3, 1, 1, 1, 4), w, b, Activation::prelu), Error) << "no slopes";
+  EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 4, 3, 1, 1, 1, 4), std::vector<float>(5), b, Activation::none), Error);
+  EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 4, 3, 1, 1, 1, 4), w, b, Activation::none, {}, 9), Error) << "run of 9";
+  DepthwiseConvC4 ok(ctx(), conv(4, 4, 3, 1, 0, 1, 4), w, b, Activation::none);
+  Tensor small = Tensor::of<float>(ctx(), 4), big = Tensor::of<float>(ctx(), 4 * 64);
+  Sequence seq(ctx());
+  EXPECT_THROW(ok.record(seq, small, big, 8, 8), Error) << "input too small";
+  EXPECT_THROW(ok.record(seq, big, big, 2, 2), Error) << "input smaller than the kernel";
+}
+
 TEST(ConvC4TileTest, ChannelLanesTakeThePixelCountsConvC4PadsBadly) {
   const ConvC4Tile tile{16, 1, 2};
   EXPECT_EQ(tile.channel_lane_pixels(112 * 112, 64), 0u);

@@ -14,6 +14,7 @@
 #include <random>
 #include <sstream>
 
+#include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "compute/gemm.hpp"
 #include "models/formats/npz.hpp"
@@ -43,6 +44,17 @@ std::map<std::string, std::string> fetched_hashes() {
   std::string hash, name;
   while (in >> hash >> name) hashes[name] = hash;
   return hashes;
+}
+
+// The layouts a TFLite graph can run in on this device: plain everywhere, C4
+// where the device has subgroup shuffles.
+std::vector<tflite::Network::Layout> test_layouts(Context& ctx) {
+  std::vector<tflite::Network::Layout> layouts = {tflite::Network::Layout::plain};
+  if (ctx.device().info().runs_shuffle_kernels()) layouts.push_back(tflite::Network::Layout::c4);
+  return layouts;
+}
+const char* layout_name(tflite::Network::Layout layout) {
+  return layout == tflite::Network::Layout::c4 ? "C4 layout" : "plain layout";
 }
 
 class MediapipeGolden : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
@@ -572,49 +584,55 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
     return v;
   };
   Gemm gemm(ctx());
-  auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, int32_t out, std::size_t& dispatches) {
-    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {out}), "fusion.tflite"));
-    std::vector<float> y = net.run({x})[0];
-    dispatches = net.sequence().dispatch_count();
-    return y;
-  };
-  const std::vector<float> a = conv1x1(x, C, wa, ba), bconv = conv1x1(a, D, wb, bb);
-  // Tensors: 0 x, 1-2 conv A weights/bias, 3 a, 4-5 conv B, 6 b, 7 c = b + a, 8 alpha, 9 y.
-  std::vector<GraphTensor> t = {{{1, H, W, C}, {}}, {{D, 1, 1, C}, wa}, {{D}, ba}, {image, {}},
-                                {{D, 1, 1, D}, wb}, {{D}, bb},        {image, {}}, {image, {}},
-                                {{1, 1, D}, alpha}, {image, {}}};
-  // Each CONV_2D and ADD with its options table (fused activation: none).
-  auto conv = [](std::vector<int32_t> in, int32_t out) { return GraphOp{kConv, in, {out}, {{3, 0, true}}}; };
-  auto add = [](int32_t a, int32_t b, int32_t out) { return GraphOp{kAdd, {a, b}, {out}, {{0, 0, true}}}; };
-  const GraphOp prelu{kPrelu, {7, 8}, {9}};
-  std::vector<GraphOp> fused_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 3, 7), prelu};
-  std::size_t fused_dispatches = 0, plain_dispatches = 0;
-  std::vector<float> got = run(t, fused_ops, 9, fused_dispatches);
-  std::vector<float> want(a.size());
-  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + a[i];
-  want = prelu_ref(want);
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-  EXPECT_EQ(fused_dispatches, 2u) << "conv A, and conv B with the ADD and the PRELU";
-  // c = b + d with d = conv C(a) recorded after B: C takes the ADD (b is ready by then).
-  t.push_back({{D, 1, 1, D}, wc});  // 10
-  t.push_back({{D}, bc});           // 11
-  t.push_back({image, {}});         // 12: d
-  std::vector<GraphOp> later_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), conv({3, 10, 11}, 12), add(6, 12, 7), prelu};
-  std::size_t later_dispatches = 0;
-  got = run(t, later_ops, 9, later_dispatches);
-  const std::vector<float> d = conv1x1(a, D, wc, bc);
-  for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + d[i];
-  want = prelu_ref(want);
-  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-  EXPECT_EQ(later_dispatches, 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
-  // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
-  std::vector<GraphOp> plain_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 6, 7), prelu};
-  got = run(t, plain_ops, 9, plain_dispatches);
-  for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
-  want = prelu_ref(want);
-  for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-  EXPECT_EQ(plain_dispatches, 4u) << "nothing fused";
+  for (const tflite::Network::Layout layout : test_layouts(ctx())) {
+    SCOPED_TRACE(layout_name(layout));
+    const bool c4 = layout == tflite::Network::Layout::c4;
+    auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, int32_t out, std::size_t& dispatches) {
+      tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {out}), "fusion.tflite"), {},
+                          layout);
+      std::vector<float> y = net.run({x})[0];
+      dispatches = net.sequence().dispatch_count();
+      return y;
+    };
+    const std::vector<float> a = conv1x1(x, C, wa, ba), bconv = conv1x1(a, D, wb, bb);
+    // Tensors: 0 x, 1-2 conv A weights/bias, 3 a, 4-5 conv B, 6 b, 7 c = b + a, 8 alpha, 9 y.
+    std::vector<GraphTensor> t = {{{1, H, W, C}, {}}, {{D, 1, 1, C}, wa}, {{D}, ba}, {image, {}},
+                                  {{D, 1, 1, D}, wb}, {{D}, bb},        {image, {}}, {image, {}},
+                                  {{1, 1, D}, alpha}, {image, {}}};
+    // Each CONV_2D and ADD with its options table (fused activation: none).
+    auto conv = [](std::vector<int32_t> in, int32_t out) { return GraphOp{kConv, in, {out}, {{3, 0, true}}}; };
+    auto add = [](int32_t a, int32_t b, int32_t out) { return GraphOp{kAdd, {a, b}, {out}, {{0, 0, true}}}; };
+    const GraphOp prelu{kPrelu, {7, 8}, {9}};
+    std::vector<GraphOp> fused_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 3, 7), prelu};
+    std::size_t fused_dispatches = 0, plain_dispatches = 0;
+    std::vector<float> got = run(t, fused_ops, 9, fused_dispatches);
+    std::vector<float> want(a.size());
+    for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + a[i];
+    want = prelu_ref(want);
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+    // (C4: and the input's to_c4, the output's from_c4)
+    EXPECT_EQ(fused_dispatches, c4 ? 4u : 2u) << "conv A, and conv B with the ADD and the PRELU";
+    // c = b + d with d = conv C(a) recorded after B: C takes the ADD (b is ready by then).
+    t.push_back({{D, 1, 1, D}, wc});  // 10
+    t.push_back({{D}, bc});           // 11
+    t.push_back({image, {}});         // 12: d
+    std::vector<GraphOp> later_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), conv({3, 10, 11}, 12), add(6, 12, 7), prelu};
+    std::size_t later_dispatches = 0;
+    got = run(t, later_ops, 9, later_dispatches);
+    const std::vector<float> d = conv1x1(a, D, wc, bc);
+    for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + d[i];
+    want = prelu_ref(want);
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+    EXPECT_EQ(later_dispatches, c4 ? 5u : 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
+    // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
+    std::vector<GraphOp> plain_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 6, 7), prelu};
+    got = run(t, plain_ops, 9, plain_dispatches);
+    for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
+    want = prelu_ref(want);
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
+    EXPECT_EQ(plain_dispatches, c4 ? 6u : 4u) << "nothing fused";
+  }
 }
 
 // x -> PAD (height and width, uneven) -> VALID convolution: the convolution
@@ -632,72 +650,77 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
     return iy < 0 || iy >= H || ix < 0 || ix >= W ? 0.f : x[(std::size_t(iy) * W + ix) * C + c];
   };
   Gemm gemm(ctx());
-  auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, const std::vector<int32_t>& outs,
-                 std::size_t& dispatches) {
-    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, outs), "pad.tflite"));
-    std::vector<std::vector<float>> y = net.run({x});
-    dispatches = net.sequence().dispatch_count();
-    return y;
-  };
-  // Depthwise 3x3, stride 2, VALID on the padded image: y[oy][ox][c].
-  const std::vector<float> wd = test::random_floats(std::size_t(9) * C, 72), bd = test::random_floats(C, 73);
-  const int32_t Hd = (Hp - 3) / 2 + 1, Wd = (Wp - 3) / 2 + 1;
-  std::vector<float> want_d(std::size_t(Hd) * Wd * C);
-  for (int32_t oy = 0; oy < Hd; ++oy)
-    for (int32_t ox = 0; ox < Wd; ++ox)
-      for (int32_t c = 0; c < C; ++c) {
-        double v = bd[c];
-        for (int32_t ky = 0; ky < 3; ++ky)
-          for (int32_t kx = 0; kx < 3; ++kx) v += double(wd[(ky * 3 + kx) * C + c]) * padded(2 * oy + ky, 2 * ox + kx, c);
-        want_d[(std::size_t(oy) * Wd + ox) * C + c] = float(v);
-      }
-  // Tensors: 0 x, 1 pads, 2 padded, 3-4 filter/bias, 5 y.
-  const std::vector<GraphTensor> td = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
-                                       {{1, 3, 3, C}, wd}, {{C}, bd},       {{1, Hd, Wd, C}}};
-  const GraphOp pad{kPad, {0, 1}, {2}};
-  // DepthwiseConv2DOptions: padding VALID, strides 2, depth multiplier 1.
-  const GraphOp depthwise{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 2}, {2, 2}, {3, 1}, {4, 0, true}}};
-  std::size_t dispatches = 0;
-  std::vector<std::vector<float>> got = run(td, {pad, depthwise}, {5}, dispatches);
-  ASSERT_EQ(got[0].size(), want_d.size());
-  for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
-  EXPECT_EQ(dispatches, 1u) << "the depthwise convolution alone";
-  // The padded image is an output too: the PAD runs, the results are the same.
-  got = run(td, {pad, depthwise}, {5, 2}, dispatches);
-  for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
-  ASSERT_EQ(got[1].size(), std::size_t(Hp) * Wp * C);
-  for (int32_t y = 0; y < Hp; ++y)
-    for (int32_t x_ = 0; x_ < Wp; ++x_)
-      for (int32_t c = 0; c < C; ++c) ASSERT_EQ(got[1][(std::size_t(y) * Wp + x_) * C + c], padded(y, x_, c));
-  EXPECT_EQ(dispatches, 2u) << "the PAD and the convolution";
-  // CONV_2D 3x3, stride 1, VALID, C -> D channels.
-  const std::vector<float> wc = test::random_floats(std::size_t(D) * 9 * C, 74), bc = test::random_floats(D, 75);
-  const int32_t Hc = Hp - 2, Wc = Wp - 2;
-  std::vector<float> want_c(std::size_t(Hc) * Wc * D);
-  for (int32_t oy = 0; oy < Hc; ++oy)
-    for (int32_t ox = 0; ox < Wc; ++ox)
-      for (int32_t o = 0; o < D; ++o) {
-        double v = bc[o];
-        for (int32_t ky = 0; ky < 3; ++ky)
-          for (int32_t kx = 0; kx < 3; ++kx)
-            for (int32_t c = 0; c < C; ++c) v += double(wc[((o * 3 + ky) * 3 + kx) * C + c]) * padded(oy + ky, ox + kx, c);
-        want_c[(std::size_t(oy) * Wc + ox) * D + o] = float(v);
-      }
-  const std::vector<GraphTensor> tc = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
-                                       {{D, 3, 3, C}, wc}, {{D}, bc},       {{1, Hc, Wc, D}}};
-  const GraphOp conv{kConv, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 0, true}}};
-  got = run(tc, {pad, conv}, {5}, dispatches);
-  ASSERT_EQ(got[0].size(), want_c.size());
-  for (std::size_t i = 0; i < want_c.size(); ++i) ASSERT_NEAR(got[0][i], want_c[i], 1e-4) << i;
-  EXPECT_EQ(dispatches, 2u) << "im2col and the GEMM, no PAD";
-  // A channel PAD is not folded (the convolution cannot pad channels).
-  const std::vector<int32_t> channel_pads = {0, 0, 0, 0, 0, 0, 0, 3};
-  const std::vector<GraphTensor> tp = {{{1, H, W, C}}, {{4, 2}, {}, channel_pads}, {{1, H, W, C + 3}},
-                                       {{1, 3, 3, C + 3}, test::random_floats(std::size_t(9) * (C + 3), 76)},
-                                       {{C + 3}, test::random_floats(C + 3, 77)}, {{1, H - 2, W - 2, C + 3}}};
-  const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
-  got = run(tp, {pad, depthwise1}, {5}, dispatches);
-  EXPECT_EQ(dispatches, 2u) << "the channel PAD and the convolution";
+  for (const tflite::Network::Layout layout : test_layouts(ctx())) {
+    SCOPED_TRACE(layout_name(layout));
+    const bool c4 = layout == tflite::Network::Layout::c4;
+    auto run = [&](const std::vector<GraphTensor>& t, const std::vector<GraphOp>& ops, const std::vector<int32_t>& outs,
+                   std::size_t& dispatches) {
+      tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, outs), "pad.tflite"), {},
+                          layout);
+      std::vector<std::vector<float>> y = net.run({x});
+      dispatches = net.sequence().dispatch_count();
+      return y;
+    };
+    // Depthwise 3x3, stride 2, VALID on the padded image: y[oy][ox][c].
+    const std::vector<float> wd = test::random_floats(std::size_t(9) * C, 72), bd = test::random_floats(C, 73);
+    const int32_t Hd = (Hp - 3) / 2 + 1, Wd = (Wp - 3) / 2 + 1;
+    std::vector<float> want_d(std::size_t(Hd) * Wd * C);
+    for (int32_t oy = 0; oy < Hd; ++oy)
+      for (int32_t ox = 0; ox < Wd; ++ox)
+        for (int32_t c = 0; c < C; ++c) {
+          double v = bd[c];
+          for (int32_t ky = 0; ky < 3; ++ky)
+            for (int32_t kx = 0; kx < 3; ++kx) v += double(wd[(ky * 3 + kx) * C + c]) * padded(2 * oy + ky, 2 * ox + kx, c);
+          want_d[(std::size_t(oy) * Wd + ox) * C + c] = float(v);
+        }
+    // Tensors: 0 x, 1 pads, 2 padded, 3-4 filter/bias, 5 y.
+    const std::vector<GraphTensor> td = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
+                                         {{1, 3, 3, C}, wd}, {{C}, bd},       {{1, Hd, Wd, C}}};
+    const GraphOp pad{kPad, {0, 1}, {2}};
+    // DepthwiseConv2DOptions: padding VALID, strides 2, depth multiplier 1.
+    const GraphOp depthwise{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 2}, {2, 2}, {3, 1}, {4, 0, true}}};
+    std::size_t dispatches = 0;
+    std::vector<std::vector<float>> got = run(td, {pad, depthwise}, {5}, dispatches);
+    ASSERT_EQ(got[0].size(), want_d.size());
+    for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
+    EXPECT_EQ(dispatches, c4 ? 3u : 1u) << "the depthwise convolution alone (C4: with to_c4 and from_c4)";
+    // The padded image is an output too: the PAD runs, the results are the same.
+    got = run(td, {pad, depthwise}, {5, 2}, dispatches);
+    for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
+    ASSERT_EQ(got[1].size(), std::size_t(Hp) * Wp * C);
+    for (int32_t y = 0; y < Hp; ++y)
+      for (int32_t x_ = 0; x_ < Wp; ++x_)
+        for (int32_t c = 0; c < C; ++c) ASSERT_EQ(got[1][(std::size_t(y) * Wp + x_) * C + c], padded(y, x_, c));
+    EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the PAD and the convolution";
+    // CONV_2D 3x3, stride 1, VALID, C -> D channels.
+    const std::vector<float> wc = test::random_floats(std::size_t(D) * 9 * C, 74), bc = test::random_floats(D, 75);
+    const int32_t Hc = Hp - 2, Wc = Wp - 2;
+    std::vector<float> want_c(std::size_t(Hc) * Wc * D);
+    for (int32_t oy = 0; oy < Hc; ++oy)
+      for (int32_t ox = 0; ox < Wc; ++ox)
+        for (int32_t o = 0; o < D; ++o) {
+          double v = bc[o];
+          for (int32_t ky = 0; ky < 3; ++ky)
+            for (int32_t kx = 0; kx < 3; ++kx)
+              for (int32_t c = 0; c < C; ++c) v += double(wc[((o * 3 + ky) * 3 + kx) * C + c]) * padded(oy + ky, ox + kx, c);
+          want_c[(std::size_t(oy) * Wc + ox) * D + o] = float(v);
+        }
+    const std::vector<GraphTensor> tc = {{{1, H, W, C}}, {{4, 2}, {}, pads}, {{1, Hp, Wp, C}},
+                                         {{D, 3, 3, C}, wc}, {{D}, bc},       {{1, Hc, Wc, D}}};
+    const GraphOp conv{kConv, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 0, true}}};
+    got = run(tc, {pad, conv}, {5}, dispatches);
+    ASSERT_EQ(got[0].size(), want_c.size());
+    for (std::size_t i = 0; i < want_c.size(); ++i) ASSERT_NEAR(got[0][i], want_c[i], 1e-4) << i;
+    EXPECT_EQ(dispatches, c4 ? 3u : 2u) << "im2col and the GEMM (C4: the implicit GEMM), no PAD";
+    // A channel PAD is not folded (the convolution cannot pad channels).
+    const std::vector<int32_t> channel_pads = {0, 0, 0, 0, 0, 0, 0, 3};
+    const std::vector<GraphTensor> tp = {{{1, H, W, C}}, {{4, 2}, {}, channel_pads}, {{1, H, W, C + 3}},
+                                         {{1, 3, 3, C + 3}, test::random_floats(std::size_t(9) * (C + 3), 76)},
+                                         {{C + 3}, test::random_floats(C + 3, 77)}, {{1, H - 2, W - 2, C + 3}}};
+    const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
+    got = run(tp, {pad, depthwise1}, {5}, dispatches);
+    EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the channel PAD and the convolution";
+  }
 }
 
 // Only the operators the requested outputs depend on are recorded: x -> RELU
