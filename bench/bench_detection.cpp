@@ -2,6 +2,7 @@
 // (one call on the golden messi5 input, reported with its MAC count), the
 // whole detect stage on real frames, and the optimiser per person on
 // synthetic keypoints. Models: data/mediapipe (setup fetches them).
+#include <cctype>
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -27,6 +28,7 @@
 namespace {
 
 using namespace vkm;
+namespace fmt = vkm::formats::tflite;
 
 Context& context() {
   static Context ctx;
@@ -94,24 +96,50 @@ int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& ou
                               outputs);
   const std::vector<float> x(net.model().tensor(net.model().inputs[0]).elements(), 0.5f);
   net.run({x});  // pipelines built
-  const auto start = std::chrono::steady_clock::now();
-  net.run({x});
-  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::map<std::string, double> per_op;
-  std::map<std::string, int> count;
+  // The best of several calls, per dispatch (this machine's speed moves
+  // between calls): VKMOCAP_BENCH_CALLS, 5 by default.
+  const char* calls_env = std::getenv("VKMOCAP_BENCH_CALLS");
+  const int calls = std::max(1, calls_env ? std::atoi(calls_env) : 5);
+  double wall_ms = 1e300;
+  std::vector<DispatchTime> best;
+  for (int call = 0; call < calls; ++call) {
+    const auto start = std::chrono::steady_clock::now();
+    net.run({x});
+    wall_ms = std::min(wall_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    const std::vector<DispatchTime> times = net.sequence().dispatch_times();
+    if (best.empty()) best = times;
+    for (std::size_t i = 0; i < times.size() && i < best.size(); ++i) best[i].ms = std::min(best[i].ms, times[i].ms);
+  }
+  std::map<std::string, double> per_op, per_kernel;
+  std::map<std::string, int> count, kernel_count;
   double total = 0;
   const bool each = std::getenv("VKMOCAP_BENCH_EACH") != nullptr;
-  for (const DispatchTime& t : net.sequence().dispatch_times()) {
+  for (const DispatchTime& t : best) {
+    per_kernel[t.kernel] += t.ms, ++kernel_count[t.kernel];
     const std::string op = t.label.substr(0, t.label.find(' '));
     per_op[op] += t.ms, ++count[op], total += t.ms;
-    if (each) std::printf("  %-28s %-26s %7.3f ms\n", t.label.c_str(), t.kernel.c_str(), t.ms);
+    if (each) {
+      // The operator's output shape (NHWC) and, for a convolution, its input's channels.
+      std::string shape;
+      const std::size_t space = t.label.find(' ');
+      if (space != std::string::npos && std::isdigit(static_cast<unsigned char>(t.label[space + 1]))) {
+        const fmt::Operator& op = net.model().operators.at(std::stoul(t.label.substr(space + 1)));
+        const auto dims = [&](int32_t tensor) {
+          std::string d;
+          for (int32_t v : net.model().tensor(tensor).shape) d += (d.empty() ? "" : "x") + std::to_string(v);
+          return d;
+        };
+        if (!op.outputs.empty() && op.outputs[0] >= 0) shape = dims(op.outputs[0]);
+        if (!op.inputs.empty() && op.inputs[0] >= 0) shape = dims(op.inputs[0]) + " -> " + shape;
+      }
+      std::printf("  %-22s %-24s %7.3f ms  %s\n", t.label.c_str(), t.kernel.c_str(), t.ms, shape.c_str());
+    }
   }
-  std::printf("%s on %s: %.1f ms in kernels, %.1f ms a call (%zu dispatches, %.0f MMAC)\n", name.c_str(),
-              ctx.device().info().name.c_str(), total, wall_ms, net.sequence().dispatch_count(), net.macs() / 1e6);
+  std::printf("%s on %s: %.1f ms in kernels, %.1f ms a call (best of %d; %zu dispatches, %.0f MMAC)\n", name.c_str(),
+              ctx.device().info().name.c_str(), total, wall_ms, calls, net.sequence().dispatch_count(), net.macs() / 1e6);
   for (const auto& [op, ms] : per_op) std::printf("  op %-22s %4d dispatches %8.2f ms (%.0f%%)\n", op.c_str(), count[op], ms, 100 * ms / total);
-  for (const KernelTime& k : net.sequence().kernel_times())
-    std::printf("  kernel %-22s %4d dispatches %8.2f ms (%.0f%%)\n", k.kernel.c_str(), k.dispatches, k.total_ms,
-                100 * k.total_ms / total);
+  for (const auto& [kernel, ms] : per_kernel)
+    std::printf("  kernel %-22s %4d dispatches %8.2f ms (%.0f%%)\n", kernel.c_str(), kernel_count[kernel], ms, 100 * ms / total);
   return 0;
 }
 

@@ -31,6 +31,8 @@ void record_eltwise(Context& ctx, Sequence& seq, Op op, const Tensor& a, const T
   seq.dispatch(ctx.kernel(shaders::id::eltwise), {in(a), in(b), result}, push, groups, {kWorkgroup});
 }
 
+Binding texels_of(const Tensor& t) { return texels(t, 4); }
+
 }  // namespace
 
 void record_add(Context& ctx, Sequence& seq, const Tensor& a, const Tensor& b, const Tensor& out, uint32_t n,
@@ -46,6 +48,25 @@ void record_mul(Context& ctx, Sequence& seq, const Tensor& a, const Tensor& b, c
 void record_activation(Context& ctx, Sequence& seq, const Tensor& a, const Tensor& out, uint32_t n,
                        Activation activation) {
   record_eltwise(ctx, seq, kCopy, a, a, out, n, activation);
+}
+
+void record_eltwise_c4(Context& ctx, Sequence& seq, EltwiseOp op, const Tensor& a, const Tensor& b, const Tensor& out,
+                       Chw shape, Activation activation, const Tensor* slopes) {
+  const uint64_t plane = uint64_t(shape.h) * shape.w, texels = uint64_t((shape.c + 3) / 4) * plane;
+  if (texels == 0) return;
+  if (activation == Activation::sigmoid) throw Error("element-wise kernel (C4): sigmoid would make padding channels 0.5");
+  if ((activation == Activation::prelu) != (slopes != nullptr)) throw Error("element-wise kernel (C4): PReLU takes slopes, and only PReLU");
+  if (a.bytes() < texels * 16 || out.bytes() < texels * 16 || (op != EltwiseOp::copy && b.bytes() < texels * 16))
+    throw Error("element-wise kernel (C4): a tensor is smaller than the image");
+  if (slopes && slopes->bytes() < uint64_t((shape.c + 3) / 4) * 16) throw Error("element-wise kernel (C4): too few slopes");
+  if (out.buffer() == a.buffer() || out.buffer() == b.buffer()) throw Error("element-wise kernel (C4): the output aliases an input");
+  // The kernel finds a texel's quad with a float division (shaders/quotient.glsl).
+  if (texels >= (1u << 22)) throw Error("element-wise kernel (C4): more than 2^22 texels");
+  struct Push {
+    uint32_t texels, plane;
+  } push{uint32_t(texels), uint32_t(plane)};
+  seq.dispatch(ctx.kernel(shaders::id::eltwise_c4), {texels_of(a), texels_of(b), vkm::out(out), texels_of(slopes ? *slopes : a)},
+               push, spread_groups(ctx.device().info(), texels, kWorkgroup), {uint32_t(op), uint32_t(activation)});
 }
 
 }  // namespace vkm

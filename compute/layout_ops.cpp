@@ -34,6 +34,12 @@ LayoutPush push_for(Chw in, Chw out) {
   return p;
 }
 
+// TFLite's input pixels per output pixel.
+float resize_scale(uint32_t in_size, uint32_t out_size, bool align_corners) {
+  if (align_corners && out_size > 1) return float(in_size - 1) / float(out_size - 1);
+  return float(in_size) / float(out_size);
+}
+
 }  // namespace
 
 void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, Chw os, uint32_t c0,
@@ -60,11 +66,7 @@ void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw i
   const Chw os{is.c, oh, ow};
   need(in, is.size(), "resize_bilinear"), need(out, os.size(), "resize_bilinear");
   LayoutPush p = push_for(is, os);
-  auto scale = [&](uint32_t in_size, uint32_t out_size) {
-    if (align_corners && out_size > 1) return float(in_size - 1) / float(out_size - 1);
-    return float(in_size) / float(out_size);
-  };
-  p.scale_y = scale(is.h, oh), p.scale_x = scale(is.w, ow);
+  p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
   seq.dispatch(ctx.kernel(shaders::id::resize_bilinear), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
 }
@@ -124,6 +126,64 @@ void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Te
   } p{uint32_t(s.size()), s.h * s.w};
   seq.dispatch(ctx.kernel(shaders::id::prelu), {vkm::in(in), vkm::in(alpha), vkm::out(out)}, p, grid(ctx, s.size()),
                {per_channel ? 1u : 0u});
+}
+
+// --- Channel quads ---------------------------------------------------------------------------
+
+namespace {
+
+uint32_t quads(uint32_t c) { return (c + 3) / 4; }
+std::size_t quad_floats(Chw s) { return std::size_t(quads(s.c)) * 4 * s.h * s.w; }
+// The C4 kernels split a texel index with float divisions (shaders/quotient.glsl).
+void fits_quotient(std::size_t texels, const char* what) {
+  if (texels >= (std::size_t(1) << 22)) throw Error(std::string(what) + ": more than 2^22 texels");
+}
+
+}  // namespace
+
+void record_pad_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, Chw os, uint32_t c0,
+                   uint32_t y0, uint32_t x0) {
+  if (c0 + is.c > os.c || y0 + is.h > os.h || x0 + is.w > os.w) throw Error("pad (C4): input does not fit the output");
+  if (c0 % 4) throw Error("pad (C4): the channel padding before must be whole quads");
+  need(in, quad_floats(is), "pad (C4)"), need(out, quad_floats(os), "pad (C4)");
+  fits_quotient(quad_floats(os) / 4, "pad (C4)");
+  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  p.c0 = int32_t(c0 / 4), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
+  seq.dispatch(ctx.kernel(shaders::id::pad_c4), {texels(in, 4), vkm::out(out)}, p, grid(ctx, quad_floats(os) / 4));
+}
+
+void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
+  if (b == 0 || is.c % (b * b)) throw Error("depth_to_space (C4): channels not divisible by block^2");
+  const Chw os{is.c / (b * b), is.h * b, is.w * b};
+  if (os.c % 4) throw Error("depth_to_space (C4): output channels must be whole quads");
+  need(in, quad_floats(is), "depth_to_space (C4)"), need(out, quad_floats(os), "depth_to_space (C4)");
+  fits_quotient(quad_floats(os) / 4, "depth_to_space (C4)");
+  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  p.block = b;
+  seq.dispatch(ctx.kernel(shaders::id::depth_to_space_c4), {texels(in, 4), vkm::out(out)}, p,
+               grid(ctx, quad_floats(os) / 4));
+}
+
+void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
+                               uint32_t ow, bool align_corners, bool half_pixel) {
+  if (oh == 0 || ow == 0) throw Error("resize_bilinear (C4): empty output");
+  const Chw os{is.c, oh, ow};
+  need(in, quad_floats(is), "resize_bilinear (C4)"), need(out, quad_floats(os), "resize_bilinear (C4)");
+  fits_quotient(quad_floats(os) / 4, "resize_bilinear (C4)");
+  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
+  p.half_pixel = half_pixel ? 1 : 0;
+  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear_c4), {texels(in, 4), vkm::out(out)}, p,
+               grid(ctx, quad_floats(os) / 4));
+}
+
+void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
+  need(in, quad_floats(s), "c4_to_hwc"), need(out, s.size(), "c4_to_hwc");
+  fits_quotient(quad_floats(s) / 4, "c4_to_hwc");
+  struct {
+    uint32_t c, columns;
+  } p{s.c, s.h * s.w};
+  seq.dispatch(ctx.kernel(shaders::id::c4_to_hwc), {texels(in, 4), vkm::out(out)}, p, grid(ctx, quad_floats(s) / 4));
 }
 
 }  // namespace vkm

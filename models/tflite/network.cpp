@@ -208,6 +208,14 @@ const Tensor& Network::define_quads(int32_t t) {
 }
 
 const Tensor& Network::nhwc(int32_t t, std::vector<const Tensor*>& temporaries) {
+  if (t >= 0 && !values_[std::size_t(t)] && quads_[std::size_t(t)]) {
+    // Only on channel quads: straight to TFLite's order.
+    const TensorInfo& info = model_.tensor(t);
+    const Tensor& out = pool_.acquire(std::max<std::size_t>(info.elements(), 1));
+    record_c4_to_hwc(ctx_, seq_, *quads_[std::size_t(t)], chw_of(info), out);
+    temporaries.push_back(&out);
+    return out;
+  }
   const Tensor& v = value(t);
   const TensorInfo& info = model_.tensor(t);
   if (layouts_agree(info)) return v;

@@ -1,5 +1,7 @@
 // CONV_2D, DEPTHWISE_CONV_2D and FULLY_CONNECTED: the engine's convolution
 // (with the fused ADD / PRELU epilogues) and GEMM.
+#include <cstdlib>
+
 #include "compute/context.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/conv_depthwise_c4.hpp"
@@ -64,7 +66,9 @@ void op_convolution(OperatorRecorder& r) {
   const bool c4_depthwise = depthwise && cout == is.c && kw <= 9 && s.sw <= 4 && s.dw <= 4;
   if (r.may_define_quads(output) && (depthwise ? c4_depthwise : cout % 4 == 0)) {
     if (depthwise) {
-      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes));
+      const char* run_env = std::getenv("VKMOCAP_DW_RUN");
+      const uint32_t run = run_env ? uint32_t(std::atoi(run_env)) : 4u;
+      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes, run));
       const Tensor& x = r.quads(input);
       conv.record(r.seq, x, r.define_quads(output), is.h, is.w);
     } else {

@@ -1,4 +1,6 @@
 // ADD, MUL, RELU, RELU6, LOGISTIC and PRELU: element-wise kernels.
+#include <algorithm>
+
 #include "compute/elementwise.hpp"
 #include "models/tflite/layout.hpp"
 #include "models/tflite/operator.hpp"
@@ -23,6 +25,14 @@ void op_add_mul(OperatorRecorder& r) {
     return r.value(op.inputs[i]);
   };
   if (is_scalar(a) && is_scalar(b)) r.unsupported("an operation on two constants");
+  // Two images of the output's shape, one of them on channel quads: add or multiply the quads.
+  const bool images = !is_scalar(a) && !is_scalar(b) && is_chw(a) && a.shape == r.out_info().shape && b.shape == a.shape;
+  if (images && (r.has_quads(op.inputs[0]) || r.has_quads(op.inputs[1])) && r.may_define_quads(op.outputs[0])) {
+    const Tensor &qa = r.quads(op.inputs[0]), &qb = r.quads(op.inputs[1]);
+    record_eltwise_c4(r.ctx, r.seq, op.code == OpCode::add ? EltwiseOp::add : EltwiseOp::mul, qa, qb,
+                      r.define_quads(op.outputs[0]), chw_of(a), r.fused(o.activation));
+    return;
+  }
   const Tensor &ta = operand(0, a), &tb = operand(1, b);
   const Tensor& y = r.define(op.outputs[0]);
   const Activation act = r.fused(o.activation);
@@ -35,6 +45,11 @@ void op_activation(OperatorRecorder& r) {
   const Activation act = op.code == OpCode::relu    ? Activation::relu
                          : op.code == OpCode::relu6 ? Activation::relu6
                                                     : Activation::sigmoid;
+  if (act != Activation::sigmoid && is_chw(r.in_info(0)) && r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_eltwise_c4(r.ctx, r.seq, EltwiseOp::copy, x, x, r.define_quads(op.outputs[0]), chw_of(r.in_info(0)), act);
+    return;
+  }
   const Tensor& x = r.value(op.inputs[0]);
   record_activation(r.ctx, r.seq, x, r.define(op.outputs[0]), uint32_t(r.out_info().elements()), act);
 }
@@ -47,6 +62,14 @@ void op_prelu(OperatorRecorder& r) {
   const Chw s = chw_of(x_info);
   const bool per_channel = alpha.size() == s.c;  // else one slope per element
   if (!per_channel && alpha.size() != s.size()) r.unsupported("alpha shape does not broadcast to the input");
+  if (per_channel && r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    std::vector<float> slopes((s.c + 3) / 4 * 4, 0.f);
+    std::copy(alpha.begin(), alpha.end(), slopes.begin());
+    const Tensor& slopes_t = r.constant(std::move(slopes));
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_eltwise_c4(r.ctx, r.seq, EltwiseOp::copy, x, x, r.define_quads(op.outputs[0]), s, Activation::prelu, &slopes_t);
+    return;
+  }
   const Tensor& alpha_t = r.constant(per_channel ? alpha : hwc_to_chw(alpha, s));
   const Tensor& x = r.value(op.inputs[0]);
   record_prelu(r.ctx, r.seq, x, s, alpha_t, per_channel, r.define(op.outputs[0]));

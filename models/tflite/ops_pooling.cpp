@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "compute/conv2d.hpp"
+#include "compute/conv2d_c4.hpp"
 #include "models/tflite/layout.hpp"
 #include "models/tflite/operator.hpp"
 
@@ -21,6 +22,12 @@ void op_pool(OperatorRecorder& r) {
   Pool2dShape s{uint32_t(o.filter_h), uint32_t(o.filter_w), uint32_t(o.stride_h), uint32_t(o.stride_w),
                 py.before, px.before, op.code == OpCode::max_pool_2d ? PoolMode::max : PoolMode::average_valid};
   s.pb = int32_t(py.after), s.pr = int32_t(px.after);
+  // On channel quads where the input is (padding channels: max and mean of zeros).
+  if (r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_pool2d_c4(r.ctx, r.seq, x, r.define_quads(op.outputs[0]), (is.c + 3) / 4 * 4, 1, is.h, is.w, s);
+    return;
+  }
   const Tensor& x = r.value(op.inputs[0]);
   record_pool2d(r.ctx, r.seq, x, r.define(op.outputs[0]), is.c, 1, is.h, is.w, s);
 }

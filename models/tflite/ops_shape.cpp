@@ -21,6 +21,12 @@ void op_pad(OperatorRecorder& r) {
   if (int32_t(is.h) + pads[2] + pads[3] != int32_t(os.h) || int32_t(is.w) + pads[4] + pads[5] != int32_t(os.w) ||
       int32_t(is.c) + pads[6] + pads[7] != int32_t(os.c))
     r.unsupported("padding does not match the output shape");
+  if (pads[6] % 4 == 0 && r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_pad_c4(r.ctx, r.seq, x, is, r.define_quads(op.outputs[0]), os, uint32_t(pads[6]), uint32_t(pads[2]),
+                  uint32_t(pads[4]));
+    return;
+  }
   const Tensor& x = r.value(op.inputs[0]);
   record_pad(r.ctx, r.seq, x, is, r.define(op.outputs[0]), os, uint32_t(pads[6]), uint32_t(pads[2]), uint32_t(pads[4]));
 }
@@ -32,6 +38,12 @@ void op_resize_bilinear(OperatorRecorder& r) {
   const std::vector<int32_t>& size = r.constant_ints(1);
   if (size.size() != 2 || size[0] != int32_t(os.h) || size[1] != int32_t(os.w) || os.c != is.c)
     r.unsupported("size does not match the output shape");
+  if (r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_resize_bilinear_c4(r.ctx, r.seq, x, is, r.define_quads(op.outputs[0]), os.h, os.w, o.align_corners,
+                              o.half_pixel_centers);
+    return;
+  }
   const Tensor& x = r.value(op.inputs[0]);
   record_resize_bilinear(r.ctx, r.seq, x, is, r.define(op.outputs[0]), os.h, os.w, o.align_corners, o.half_pixel_centers);
 }
@@ -43,6 +55,11 @@ void op_depth_to_space(OperatorRecorder& r) {
   const uint32_t b = uint32_t(o.block_size);
   if (b == 0 || os.c * b * b != is.c || os.h != is.h * b || os.w != is.w * b)
     r.unsupported("block size does not match the shapes");
+  if (os.c % 4 == 0 && r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
+    const Tensor& x = r.quads(op.inputs[0]);
+    record_depth_to_space_c4(r.ctx, r.seq, x, is, r.define_quads(op.outputs[0]), b);
+    return;
+  }
   const Tensor& x = r.value(op.inputs[0]);
   record_depth_to_space(r.ctx, r.seq, x, is, r.define(op.outputs[0]), b);
 }
@@ -71,12 +88,36 @@ void op_concatenation(OperatorRecorder& r) {
   uint32_t outer = 1, inner = 1;
   for (std::size_t d = 0; d < position; ++d) outer *= uint32_t(r.out_info().shape[std::size_t(physical[d])]);
   for (std::size_t d = position + 1; d < rank; ++d) inner *= uint32_t(r.out_info().shape[std::size_t(physical[d])]);
+  if (o.activation != formats::tflite::Fused::none) r.unsupported("fused activation on concatenation is not supported");
+  // Images along their channels, each input whole quads and one of them on
+  // quads: each input's C4 value is a block of the output's.
+  if (is_chw(r.out_info()) && axis == 3 && r.may_define_quads(op.outputs[0])) {
+    bool quads = false, whole = true;
+    for (std::size_t i = 0; i < op.inputs.size(); ++i) {
+      whole = whole && is_chw(r.in_info(i)) && r.in_info(i).shape[3] % 4 == 0;
+      quads = quads || r.has_quads(op.inputs[i]);
+    }
+    if (whole && quads) {
+      const Chw os = chw_of(r.out_info());
+      const uint32_t pixel_floats = 4 * os.h * os.w;  // one quad of channels
+      std::vector<const Tensor*> parts;
+      for (std::size_t i = 0; i < op.inputs.size(); ++i) parts.push_back(&r.quads(op.inputs[i]));
+      const Tensor& y = r.define_quads(op.outputs[0]);
+      uint32_t offset = 0;
+      for (std::size_t i = 0; i < parts.size(); ++i) {
+        const uint32_t floats = uint32_t(r.in_info(i).shape[3] / 4) * pixel_floats;
+        r.seq.copy(*parts[i], y, std::size_t(floats) * 4, 0, std::size_t(offset) * 4);
+        offset += floats;
+      }
+      if (offset != os.c / 4 * pixel_floats) r.unsupported("input sizes do not add up to the output");
+      return;
+    }
+  }
   std::vector<const Tensor*> parts;
   for (std::size_t i = 0; i < op.inputs.size(); ++i) {
     if (r.in_info(i).shape.size() != rank) r.unsupported("inputs of different ranks");
     parts.push_back(&r.value(op.inputs[i]));
   }
-  if (o.activation != formats::tflite::Fused::none) r.unsupported("fused activation on concatenation is not supported");
   const Tensor& y = r.define(op.outputs[0]);
   uint32_t offset = 0;
   const uint32_t axis_out = uint32_t(r.out_info().shape[std::size_t(axis)]);
