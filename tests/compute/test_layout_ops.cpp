@@ -3,9 +3,13 @@
 // references on random inputs of awkward sizes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 
+#include "compute/conv2d_c4.hpp"
 #include "compute/elementwise.hpp"
+#include "compute/error.hpp"
 #include "compute/layout_ops.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
@@ -141,6 +145,131 @@ TEST_F(LayoutOpsTest, SigmoidActivation) {
     record_activation(ctx(), q, tx, o, uint32_t(x.size()), Activation::sigmoid);
   }, x.size());
   for (std::size_t i = 0; i < x.size(); ++i) ASSERT_NEAR(y[i], 1.0 / (1.0 + std::exp(-double(x[i]))), 1e-6);
+}
+
+// --- The same moves on channel quads (C4) -------------------------------------------------------
+// Each C4 kernel gets its input through to_c4 and gives its output back
+// through from_c4, against the plain kernels' CPU references above, on
+// channel counts with a partial quad; the output's padding channels must be
+// zeros (the C4 operators rely on it).
+
+class LayoutOpsC4Test : public LayoutOpsTest {
+ protected:
+  // record(seq, x4, y4) on x (plain, shape is) -> the output (plain, shape os).
+  std::vector<float> via_c4(const std::vector<float>& x, Chw is, Chw os,
+                            const std::function<void(Sequence&, const Tensor&, const Tensor&)>& record) {
+    const std::size_t in_quads = (is.c + 3) / 4, out_quads = (os.c + 3) / 4;
+    Tensor tx = Tensor::from<float>(ctx(), x);
+    Tensor x4 = Tensor::of<float>(ctx(), in_quads * 4 * is.h * is.w), y4 = Tensor::of<float>(ctx(), out_quads * 4 * os.h * os.w);
+    Tensor y = Tensor::of<float>(ctx(), os.size());
+    Sequence seq(ctx());
+    seq.fill(y4, 0x7fc00000u);  // NaN: every output texel must be written
+    record_to_c4(ctx(), seq, tx, x4, is.c, is.h * is.w);
+    record(seq, x4, y4);
+    record_from_c4(ctx(), seq, y4, y, os.c, os.h * os.w);
+    seq.submit();
+    const std::vector<float> quads = y4.download<float>();
+    for (std::size_t q = 0; q < out_quads; ++q)
+      for (std::size_t pixel = 0; pixel < std::size_t(os.h) * os.w; ++pixel)
+        for (std::size_t k = 0; k < 4; ++k)
+          if (4 * q + k >= os.c) EXPECT_EQ(quads[(q * os.h * os.w + pixel) * 4 + k], 0.f) << "padding channel " << 4 * q + k;
+    return y.download<float>();
+  }
+};
+
+TEST_F(LayoutOpsC4Test, PadPlacesTheInputAndZeroesTheRest) {
+  const Chw is{6, 5, 7}, os{13, 8, 9};
+  std::vector<float> x = test::random_floats(is.size(), 21);
+  auto y = via_c4(x, is, os, [&](Sequence& s, const Tensor& x4, const Tensor& y4) { record_pad_c4(ctx(), s, x4, is, y4, os, 4, 1, 2); });
+  for (uint32_t c = 0; c < os.c; ++c)
+    for (uint32_t j = 0; j < os.h; ++j)
+      for (uint32_t i = 0; i < os.w; ++i) {
+        const int ci = int(c) - 4, ji = int(j) - 1, ii = int(i) - 2;
+        const bool inside = ci >= 0 && ci < int(is.c) && ji >= 0 && ji < int(is.h) && ii >= 0 && ii < int(is.w);
+        ASSERT_EQ(y[(std::size_t(c) * os.h + j) * os.w + i], inside ? x[(std::size_t(ci) * is.h + ji) * is.w + ii] : 0.f);
+      }
+  Tensor t = Tensor::of<float>(ctx(), 4096);
+  Sequence seq(ctx());
+  EXPECT_THROW(record_pad_c4(ctx(), seq, t, is, t, os, 2, 1, 2), Error) << "channel padding before of 2";
+  EXPECT_THROW(record_pad_c4(ctx(), seq, t, is, t, {13, 5, 9}, 4, 1, 2), Error) << "does not fit";
+}
+
+TEST_F(LayoutOpsC4Test, DepthToSpaceFollowsTfliteNhwcOrder) {
+  const uint32_t b = 2;
+  const Chw is{32, 3, 5}, os{8, 6, 10};
+  std::vector<float> x = test::random_floats(is.size(), 22);
+  auto y = via_c4(x, is, os, [&](Sequence& s, const Tensor& x4, const Tensor& y4) { record_depth_to_space_c4(ctx(), s, x4, is, y4, b); });
+  for (uint32_t c = 0; c < os.c; ++c)
+    for (uint32_t j = 0; j < os.h; ++j)
+      for (uint32_t i = 0; i < os.w; ++i) {
+        const uint32_t cin = ((j % b) * b + i % b) * os.c + c;
+        ASSERT_EQ(y[(std::size_t(c) * os.h + j) * os.w + i], x[(std::size_t(cin) * is.h + j / b) * is.w + i / b]);
+      }
+  Tensor t = Tensor::of<float>(ctx(), 4096);
+  Sequence seq(ctx());
+  EXPECT_THROW(record_depth_to_space_c4(ctx(), seq, t, {12, 3, 5}, t, 2), Error) << "3 output channels";
+}
+
+TEST_F(LayoutOpsC4Test, ResizeBilinearMatchesTflite) {
+  const Chw is{6, 7, 6};
+  std::vector<float> x = test::random_floats(is.size(), 23);
+  struct Case { uint32_t oh, ow; bool align, half; };
+  for (Case k : {Case{14, 12, false, true}, Case{13, 17, false, true}, Case{14, 12, false, false}, Case{11, 9, true, false},
+                 Case{4, 3, false, true}}) {
+    const Chw os{is.c, k.oh, k.ow};
+    auto y = via_c4(x, is, os, [&](Sequence& s, const Tensor& x4, const Tensor& y4) {
+      record_resize_bilinear_c4(ctx(), s, x4, is, y4, k.oh, k.ow, k.align, k.half);
+    });
+    const float sy = k.align ? float(is.h - 1) / float(k.oh - 1) : float(is.h) / float(k.oh);
+    const float sx = k.align ? float(is.w - 1) / float(k.ow - 1) : float(is.w) / float(k.ow);
+    for (uint32_t c = 0; c < is.c; ++c)
+      for (uint32_t j = 0; j < k.oh; ++j)
+        for (uint32_t i = 0; i < k.ow; ++i)
+          ASSERT_NEAR(y[(std::size_t(c) * k.oh + j) * k.ow + i], resize_reference(x, is, c, j, i, sy, sx, k.half), 1e-5f)
+              << k.oh << "x" << k.ow;
+  }
+}
+
+TEST_F(LayoutOpsC4Test, QuadsGoStraightToTfliteOrder) {
+  for (const Chw s : {Chw{7, 5, 3}, Chw{8, 2, 9}, Chw{1, 4, 4}}) {
+    std::vector<float> x = test::random_floats(s.size(), 24);
+    Tensor tx = Tensor::from<float>(ctx(), x), x4 = Tensor::of<float>(ctx(), std::size_t((s.c + 3) / 4) * 4 * s.h * s.w);
+    auto hwc = run([&](Sequence& q, const Tensor& o) {
+      record_to_c4(ctx(), q, tx, x4, s.c, s.h * s.w);
+      record_c4_to_hwc(ctx(), q, x4, s, o);
+    }, s.size());
+    for (uint32_t c = 0; c < s.c; ++c)
+      for (uint32_t p = 0; p < s.h * s.w; ++p) ASSERT_EQ(hwc[std::size_t(p) * s.c + c], x[std::size_t(c) * s.h * s.w + p]);
+  }
+}
+
+TEST_F(LayoutOpsC4Test, ElementwiseOnQuadsKeepsThePaddingZero) {
+  const Chw s{6, 5, 3};
+  std::vector<float> a = test::random_floats(s.size(), 25), b = test::random_floats(s.size(), 26);
+  std::vector<float> slopes = test::random_floats(8, 27);
+  slopes[6] = slopes[7] = 0.f;
+  Tensor tb = Tensor::from<float>(ctx(), b), b4 = Tensor::of<float>(ctx(), 8 * s.h * s.w);
+  Tensor tslopes = Tensor::from<float>(ctx(), slopes);
+  struct Case { EltwiseOp op; Activation act; };
+  for (Case k : {Case{EltwiseOp::add, Activation::none}, Case{EltwiseOp::add, Activation::relu6}, Case{EltwiseOp::mul, Activation::relu},
+                 Case{EltwiseOp::copy, Activation::prelu}, Case{EltwiseOp::copy, Activation::relu}}) {
+    auto y = via_c4(a, s, s, [&](Sequence& q, const Tensor& a4, const Tensor& y4) {
+      record_to_c4(ctx(), q, tb, b4, s.c, s.h * s.w);
+      record_eltwise_c4(ctx(), q, k.op, a4, b4, y4, s, k.act, k.act == Activation::prelu ? &tslopes : nullptr);
+    });
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      float v = k.op == EltwiseOp::add ? a[i] + b[i] : k.op == EltwiseOp::mul ? a[i] * b[i] : a[i];
+      if (k.act == Activation::relu) v = std::max(v, 0.f);
+      if (k.act == Activation::relu6) v = std::clamp(v, 0.f, 6.f);
+      if (k.act == Activation::prelu && v < 0) v *= slopes[i / (s.h * s.w)];
+      ASSERT_EQ(y[i], v) << i << " op " << int(k.op) << " activation " << int(k.act);
+    }
+  }
+  Tensor t = Tensor::of<float>(ctx(), 4096);
+  Sequence seq(ctx());
+  EXPECT_THROW(record_eltwise_c4(ctx(), seq, EltwiseOp::copy, t, t, tb, s, Activation::sigmoid), Error) << "sigmoid";
+  EXPECT_THROW(record_eltwise_c4(ctx(), seq, EltwiseOp::copy, t, t, tb, s, Activation::prelu), Error) << "no slopes";
+  EXPECT_THROW(record_eltwise_c4(ctx(), seq, EltwiseOp::add, t, t, t, s, Activation::none), Error) << "aliased output";
 }
 
 }  // namespace
