@@ -131,6 +131,9 @@ int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& ou
         };
         if (!op.outputs.empty() && op.outputs[0] >= 0) shape = dims(op.outputs[0]);
         if (!op.inputs.empty() && op.inputs[0] >= 0) shape = dims(op.inputs[0]) + " -> " + shape;
+        if (op.inputs.size() > 1 && op.inputs[1] >= 0 && net.model().tensor(op.inputs[1]).constant)
+          shape += "  filter " + dims(op.inputs[1]);
+        if (op.options.activation != fmt::Fused::none) shape += "  act " + std::to_string(int(op.options.activation));
       }
       std::printf("  %-22s %-24s %7.3f ms  %s\n", t.label.c_str(), t.kernel.c_str(), t.ms, shape.c_str());
     }

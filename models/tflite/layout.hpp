@@ -21,6 +21,8 @@ inline bool layouts_agree(const formats::tflite::TensorInfo& t) {
 
 std::vector<float> hwc_to_chw(const std::vector<float>& v, Chw s);
 std::vector<float> chw_to_hwc(const std::vector<float>& v, Chw s);
+// NHWC -> channel quads [ceil(C/4)][H][W][4], zeros past the last channel.
+std::vector<float> hwc_to_c4(const std::vector<float>& v, Chw s);
 
 // TFLite's SAME / VALID padding of one dimension: (before, after) and the output size.
 struct Padding1d {

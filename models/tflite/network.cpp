@@ -78,9 +78,12 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
   for (int32_t t : model_.inputs) {
     const TensorInfo& info = model_.tensor(t);
     if (info.type != fmt::TensorType::float32) throw formats::FormatError(model_.path + ": input '" + info.name + "' is not float32");
-    owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(info.elements(), 1) * 4));
-    values_[std::size_t(t)] = owned_.back().get();
+    // An image goes up in channel quads where the graph runs on them (run() converts on the host).
+    const bool quads = layout_ == Layout::c4 && is_chw(info);
+    owned_.push_back(std::make_unique<Tensor>(ctx_, (quads ? quad_floats(chw_of(info)) : std::max<std::size_t>(info.elements(), 1)) * 4));
+    (quads ? quads_ : values_)[std::size_t(t)] = owned_.back().get();
     inputs_.push_back(owned_.back().get());
+    input_quads_.push_back(quads);
   }
   find_fusions();
   record();
@@ -181,11 +184,7 @@ const Tensor& Network::quads(int32_t t) {
   const Chw s = chw_of(info);
   if (info.constant && !values_[std::size_t(t)]) {
     if (info.values.empty()) throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is not a float tensor");
-    // NHWC -> C4 on the host, zeros past the last channel.
-    std::vector<float> q(quad_floats(s), 0.f);
-    for (uint32_t p = 0; p < s.h * s.w; ++p)
-      for (uint32_t c = 0; c < s.c; ++c) q[(std::size_t(c / 4) * s.h * s.w + p) * 4 + c % 4] = info.values[std::size_t(p) * s.c + c];
-    quads_[std::size_t(t)] = &constant(std::move(q));
+    quads_[std::size_t(t)] = &constant(hwc_to_c4(info.values, s));
     return *quads_[std::size_t(t)];
   }
   const Tensor& plain = value(t);  // (the graph's inputs, and what plain operators computed)
@@ -301,15 +300,17 @@ void Network::record() {
     if (needed_[k] && !fused_away_[k]) record_op(k);
     release_after(k);
   }
-  // Graph outputs computed in C4 go to their own plain tensors at the end.
+  // Graph outputs computed in C4 go to their own tensors at the end, in
+  // TFLite's order already.
   seq_.set_label("outputs");
+  output_nhwc_.assign(model_.outputs.size(), false);
   for (std::size_t i = 0; i < model_.outputs.size(); ++i) {
     const int32_t t = model_.outputs[i];
     if (!outputs_wanted_[i] || values_[std::size_t(t)] || !quads_[std::size_t(t)]) continue;
-    const Chw s = chw_of(model_.tensor(t));
     owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(model_.tensor(t).elements(), 1) * 4));
-    record_from_c4(ctx_, seq_, *quads_[std::size_t(t)], *owned_.back(), s.c, s.h * s.w);
+    record_c4_to_hwc(ctx_, seq_, *quads_[std::size_t(t)], chw_of(model_.tensor(t)), *owned_.back());
     values_[std::size_t(t)] = owned_.back().get();
+    output_nhwc_[i] = true;
   }
   seq_.set_label("");
 }
@@ -424,7 +425,9 @@ std::vector<std::vector<float>> Network::run(const std::vector<std::vector<float
     if (inputs[i].size() != info.elements())
       throw Error(model_.path + ": input '" + info.name + "' needs " + std::to_string(info.elements()) + " values, got " +
                   std::to_string(inputs[i].size()));
-    const std::vector<float> data = is_chw(info) ? hwc_to_chw(inputs[i], chw_of(info)) : inputs[i];
+    const std::vector<float> data = input_quads_[i] ? hwc_to_c4(inputs[i], chw_of(info))
+                                    : is_chw(info)   ? hwc_to_chw(inputs[i], chw_of(info))
+                                                     : inputs[i];
     inputs_[i]->upload<float>(data);
   }
   seq_.submit();
@@ -437,7 +440,7 @@ std::vector<std::vector<float>> Network::run(const std::vector<std::vector<float
     const TensorInfo& info = model_.tensor(model_.outputs[i]);
     std::vector<float> v(info.elements());
     outputs_[i]->read(v.data(), v.size() * 4);
-    outputs.push_back(is_chw(info) ? chw_to_hwc(v, chw_of(info)) : v);
+    outputs.push_back(is_chw(info) && !output_nhwc_[i] ? chw_to_hwc(v, chw_of(info)) : v);
   }
   return outputs;
 }

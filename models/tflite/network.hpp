@@ -99,6 +99,8 @@ class Network {
   std::vector<std::unique_ptr<Conv2dC4>> convs_c4_;
   std::vector<std::unique_ptr<DepthwiseConvC4>> depthwise_c4_;
   std::vector<Tensor*> inputs_;
+  std::vector<bool> input_quads_;   // per graph input: its tensor holds channel quads
+  std::vector<bool> output_nhwc_;   // per graph output: its tensor holds TFLite's order
   std::vector<const Tensor*> outputs_;
   double macs_ = 0;
 };

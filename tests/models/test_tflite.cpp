@@ -611,8 +611,8 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
     want = prelu_ref(want);
     ASSERT_EQ(got.size(), want.size());
     for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-    // (C4: and the input's to_c4, the output's from_c4)
-    EXPECT_EQ(fused_dispatches, c4 ? 4u : 2u) << "conv A, and conv B with the ADD and the PRELU";
+    // (C4: and the output's conversion to NHWC; the input goes up in quads)
+    EXPECT_EQ(fused_dispatches, c4 ? 3u : 2u) << "conv A, and conv B with the ADD and the PRELU";
     // c = b + d with d = conv C(a) recorded after B: C takes the ADD (b is ready by then).
     t.push_back({{D, 1, 1, D}, wc});  // 10
     t.push_back({{D}, bc});           // 11
@@ -624,14 +624,14 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
     for (std::size_t i = 0; i < want.size(); ++i) want[i] = bconv[i] + d[i];
     want = prelu_ref(want);
     for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-    EXPECT_EQ(later_dispatches, c4 ? 5u : 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
+    EXPECT_EQ(later_dispatches, c4 ? 4u : 3u) << "conv A, conv B, and conv C with the ADD and the PRELU";
     // c = b + b: B's output has two readers, so the ADD and the PRELU run on their own.
     std::vector<GraphOp> plain_ops = {conv({0, 1, 2}, 3), conv({3, 4, 5}, 6), add(6, 6, 7), prelu};
     got = run(t, plain_ops, 9, plain_dispatches);
     for (std::size_t i = 0; i < want.size(); ++i) want[i] = 2 * bconv[i];
     want = prelu_ref(want);
     for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-5) << i;
-    EXPECT_EQ(plain_dispatches, c4 ? 6u : 4u) << "nothing fused";
+    EXPECT_EQ(plain_dispatches, c4 ? 5u : 4u) << "nothing fused";
   }
 }
 
@@ -683,7 +683,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
     std::vector<std::vector<float>> got = run(td, {pad, depthwise}, {5}, dispatches);
     ASSERT_EQ(got[0].size(), want_d.size());
     for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
-    EXPECT_EQ(dispatches, c4 ? 3u : 1u) << "the depthwise convolution alone (C4: with to_c4 and from_c4)";
+    EXPECT_EQ(dispatches, c4 ? 2u : 1u) << "the depthwise convolution alone (C4: and the output's conversion)";
     // The padded image is an output too: the PAD runs, the results are the same.
     got = run(td, {pad, depthwise}, {5, 2}, dispatches);
     for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(got[0][i], want_d[i], 1e-5) << i;
@@ -711,7 +711,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
     got = run(tc, {pad, conv}, {5}, dispatches);
     ASSERT_EQ(got[0].size(), want_c.size());
     for (std::size_t i = 0; i < want_c.size(); ++i) ASSERT_NEAR(got[0][i], want_c[i], 1e-4) << i;
-    EXPECT_EQ(dispatches, c4 ? 3u : 2u) << "im2col and the GEMM (C4: the implicit GEMM), no PAD";
+    EXPECT_EQ(dispatches, 2u) << "im2col and the GEMM (C4: the implicit GEMM and the conversion), no PAD";
     // A channel PAD is not folded (the convolution cannot pad channels).
     const std::vector<int32_t> channel_pads = {0, 0, 0, 0, 0, 0, 0, 3};
     const std::vector<GraphTensor> tp = {{{1, H, W, C}}, {{4, 2}, {}, channel_pads}, {{1, H, W, C + 3}},
@@ -719,7 +719,7 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
                                          {{C + 3}, test::random_floats(C + 3, 77)}, {{1, H - 2, W - 2, C + 3}}};
     const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
     got = run(tp, {pad, depthwise1}, {5}, dispatches);
-    EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the channel PAD and the convolution";
+    EXPECT_EQ(dispatches, c4 ? 3u : 2u) << "the channel PAD and the convolution";
   }
 }
 
@@ -732,11 +732,14 @@ TEST_F(TfliteEngine, OnlyTheRequestedOutputsAreComputed) {
   const std::string bytes = graph_model(t, ops, {0}, {1, 3});
   const std::vector<float> x = test::random_floats(24, 81);
   Gemm gemm(ctx());
-  tflite::Network all(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"));
+  // Counted in the plain layout, where each of these operators is one
+  // dispatch (in C4 the conversions between layouts add to the counts).
+  const tflite::Network::Layout plain = tflite::Network::Layout::plain;
+  tflite::Network all(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {}, plain);
   const std::vector<std::vector<float>> both = all.run({x});
   ASSERT_EQ(both.size(), 2u);
   EXPECT_EQ(all.sequence().dispatch_count(), 3u);
-  tflite::Network second(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {1});
+  tflite::Network second(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {1}, plain);
   const std::vector<std::vector<float>> got = second.run({x});
   ASSERT_EQ(got.size(), 2u);
   EXPECT_TRUE(got[0].empty());
@@ -747,7 +750,7 @@ TEST_F(TfliteEngine, OnlyTheRequestedOutputsAreComputed) {
     EXPECT_EQ(got[1][i], both[1][i]);
   }
   EXPECT_EQ(second.sequence().dispatch_count(), 2u) << "LOGISTIC and its RELU";
-  tflite::Network first(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {0});
+  tflite::Network first(ctx(), gemm, formats::tflite::parse_tflite(bytes, "two_outputs.tflite"), {0}, plain);
   EXPECT_EQ(first.sequence().dispatch_count(), 1u);
   EXPECT_TRUE(first.run({x})[1].empty());
   try {
