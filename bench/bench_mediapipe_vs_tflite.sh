@@ -34,7 +34,11 @@ printf "%-28s %12s %12s %8s\n" model "vkmocap ms" "TFLite ms" ratio
 # pose_landmark_full@0,1,4: vkmocap computing only the outputs built-in
 # detection reads (landmarks, presence, world landmarks: `infer --outputs`),
 # against TFLite computing all five.
-for entry in pose_detection pose_landmark_full pose_landmark_full@0,1,4 palm_detection_full hand_landmark_full face_landmark; do
+# face_landmark_with_attention (the default face model) needs MediaPipe's
+# three custom operators, which the TFLite runtime lacks: its TFLite column
+# then says n/a.
+for entry in pose_detection pose_landmark_full pose_landmark_full@0,1,4 palm_detection_full hand_landmark_full face_landmark \
+    face_landmark_with_attention; do
   model=${entry%@*}
   outputs=()
   [ "$entry" != "$model" ] && outputs=(--outputs "${entry#*@}")
@@ -63,12 +67,13 @@ EOF
     v=$("$build/vkmocap" infer --model "$models/$model.tflite" --input "$work/$model.npz" --out "$work/$model.out.npz" \
         --repeat "$repeats" "${outputs[@]}" 2>&1 | sed -n 's/.*: \([0-9.]*\) ms per call.*/\1/p' | tail -1)
     # TFLite: the mean of the predict calls after two warm-up calls.
-    t=$(node "$wasm/tflite_wasm_runner.js" "$work/$model.jobs.json" 2>&1 > /dev/null |
-        sed -n 's/^\[runner\].*(\([0-9.]*\) ms)$/\1/p' | tail -n +3 | awk '{ s += $1; n++ } END { printf "%.1f", s / n }')
+    t=$( (node "$wasm/tflite_wasm_runner.js" "$work/$model.jobs.json" 2>&1 > /dev/null || true) |
+        sed -n 's/^\[runner\].*(\([0-9.]*\) ms)$/\1/p' | tail -n +3 | awk '{ s += $1; n++ } END { if (n) printf "%.1f", s / n }')
+    [ -n "$t" ] || t=n/a
     vk+=("$v") tf+=("$t")
   done
   best() { printf "%s\n" "$@" | sort -g | head -1; }
   bv=$(best "${vk[@]}") bt=$(best "${tf[@]}")
-  printf "%-28s %12s %12s %7.1fx   (rounds: vkmocap %s; TFLite %s)\n" "$entry" "$bv" "$bt" \
-    "$(awk -v a="$bv" -v b="$bt" 'BEGIN { print a / b }')" "${vk[*]}" "${tf[*]}"
+  ratio=$(awk -v a="$bv" -v b="$bt" 'BEGIN { if (b + 0 > 0) printf "%.1fx", a / b; else print "n/a" }')
+  printf "%-28s %12s %12s %8s   (rounds: vkmocap %s; TFLite %s)\n" "$entry" "$bv" "$bt" "$ratio" "${vk[*]}" "${tf[*]}"
 done

@@ -1,7 +1,5 @@
 // CONV_2D, DEPTHWISE_CONV_2D and FULLY_CONNECTED: the engine's convolution
 // (with the fused ADD / PRELU epilogues) and GEMM.
-#include <cstdlib>
-
 #include "compute/context.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/conv_depthwise_c4.hpp"
@@ -64,15 +62,22 @@ void op_convolution(OperatorRecorder& r) {
   // On channel quads (network.hpp): the implicit-GEMM convolution for whole
   // quads of outputs, the depthwise kernel for one filter per channel.
   const bool c4_depthwise = depthwise && cout == is.c && kw <= 9 && s.sw <= 4 && s.dw <= 4;
-  if (r.may_define_quads(output) && (depthwise ? c4_depthwise : cout % 4 == 0)) {
+  if (r.may_define_quads(output) && (!depthwise || c4_depthwise)) {
     if (depthwise) {
-      const char* run_env = std::getenv("VKMOCAP_DW_RUN");
-      const uint32_t run = run_env ? uint32_t(std::atoi(run_env)) : 4u;
-      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes, run));
+      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes));
       const Tensor& x = r.quads(input);
       conv.record(r.seq, x, r.define_quads(output), is.h, is.w);
     } else {
-      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, s, w, bias, act,
+      // Output channels up to whole quads with zero filters, bias and slopes:
+      // the padding channels come out zero, as C4 values need (a 3x3
+      // convolution to one channel, the segmentation mask's, was 16 ms on
+      // the plain path's im2col).
+      Conv2dShape quads = s;
+      quads.cout = (cout + 3) / 4 * 4;
+      w.resize(std::size_t(quads.cout) * cin_per_group * kh * kw, 0.f);
+      bias.resize(quads.cout, 0.f);
+      if (!slopes.empty()) slopes.resize(quads.cout, 0.f);
+      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, quads, w, bias, act,
                                                               ConvC4Tile::for_device(r.ctx.device().info()), slopes));
       const Tensor& x = r.quads(input);
       const Tensor* residual = add ? &r.quads(residual_input) : nullptr;
