@@ -108,6 +108,9 @@ set_tests_properties(tflite_plain_layout PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_
 foreach(width 128 256)
   add_test(NAME tflite_vector_width_${width} COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
   set_tests_properties(tflite_vector_width_${width} PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width}")
+  add_test(NAME tflite_plain_layout_vector_width_${width} COMMAND vkmocap_tflite_tests --gtest_filter=*Golden*hand_landmark*:*Golden*face*:*Golden*palm*)
+  set_tests_properties(tflite_plain_layout_vector_width_${width} PROPERTIES
+    ENVIRONMENT "${VKMOCAP_TEST_ENV};LP_NATIVE_VECTOR_WIDTH=${width};VKMOCAP_TFLITE_LAYOUT=plain")
 endforeach()
 
 # `vkmocap infer --outputs`: only the pose landmarks the detector reads, equal to the golden TFLite outputs.

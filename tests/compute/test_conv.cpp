@@ -241,17 +241,17 @@ TEST_F(ConvPReluTest, C4KernelsTakeSlopesAndPaddingAfter) {
 // reference: widths that are not a multiple of 4 (14, 7, 5), SAME padding
 // after, strides, dilation, channel counts with a partial quad (its padding
 // channels stay zero), every epilogue and runs of 1 to 8 outputs.
-struct DepthwiseC4Case {
+struct DepthwiseConvC4Case {
   Conv2dShape shape;
   uint32_t h, w;
   Activation act;
   uint32_t run;
 };
 
-class DepthwiseC4Test : public test::VulkanTest, public ::testing::WithParamInterface<DepthwiseC4Case> {};
+class DepthwiseConvC4Test : public test::VulkanTest, public ::testing::WithParamInterface<DepthwiseConvC4Case> {};
 
-TEST_P(DepthwiseC4Test, MatchesTheCpuReference) {
-  const DepthwiseC4Case c = GetParam();
+TEST_P(DepthwiseConvC4Test, MatchesTheCpuReference) {
+  const DepthwiseConvC4Case c = GetParam();
   const Conv2dShape& s = c.shape;
   const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), quads = (s.cin + 3) / 4;
   std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.h * c.w, 71);
@@ -290,17 +290,17 @@ TEST_P(DepthwiseC4Test, MatchesTheCpuReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    AwkwardShapes, DepthwiseC4Test,
-    ::testing::Values(DepthwiseC4Case{conv(8, 8, 3, 1, 1, 1, 8), 14, 14, Activation::none, 4},   // 14 wide, 3 full runs + a half
-                      DepthwiseC4Case{conv(6, 6, 3, 1, 1, 1, 6), 7, 7, Activation::relu, 4},     // 7 wide, a partial quad
-                      DepthwiseC4Case{same_padded(conv(12, 12, 3, 2, 0, 1, 12), 1, 1), 14, 14, Activation::relu6, 4},  // SAME stride 2
-                      DepthwiseC4Case{same_padded(conv(4, 4, 5, 2, 1, 1, 4), 2, 2), 13, 10, Activation::prelu, 2},   // 5x5 SAME, odd
-                      DepthwiseC4Case{conv(9, 9, 5, 1, 2, 1, 9), 5, 5, Activation::prelu, 8},    // run past the row
-                      DepthwiseC4Case{conv(4, 4, 3, 1, 2, 2, 4), 11, 13, Activation::relu, 1},   // dilated, runs of 1
-                      DepthwiseC4Case{conv(16, 16, 7, 3, 3, 1, 16), 17, 23, Activation::none, 3},  // 7x7 stride 3
-                      DepthwiseC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4}));  // 1x1, three channels
+    AwkwardShapes, DepthwiseConvC4Test,
+    ::testing::Values(DepthwiseConvC4Case{conv(8, 8, 3, 1, 1, 1, 8), 14, 14, Activation::none, 4},   // 14 wide, 3 full runs + a half
+                      DepthwiseConvC4Case{conv(6, 6, 3, 1, 1, 1, 6), 7, 7, Activation::relu, 4},     // 7 wide, a partial quad
+                      DepthwiseConvC4Case{same_padded(conv(12, 12, 3, 2, 0, 1, 12), 1, 1), 14, 14, Activation::relu6, 4},  // SAME stride 2
+                      DepthwiseConvC4Case{same_padded(conv(4, 4, 5, 2, 1, 1, 4), 2, 2), 13, 10, Activation::prelu, 2},   // 5x5 SAME, odd
+                      DepthwiseConvC4Case{conv(9, 9, 5, 1, 2, 1, 9), 5, 5, Activation::prelu, 8},    // run past the row
+                      DepthwiseConvC4Case{conv(4, 4, 3, 1, 2, 2, 4), 11, 13, Activation::relu, 1},   // dilated, runs of 1
+                      DepthwiseConvC4Case{conv(16, 16, 7, 3, 3, 1, 16), 17, 23, Activation::none, 3},  // 7x7 stride 3
+                      DepthwiseConvC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4}));  // 1x1, three channels
 
-TEST_F(DepthwiseC4Test, RefusesWhatItCannotCompute) {
+TEST_F(DepthwiseConvC4Test, RefusesWhatItCannotCompute) {
   const std::vector<float> w(4 * 9), b(4), slopes(4);
   EXPECT_THROW(DepthwiseConvC4(ctx(), conv(4, 8, 3, 1, 1, 1, 4), std::vector<float>(8 * 9), b, Activation::none), Error)
       << "depth multiplier 2";
