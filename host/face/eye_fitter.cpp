@@ -80,22 +80,6 @@ struct IrisCost {
   }
 };
 
-// A steep penalty on turns beyond the limit (both components).
-struct EyeLimitCost {
-  double limit, weight;
-  static ceres::CostFunction* Create(double limit, double weight) {
-    return new ceres::AutoDiffCostFunction<EyeLimitCost, 2, 2>(new EyeLimitCost{limit, weight});
-  }
-  template <class T>
-  bool operator()(const T* turn, T* residual) const {
-    for (int i = 0; i < 2; ++i) {
-      const T over = ceres::abs(turn[i]) - T(limit);
-      residual[i] = over > T(0) ? T(std::sqrt(weight)) * over : T(0);
-    }
-    return true;
-  }
-};
-
 }  // namespace
 
 const char* to_string(EyeStatus s) {
@@ -152,17 +136,14 @@ EyeFit EyeFitter::fit(const BodyParams& body, const fit::Camera& camera, const s
     problem.AddResidualBlock(
         fit::DeviationCost<2>::Create(Eigen::Vector2d::Zero(), 1 / (options_.eye_sigma * options_.eye_sigma)), nullptr,
         turn[std::size_t(k)].data());
-    problem.AddResidualBlock(EyeLimitCost::Create(options_.max_angle, 1e4), nullptr, turn[std::size_t(k)].data());
+    // A steep penalty on turns beyond the limit (both components).
+    const double lo[2] = {-options_.max_angle, -options_.max_angle}, hi[2] = {options_.max_angle, options_.max_angle};
+    problem.AddResidualBlock(fit::SoftLimitCost<2>::Create(lo, hi, 1e4), nullptr, turn[std::size_t(k)].data());
     used[std::size_t(k)] = true;
   }
   if (!used[0] && !used[1]) return result;
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options_.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  ceres::Solve(fit::small_problem_options(options_.max_iterations), &problem, &summary);
   result.status = EyeStatus::fitted;
   result.right = Eigen::Vector3f(float(turn[0][0]), float(turn[0][1]), 0.f);
   result.left = Eigen::Vector3f(float(turn[1][0]), float(turn[1][1]), 0.f);

@@ -182,14 +182,10 @@ FaceFit FaceFitter::fit(const BodyParams& body, const fit::Camera& camera, const
       nullptr, x.expression.data());
   // The jaw's limits, softly (hard bounds took up to 40 iterations where the
   // jaw wants to be at one: Ceres projects its steps onto them).
-  problem.AddResidualBlock(fit::JawLimitCost::Create(options_.jaw_limit_weight), nullptr, x.jaw.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options_.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
+  problem.AddResidualBlock(fit::SoftLimitCost<3>::Create(fit::kJawLow, fit::kJawHigh, options_.jaw_limit_weight),
+                           nullptr, x.jaw.data());
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  ceres::Solve(fit::small_problem_options(options_.max_iterations), &problem, &summary);
 
   result.status = FaceStatus::fitted;
   result.iterations = int(summary.iterations.size());

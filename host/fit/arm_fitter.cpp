@@ -78,13 +78,8 @@ BodyParams ArmFitter::fit(const BodyParams& start, const Camera& camera, smplx::
   const double pull = 0.01 * camera[0] * camera[0];
   problem.AddResidualBlock(DeviationCost<3>::Create(Eigen::Map<const Eigen::Vector3d>(sh.data()), pull), nullptr, sh.data());
   problem.AddResidualBlock(DeviationCost<3>::Create(Eigen::Map<const Eigen::Vector3d>(el.data()), pull), nullptr, el.data());
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = iterations;
-  options.num_threads = 1;
-  options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  ceres::Solve(small_problem_options(iterations), &problem, &summary);
   BodyParams out = start;
   for (int c = 0; c < 3; ++c)
     out.body_pose[(shoulder - 1) * 3 + c] = float(sh[c]), out.body_pose[(elbow - 1) * 3 + c] = float(el[c]);

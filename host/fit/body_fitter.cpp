@@ -204,7 +204,7 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
       problem.AddResidualBlock(DeviationCost<45>::Create(Eigen::Map<const Eigen::Matrix<double, 45, 1>>(hand0), w.hand_pose),
                                nullptr, hand);
     problem.AddResidualBlock(DeviationCost<3>::Create(Eigen::Vector3d::Zero(), w.pose), nullptr, x.jaw.data());
-    problem.AddResidualBlock(JawLimitCost::Create(w.bend_limit), nullptr, x.jaw.data());
+    problem.AddResidualBlock(SoftLimitCost<3>::Create(kJawLow, kJawHigh, w.bend_limit), nullptr, x.jaw.data());
     if (problem.HasParameterBlock(x.expression.data()))
       problem.AddResidualBlock(DeviationCost<kExpressions>::Create(Eigen::Matrix<double, kExpressions, 1>::Zero(), w.expression),
                                nullptr, x.expression.data());

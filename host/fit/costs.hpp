@@ -248,23 +248,39 @@ struct HingeCost {
   }
 };
 
-// The jaw within kJawLow..kJawHigh, softly: zero inside, sqrt(weight) times
-// the distance outside (hard bounds made the solver take twice the time:
-// Ceres projects its steps onto them). Block: jaw (3).
-struct JawLimitCost {
+// Each of N parameters within [lo, hi], softly: zero inside, sqrt(weight)
+// times the distance outside (hard bounds made the solver take twice the
+// time: Ceres projects its steps onto them). The jaw within kJawLow..kJawHigh
+// (FM-OPT and the face stage), the eyes within +-their largest turn.
+template <int N>
+struct SoftLimitCost {
+  double lo[N], hi[N];
   double weight;
-  static ceres::CostFunction* Create(double weight) {
-    return new ceres::AutoDiffCostFunction<JawLimitCost, 3, 3>(new JawLimitCost{weight});
+  static ceres::CostFunction* Create(const double (&lo)[N], const double (&hi)[N], double weight) {
+    auto* cost = new SoftLimitCost{{}, {}, weight};
+    for (int i = 0; i < N; ++i) cost->lo[i] = lo[i], cost->hi[i] = hi[i];
+    return new ceres::AutoDiffCostFunction<SoftLimitCost, N, N>(cost);
   }
   template <class T>
-  bool operator()(const T* jaw, T* residual) const {
-    for (int i = 0; i < 3; ++i) {
-      const T over = jaw[i] - T(kJawHigh[i]), under = T(kJawLow[i]) - jaw[i];
+  bool operator()(const T* x, T* residual) const {
+    for (int i = 0; i < N; ++i) {
+      const T over = x[i] - T(hi[i]), under = T(lo[i]) - x[i];
       residual[i] = T(std::sqrt(weight)) * (over > T(0) ? over : under > T(0) ? under : T(0));
     }
     return true;
   }
 };
+
+// The solver options of the small problems (a face, two eyes, an arm):
+// dense QR, one thread (deterministic), silent, at most `iterations`.
+inline ceres::Solver::Options small_problem_options(int iterations) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = iterations;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
 
 // F_arm (the wrist network's training data, and `vkmocap wrist`): the 21
 // keypoints of one hand (model points 25..45 left, 46..66 right) at their
