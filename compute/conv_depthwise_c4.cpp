@@ -45,6 +45,8 @@ DepthwiseConvC4::DepthwiseConvC4(Context& ctx, Conv2dShape s, std::span<const fl
     throw Error("DepthwiseConvC4: zero kernel, stride or dilation");
   if (s.kw > 9 || s.sw > 4 || s.dw > 4) throw Error("DepthwiseConvC4: kernel wider than 9, or a stride or dilation above 4");
   if (run == 0 || run > 8) throw Error("DepthwiseConvC4: a run is 1 to 8 outputs");
+  if (activation == Activation::sigmoid && s.cin % 4 != 0)
+    throw Error("DepthwiseConvC4: sigmoid would make the padding channels of a partial quad 0.5");
   const uint32_t taps = s.kh * s.kw;
   if (weights.size() != std::size_t(s.cin) * taps) throw Error("DepthwiseConvC4: weight count does not match the shape");
   if (!bias.empty() && bias.size() != s.cin) throw Error("DepthwiseConvC4: bias count does not match the channels");
@@ -66,7 +68,8 @@ void DepthwiseConvC4::record(Sequence& seq, const Tensor& input, const Tensor& o
   if (runs >= (1u << 22)) throw Error("DepthwiseConvC4: more than 2^22 runs of outputs");
   if (input.bytes() < uint64_t(quads()) * 16 * h * w || output.bytes() < uint64_t(quads()) * 16 * ho * wo)
     throw Error("DepthwiseConvC4: tensor smaller than the activation");
-  if (quads() > ctx_.device().info().max_workgroup_count[2]) throw Error("DepthwiseConvC4: too many channel quads");
+  if (quads() > ctx_.device().info().max_workgroup_count[2] || (runs + 63) / 64 > ctx_.device().info().max_workgroup_count[0])
+    throw Error("DepthwiseConvC4: more workgroups than the device allows");
   const DepthwiseC4Push push{quads(), h, w, ho, wo, s.sh, s.dh, int32_t(s.ph), int32_t(s.pw)};
   seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise_c4),
                {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(slopes_, 4)}, push,

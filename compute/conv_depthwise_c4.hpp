@@ -27,7 +27,7 @@ class DepthwiseConvC4 {
  public:
   // shape.groups == shape.cin == shape.cout (depth multiplier 1); any channel
   // count (the quads past it compute zeros when its input's padding channels
-  // are zero and the activation keeps 0 at 0). weights [c][1][kh][kw]; bias
+  // are zero and the activation keeps 0 at 0: no sigmoid then). weights [c][1][kh][kw]; bias
   // [c] or empty; prelu_slopes [c] with Activation::prelu.
   DepthwiseConvC4(Context& context, Conv2dShape shape, std::span<const float> weights, std::span<const float> bias,
                   Activation activation, std::span<const float> prelu_slopes = {}, uint32_t run = 4);

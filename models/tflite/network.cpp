@@ -79,7 +79,7 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     const TensorInfo& info = model_.tensor(t);
     if (info.type != fmt::TensorType::float32) throw formats::FormatError(model_.path + ": input '" + info.name + "' is not float32");
     // An image goes up in channel quads where the graph runs on them (run() converts on the host).
-    const bool quads = layout_ == Layout::c4 && is_chw(info);
+    const bool quads = may_define_quads(t);
     owned_.push_back(std::make_unique<Tensor>(ctx_, (quads ? quad_floats(chw_of(info)) : std::max<std::size_t>(info.elements(), 1)) * 4));
     (quads ? quads_ : values_)[std::size_t(t)] = owned_.back().get();
     inputs_.push_back(owned_.back().get());
@@ -196,7 +196,10 @@ const Tensor& Network::quads(int32_t t) {
 }
 
 bool Network::may_define_quads(int32_t t) const {
-  return layout_ == Layout::c4 && t >= 0 && is_chw(model_.tensor(t));
+  // (the C4 kernels split texel indices with float divisions, exact below
+  // 2^22: larger images stay plain)
+  return layout_ == Layout::c4 && t >= 0 && is_chw(model_.tensor(t)) &&
+         quad_floats(chw_of(model_.tensor(t))) / 4 < (std::size_t(1) << 22);
 }
 
 const Tensor& Network::define_quads(int32_t t) {
@@ -303,15 +306,17 @@ void Network::record() {
   // Graph outputs computed in C4 go to their own tensors at the end, in
   // TFLite's order already.
   seq_.set_label("outputs");
-  output_nhwc_.assign(model_.outputs.size(), false);
+  std::vector<bool> converted(model_.tensors.size(), false);  // per tensor (a graph may list one output twice)
   for (std::size_t i = 0; i < model_.outputs.size(); ++i) {
     const int32_t t = model_.outputs[i];
     if (!outputs_wanted_[i] || values_[std::size_t(t)] || !quads_[std::size_t(t)]) continue;
     owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(model_.tensor(t).elements(), 1) * 4));
     record_c4_to_hwc(ctx_, seq_, *quads_[std::size_t(t)], chw_of(model_.tensor(t)), *owned_.back());
     values_[std::size_t(t)] = owned_.back().get();
-    output_nhwc_[i] = true;
+    converted[std::size_t(t)] = true;
   }
+  output_nhwc_.assign(model_.outputs.size(), false);
+  for (std::size_t i = 0; i < model_.outputs.size(); ++i) output_nhwc_[i] = converted[std::size_t(model_.outputs[i])];
   seq_.set_label("");
 }
 

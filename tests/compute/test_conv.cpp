@@ -298,7 +298,9 @@ INSTANTIATE_TEST_SUITE_P(
                       DepthwiseConvC4Case{conv(9, 9, 5, 1, 2, 1, 9), 5, 5, Activation::prelu, 8},    // run past the row
                       DepthwiseConvC4Case{conv(4, 4, 3, 1, 2, 2, 4), 11, 13, Activation::relu, 1},   // dilated, runs of 1
                       DepthwiseConvC4Case{conv(16, 16, 7, 3, 3, 1, 16), 17, 23, Activation::none, 3},  // 7x7 stride 3
-                      DepthwiseConvC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4}));  // 1x1, three channels
+                      DepthwiseConvC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4},  // 1x1, three channels
+                      // 3x5, strides (2, 1), padding (1, 2), dilation (1, 2): height and width apart
+                      DepthwiseConvC4Case{Conv2dShape{8, 8, 3, 5, 2, 1, 1, 2, 1, 2, 8}, 11, 13, Activation::none, 4}));
 
 TEST_F(DepthwiseConvC4Test, RefusesWhatItCannotCompute) {
   const std::vector<float> w(4 * 9), b(4), slopes(4);

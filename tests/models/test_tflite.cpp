@@ -720,6 +720,82 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
     const GraphOp depthwise1{kDepthwise, {2, 3, 4}, {5}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
     got = run(tp, {pad, depthwise1}, {5}, dispatches);
     EXPECT_EQ(dispatches, c4 ? 3u : 2u) << "the channel PAD and the convolution";
+    // ... and what it computes: 3x3 VALID depthwise on x with 3 zero channels after.
+    auto depthwise_reference = [&](const std::vector<GraphTensor>& tensors, int32_t before) {
+      const int32_t Cp = C + 3;
+      std::vector<float> want(std::size_t(H - 2) * (W - 2) * Cp);
+      for (int32_t oy = 0; oy < H - 2; ++oy)
+        for (int32_t ox = 0; ox < W - 2; ++ox)
+          for (int32_t c = 0; c < Cp; ++c) {
+            double v = tensors[4].floats[std::size_t(c)];
+            const int32_t ci = c - before;
+            for (int32_t ky = 0; ky < 3; ++ky)
+              for (int32_t kx = 0; kx < 3; ++kx)
+                if (ci >= 0 && ci < C)
+                  v += double(tensors[3].floats[std::size_t((ky * 3 + kx) * Cp + c)]) *
+                       x[(std::size_t(oy + ky) * W + ox + kx) * C + ci];
+            want[(std::size_t(oy) * (W - 2) + ox) * Cp + c] = float(v);
+          }
+      return want;
+    };
+    std::vector<float> want_p = depthwise_reference(tp, 0);
+    ASSERT_EQ(got[0].size(), want_p.size());
+    for (std::size_t i = 0; i < want_p.size(); ++i) ASSERT_NEAR(got[0][i], want_p[i], 1e-5) << i;
+    // Channels padded before by 2 (not whole quads: the plain PAD in C4 too).
+    std::vector<GraphTensor> tb = tp;
+    tb[1].ints = {0, 0, 0, 0, 0, 0, 2, 1};
+    got = run(tb, {pad, depthwise1}, {5}, dispatches);
+    want_p = depthwise_reference(tb, 2);
+    for (std::size_t i = 0; i < want_p.size(); ++i) ASSERT_NEAR(got[0][i], want_p[i], 1e-5) << i;
+  }
+}
+
+// Channel counts that are not whole quads through the C4 recorders: a 1x1
+// convolution 5 -> 6 channels with its PReLU fused (filters, bias and slopes
+// padded to 8 channels), then a 3x3 SAME depthwise convolution on the 6, the
+// output read back in NHWC; both layouts against a CPU reference.
+TEST_F(TfliteEngine, PartialChannelQuadsComputeWhatTfliteDoes) {
+  constexpr int32_t kConv = 3, kDepthwise = 4, kPrelu = 54;
+  const int32_t H = 6, W = 7, C = 5, D = 6;
+  const std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 91);
+  const std::vector<float> wc = test::random_floats(std::size_t(D) * C, 92), bc = test::random_floats(D, 93);
+  const std::vector<float> alpha = test::random_floats(D, 94);
+  const std::vector<float> wd = test::random_floats(std::size_t(9) * D, 95), bd = test::random_floats(D, 96);
+  // Tensors: 0 x, 1-2 conv, 3 conv out, 4 alpha, 5 prelu out, 6-7 depthwise, 8 y.
+  const std::vector<int32_t> image = {1, H, W, D};
+  const std::vector<GraphTensor> t = {{{1, H, W, C}}, {{D, 1, 1, C}, wc}, {{D}, bc}, {image}, {{1, 1, D}, alpha},
+                                      {image},        {{1, 3, 3, D}, wd}, {{D}, bd}, {image}};
+  const GraphOp conv{kConv, {0, 1, 2}, {3}, {{0, 1, true}, {1, 1}, {2, 1}, {3, 0, true}}};
+  const GraphOp prelu{kPrelu, {3, 4}, {5}};
+  // DepthwiseConv2DOptions: padding SAME, strides 1, depth multiplier 1.
+  const GraphOp depthwise{kDepthwise, {5, 6, 7}, {8}, {{0, 0, true}, {1, 1}, {2, 1}, {3, 1}, {4, 0, true}}};
+  std::vector<float> a(std::size_t(H) * W * D);
+  for (int32_t p = 0; p < H * W; ++p)
+    for (int32_t o = 0; o < D; ++o) {
+      double v = bc[o];
+      for (int32_t c = 0; c < C; ++c) v += double(wc[o * C + c]) * x[p * C + c];
+      a[std::size_t(p) * D + o] = float(v < 0 ? v * alpha[o] : v);
+    }
+  std::vector<float> want(a.size());
+  for (int32_t oy = 0; oy < H; ++oy)
+    for (int32_t ox = 0; ox < W; ++ox)
+      for (int32_t c = 0; c < D; ++c) {
+        double v = bd[c];
+        for (int32_t ky = 0; ky < 3; ++ky)
+          for (int32_t kx = 0; kx < 3; ++kx) {
+            const int32_t iy = oy + ky - 1, ix = ox + kx - 1;
+            if (iy >= 0 && iy < H && ix >= 0 && ix < W) v += double(wd[(ky * 3 + kx) * D + c]) * a[(std::size_t(iy) * W + ix) * D + c];
+          }
+        want[(std::size_t(oy) * W + ox) * D + c] = float(v);
+      }
+  Gemm gemm(ctx());
+  for (const tflite::Network::Layout layout : test_layouts(ctx())) {
+    SCOPED_TRACE(layout_name(layout));
+    tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, {conv, prelu, depthwise}, {0}, {8}), "quads.tflite"),
+                        {}, layout);
+    const std::vector<float> got = net.run({x})[0];
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(got[i], want[i], 1e-4) << i;
   }
 }
 
