@@ -63,17 +63,16 @@ void DepthwiseConvC4::record(Sequence& seq, const Tensor& input, const Tensor& o
   if (h + s.pad_h() < s.dh * (s.kh - 1) + 1 || w + s.pad_w() < s.dw * (s.kw - 1) + 1)
     throw Error("DepthwiseConvC4: input smaller than the kernel");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
-  const uint64_t runs = uint64_t((wo + run_ - 1) / run_) * ho;
-  // The kernel splits its index with a float division (shaders/quotient.glsl).
+  const uint64_t runs = uint64_t((wo + run_ - 1) / run_) * ho * quads();
+  // The kernel splits its index with float divisions (shaders/quotient.glsl).
   if (runs >= (1u << 22)) throw Error("DepthwiseConvC4: more than 2^22 runs of outputs");
   if (input.bytes() < uint64_t(quads()) * 16 * h * w || output.bytes() < uint64_t(quads()) * 16 * ho * wo)
     throw Error("DepthwiseConvC4: tensor smaller than the activation");
-  if (quads() > ctx_.device().info().max_workgroup_count[2] || (runs + 63) / 64 > ctx_.device().info().max_workgroup_count[0])
-    throw Error("DepthwiseConvC4: more workgroups than the device allows");
+
   const DepthwiseC4Push push{quads(), h, w, ho, wo, s.sh, s.dh, int32_t(s.ph), int32_t(s.pw)};
   seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise_c4),
                {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(slopes_, 4)}, push,
-               {uint32_t((runs + 63) / 64), 1, quads()}, {s.kh, s.kw, s.sw, s.dw, run_, uint32_t(activation_)});
+               spread_groups(ctx_.device().info(), runs), {s.kh, s.kw, s.sw, s.dw, run_, uint32_t(activation_)});
 }
 
 }  // namespace vkm

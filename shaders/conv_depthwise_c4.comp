@@ -37,11 +37,14 @@ layout(push_constant) uniform Params {
 #include "quotient.glsl"
 
 void main() {
-  // x: the runs of one channel quad's output plane; z: the channel quad.
+  // One index over (channel quad, output row, run along the row), so that
+  // small planes (7 x 7: 14 runs) share workgroups instead of leaving most
+  // of one idle per quad.
   const uint runs = (p.Wo + TX - 1u) / TX;
-  const uint id = gl_GlobalInvocationID.x, c4 = gl_GlobalInvocationID.z;
-  if (id >= runs * p.Ho || c4 >= p.C4) return;
-  const uint oy = quotient(id, runs), ox0 = (id - oy * runs) * TX;
+  const uint g = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  if (g >= runs * p.Ho * p.C4) return;
+  const uint row = quotient(g, runs), c4 = quotient(row, p.Ho);
+  const uint oy = row - c4 * p.Ho, ox0 = (g - row * runs) * TX;
   const int x0 = int(ox0 * SW) - p.pw;
   const vec4 b = texelFetch(bias4, int(c4));
   vec4 acc[TX];
