@@ -6,8 +6,9 @@
 // An invocation computes TX neighbouring outputs of one row for four
 // channels: per kernel row it fetches the SEG input texels the run reads
 // (each four channels of one pixel) and one weight texel per tap, then does
-// 4*TX FMAs per tap on whole vec4s. Lanes run along a row of one quad, so
-// every lane of a subgroup fetches the same weight texel, and any width
+// 4*TX FMAs per tap on whole vec4s. Lanes run along the rows of one quad
+// (the lanes of a subgroup fetch the same weight texels, but where a plane
+// ends), and any width
 // works (no texel straddles two rows: a texel is one pixel), which is what
 // the row-quad kernel on [C][H][W] could not do for rows 14 or 7 wide.
 // Padding (any amount on any side) reads zeros.
