@@ -10,6 +10,7 @@
 #include "compute/context.hpp"
 #include "compute/device.hpp"
 #include "compute/error.hpp"
+#include "compute/quotient.hpp"
 #include "compute/sequence.hpp"
 #include "shaders/shader_ids.hpp"
 
@@ -59,6 +60,16 @@ void need(const Tensor& t, uint64_t floats, const std::string& what) {
 }
 
 }  // namespace
+
+bool runs_channel_quads(const DeviceInfo& device, const char* override_variable) {
+  if (const char* env = std::getenv(override_variable)) {
+    const std::string name = env;
+    if (name == "plain") return false;
+    if (name == "c4") return device.runs_shuffle_kernels();
+    throw Error(std::string(override_variable) + " must be plain or c4, not '" + name + "'");
+  }
+  return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels();
+}
 
 ConvC4Tile ConvC4Tile::for_device(const DeviceInfo& device) {
   ConvC4Tile t;
@@ -170,7 +181,7 @@ void Conv2dC4::record(Sequence& seq, const Tensor& input, const Tensor& output, 
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   const uint64_t columns = uint64_t(n) * ho * wo;
   // The kernels find a pixel's coordinates with float divisions (shaders/quotient.glsl).
-  if (columns >= (1u << 22)) throw Error("Conv2dC4: more than 2^22 output pixels");
+  if (columns >= kFloatQuotientLimit) throw Error("Conv2dC4: more than 2^22 output pixels");
   need(input, uint64_t(input_quads()) * 4 * n * h * w, "Conv2dC4: input");
   need(output, uint64_t(s.cout) * columns, "Conv2dC4: output");
   if (residual) need(*residual, uint64_t(s.cout) * columns, "Conv2dC4: residual");

@@ -47,6 +47,12 @@ struct ConvC4Tile {
   uint32_t channel_lane_channels() const { return 4 * s; }
 };
 
+// Whether a network on this device keeps its activations in channel quads:
+// on CPU devices with subgroup shuffles (the C4 convolutions need them). The
+// environment variable `override_variable` (plain or c4) overrides; c4 on a
+// device without shuffles stays plain, any other value is an error.
+bool runs_channel_quads(const DeviceInfo& device, const char* override_variable);
+
 // Weights [cout][cin][kh][kw] -> texels (m/s)*(taps*cin4*s) + q*s + m%s with
 // q = (ky*kw + kx)*cin4 + c/4, component c%4; zero past cin, and past cout up
 // to a multiple of tile_channels (a multiple of s) so whole tiles can be read.

@@ -5,6 +5,7 @@
 #include "compute/context.hpp"
 #include "compute/device.hpp"
 #include "compute/error.hpp"
+#include "compute/quotient.hpp"
 #include "compute/sequence.hpp"
 #include "shaders/shader_ids.hpp"
 
@@ -65,7 +66,7 @@ void DepthwiseConvC4::record(Sequence& seq, const Tensor& input, const Tensor& o
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
   const uint64_t runs = uint64_t((wo + run_ - 1) / run_) * ho * quads();
   // The kernel splits its index with float divisions (shaders/quotient.glsl).
-  if (runs >= (1u << 22)) throw Error("DepthwiseConvC4: more than 2^22 runs of outputs");
+  if (runs >= kFloatQuotientLimit) throw Error("DepthwiseConvC4: more than 2^22 runs of outputs");
   if (input.bytes() < uint64_t(quads()) * 16 * h * w || output.bytes() < uint64_t(quads()) * 16 * ho * wo)
     throw Error("DepthwiseConvC4: tensor smaller than the activation");
 

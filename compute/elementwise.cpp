@@ -4,6 +4,7 @@
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
+#include "compute/quotient.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
 #include "shaders/shader_ids.hpp"
@@ -52,16 +53,16 @@ void record_activation(Context& ctx, Sequence& seq, const Tensor& a, const Tenso
 
 void record_eltwise_c4(Context& ctx, Sequence& seq, EltwiseOp op, const Tensor& a, const Tensor& b, const Tensor& out,
                        Chw shape, Activation activation, const Tensor* slopes) {
-  const uint64_t plane = uint64_t(shape.h) * shape.w, texels = uint64_t((shape.c + 3) / 4) * plane;
+  const uint64_t plane = uint64_t(shape.h) * shape.w, texels = uint64_t(shape.quads()) * plane;
   if (texels == 0) return;
   if (activation == Activation::sigmoid) throw Error("element-wise kernel (C4): sigmoid would make padding channels 0.5");
   if ((activation == Activation::prelu) != (slopes != nullptr)) throw Error("element-wise kernel (C4): PReLU takes slopes, and only PReLU");
   if (a.bytes() < texels * 16 || out.bytes() < texels * 16 || (op != EltwiseOp::copy && b.bytes() < texels * 16))
     throw Error("element-wise kernel (C4): a tensor is smaller than the image");
-  if (slopes && slopes->bytes() < uint64_t((shape.c + 3) / 4) * 16) throw Error("element-wise kernel (C4): too few slopes");
+  if (slopes && slopes->bytes() < uint64_t(shape.quads()) * 16) throw Error("element-wise kernel (C4): too few slopes");
   if (out.buffer() == a.buffer() || out.buffer() == b.buffer()) throw Error("element-wise kernel (C4): the output aliases an input");
   // The kernel finds a texel's quad with a float division (shaders/quotient.glsl).
-  if (texels >= (1u << 22)) throw Error("element-wise kernel (C4): more than 2^22 texels");
+  if (texels >= kFloatQuotientLimit) throw Error("element-wise kernel (C4): more than 2^22 texels");
   struct Push {
     uint32_t texels, plane;
   } push{uint32_t(texels), uint32_t(plane)};

@@ -4,6 +4,7 @@
 
 #include "compute/context.hpp"
 #include "compute/error.hpp"
+#include "compute/quotient.hpp"
 #include "compute/sequence.hpp"
 #include "compute/tensor.hpp"
 #include "shaders/shader_ids.hpp"
@@ -132,11 +133,9 @@ void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Te
 
 namespace {
 
-uint32_t quads(uint32_t c) { return (c + 3) / 4; }
-std::size_t quad_floats(Chw s) { return std::size_t(quads(s.c)) * 4 * s.h * s.w; }
-// The C4 kernels split a texel index with float divisions (shaders/quotient.glsl).
+// The C4 kernels split a texel index with float divisions (compute/quotient.hpp).
 void fits_quotient(std::size_t texels, const char* what) {
-  if (texels >= (std::size_t(1) << 22)) throw Error(std::string(what) + ": more than 2^22 texels");
+  if (texels >= kFloatQuotientLimit) throw Error(std::string(what) + ": more than 2^22 texels");
 }
 
 }  // namespace
@@ -145,45 +144,45 @@ void record_pad_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const 
                    uint32_t y0, uint32_t x0) {
   if (c0 + is.c > os.c || y0 + is.h > os.h || x0 + is.w > os.w) throw Error("pad (C4): input does not fit the output");
   if (c0 % 4) throw Error("pad (C4): the channel padding before must be whole quads");
-  need(in, quad_floats(is), "pad (C4)"), need(out, quad_floats(os), "pad (C4)");
-  fits_quotient(quad_floats(os) / 4, "pad (C4)");
-  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  need(in, is.quad_floats(), "pad (C4)"), need(out, os.quad_floats(), "pad (C4)");
+  fits_quotient(os.quad_floats() / 4, "pad (C4)");
+  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
   p.c0 = int32_t(c0 / 4), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
-  seq.dispatch(ctx.kernel(shaders::id::pad_c4), {texels(in, 4), vkm::out(out)}, p, grid(ctx, quad_floats(os) / 4));
+  seq.dispatch(ctx.kernel(shaders::id::pad_c4), {texels(in, 4), vkm::out(out)}, p, grid(ctx, os.quad_floats() / 4));
 }
 
 void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
   if (b == 0 || is.c % (b * b)) throw Error("depth_to_space (C4): channels not divisible by block^2");
   const Chw os{is.c / (b * b), is.h * b, is.w * b};
   if (os.c % 4) throw Error("depth_to_space (C4): output channels must be whole quads");
-  need(in, quad_floats(is), "depth_to_space (C4)"), need(out, quad_floats(os), "depth_to_space (C4)");
-  fits_quotient(quad_floats(os) / 4, "depth_to_space (C4)");
-  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  need(in, is.quad_floats(), "depth_to_space (C4)"), need(out, os.quad_floats(), "depth_to_space (C4)");
+  fits_quotient(os.quad_floats() / 4, "depth_to_space (C4)");
+  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
   p.block = b;
   seq.dispatch(ctx.kernel(shaders::id::depth_to_space_c4), {texels(in, 4), vkm::out(out)}, p,
-               grid(ctx, quad_floats(os) / 4));
+               grid(ctx, os.quad_floats() / 4));
 }
 
 void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
                                uint32_t ow, bool align_corners, bool half_pixel) {
   if (oh == 0 || ow == 0) throw Error("resize_bilinear (C4): empty output");
   const Chw os{is.c, oh, ow};
-  need(in, quad_floats(is), "resize_bilinear (C4)"), need(out, quad_floats(os), "resize_bilinear (C4)");
-  fits_quotient(quad_floats(os) / 4, "resize_bilinear (C4)");
-  LayoutPush p = push_for({quads(is.c), is.h, is.w}, {quads(os.c), os.h, os.w});
+  need(in, is.quad_floats(), "resize_bilinear (C4)"), need(out, os.quad_floats(), "resize_bilinear (C4)");
+  fits_quotient(os.quad_floats() / 4, "resize_bilinear (C4)");
+  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
   p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
   seq.dispatch(ctx.kernel(shaders::id::resize_bilinear_c4), {texels(in, 4), vkm::out(out)}, p,
-               grid(ctx, quad_floats(os) / 4));
+               grid(ctx, os.quad_floats() / 4));
 }
 
 void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
-  need(in, quad_floats(s), "c4_to_hwc"), need(out, s.size(), "c4_to_hwc");
-  fits_quotient(quad_floats(s) / 4, "c4_to_hwc");
+  need(in, s.quad_floats(), "c4_to_hwc"), need(out, s.size(), "c4_to_hwc");
+  fits_quotient(s.quad_floats() / 4, "c4_to_hwc");
   struct {
     uint32_t c, columns;
   } p{s.c, s.h * s.w};
-  seq.dispatch(ctx.kernel(shaders::id::c4_to_hwc), {texels(in, 4), vkm::out(out)}, p, grid(ctx, quad_floats(s) / 4));
+  seq.dispatch(ctx.kernel(shaders::id::c4_to_hwc), {texels(in, 4), vkm::out(out)}, p, grid(ctx, s.quad_floats() / 4));
 }
 
 }  // namespace vkm

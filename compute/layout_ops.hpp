@@ -13,6 +13,10 @@ class Tensor;
 struct Chw {
   uint32_t c = 1, h = 1, w = 1;
   std::size_t size() const { return std::size_t(c) * h * w; }
+  // In channel quads (C4, compute/conv2d_c4.hpp): its quads, and the floats
+  // of its C4 value (whole quads).
+  uint32_t quads() const { return (c + 3) / 4; }
+  std::size_t quad_floats() const { return std::size_t(quads()) * 4 * h * w; }
 };
 
 // out (c,h,w) = in placed at (c0, y0, x0), zeros elsewhere.

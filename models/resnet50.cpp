@@ -1,6 +1,5 @@
 #include "models/resnet50.hpp"
 
-#include <cstdlib>
 
 #include "compute/context.hpp"
 #include "compute/device.hpp"
@@ -24,13 +23,7 @@ std::span<const float> values(const formats::TensorData& t) { return t.values; }
 }  // namespace
 
 ResNet50::Layout ResNet50::layout_for(const DeviceInfo& device) {
-  if (const char* env = std::getenv("VKMOCAP_RESNET_LAYOUT")) {
-    const std::string name = env;
-    if (name == "plain") return Layout::plain;
-    if (name == "c4" && device.runs_shuffle_kernels()) return Layout::c4;
-    if (name != "c4") throw Error("VKMOCAP_RESNET_LAYOUT must be plain or c4, not '" + name + "'");
-  }
-  return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels() ? Layout::c4 : Layout::plain;
+  return runs_channel_quads(device, "VKMOCAP_RESNET_LAYOUT") ? Layout::c4 : Layout::plain;
 }
 
 ResNet50::Conv ResNet50::conv_bn(const formats::StateDict& sd, const std::string& conv, const std::string& bn,

@@ -12,7 +12,7 @@ std::vector<float> hwc_to_chw(const std::vector<float>& v, Chw s) {
 }
 
 std::vector<float> hwc_to_c4(const std::vector<float>& v, Chw s) {
-  std::vector<float> out(std::size_t((s.c + 3) / 4) * 4 * s.h * s.w, 0.f);
+  std::vector<float> out(s.quad_floats(), 0.f);
   for (uint32_t i = 0; i < s.h * s.w; ++i)
     for (uint32_t c = 0; c < s.c; ++c) out[(std::size_t(c / 4) * s.h * s.w + i) * 4 + c % 4] = v[std::size_t(i) * s.c + c];
   return out;

@@ -1,13 +1,13 @@
 #include "models/tflite/network.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 
 #include "compute/context.hpp"
 #include "compute/conv2d_c4.hpp"
 #include "compute/device.hpp"
 #include "compute/elementwise.hpp"
 #include "compute/error.hpp"
+#include "compute/quotient.hpp"
 #include "compute/layout_ops.hpp"
 #include "models/formats/npz.hpp"
 #include "models/tflite/layout.hpp"
@@ -34,20 +34,10 @@ Activation fused(const fmt::Model& m, std::size_t op, fmt::Fused f) {
   }
 }
 
-// Floats of an image's C4 value: whole quads of channels.
-std::size_t quad_floats(Chw s) { return std::size_t((s.c + 3) / 4) * 4 * s.h * s.w; }
-
 }  // namespace
 
 Network::Layout Network::layout_for(const Context& ctx) {
-  const DeviceInfo& device = ctx.device().info();
-  if (const char* env = std::getenv("VKMOCAP_TFLITE_LAYOUT")) {
-    const std::string name = env;
-    if (name == "plain") return Layout::plain;
-    if (name == "c4" && device.runs_shuffle_kernels()) return Layout::c4;
-    if (name != "c4") throw Error("VKMOCAP_TFLITE_LAYOUT must be plain or c4, not '" + name + "'");
-  }
-  return device.kind == DeviceKind::cpu && device.runs_shuffle_kernels() ? Layout::c4 : Layout::plain;
+  return runs_channel_quads(ctx.device().info(), "VKMOCAP_TFLITE_LAYOUT") ? Layout::c4 : Layout::plain;
 }
 
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed)
@@ -80,7 +70,7 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     if (info.type != fmt::TensorType::float32) throw formats::FormatError(model_.path + ": input '" + info.name + "' is not float32");
     // An image goes up in channel quads where the graph runs on them (run() converts on the host).
     const bool quads = may_define_quads(t);
-    owned_.push_back(std::make_unique<Tensor>(ctx_, (quads ? quad_floats(chw_of(info)) : std::max<std::size_t>(info.elements(), 1)) * 4));
+    owned_.push_back(std::make_unique<Tensor>(ctx_, (quads ? chw_of(info).quad_floats() : std::max<std::size_t>(info.elements(), 1)) * 4));
     (quads ? quads_ : values_)[std::size_t(t)] = owned_.back().get();
     inputs_.push_back(owned_.back().get());
     input_quads_.push_back(quads);
@@ -141,20 +131,11 @@ const Tensor& Network::value(int32_t t) {
   const TensorInfo& info = model_.tensor(t);
   if (const Tensor* q = quads_[std::size_t(t)]) {
     // Computed in C4: this reader wants it plain (a copy kept until its last
-    // reader, or for good where it is a graph output).
+    // reader, or for good where it is a graph output: define() decides).
     const Chw s = chw_of(info);
-    const std::size_t floats = std::max<std::size_t>(info.elements(), 1);
-    const Tensor* plain = nullptr;
-    if (is_output_[std::size_t(t)]) {
-      owned_.push_back(std::make_unique<Tensor>(ctx_, floats * 4));
-      plain = owned_.back().get();
-    } else {
-      plain = &pool_.acquire(floats);
-      pooled_[std::size_t(t)] = true;
-    }
-    record_from_c4(ctx_, seq_, *q, *plain, s.c, s.h * s.w);
-    values_[std::size_t(t)] = plain;
-    return *plain;
+    const Tensor& plain = define(t);
+    record_from_c4(ctx_, seq_, *q, plain, s.c, s.h * s.w);
+    return plain;
   }
   if (!info.constant)
     throw formats::FormatError(model_.path + ": tensor '" + info.name + "' is read before it is computed");
@@ -188,7 +169,7 @@ const Tensor& Network::quads(int32_t t) {
     return *quads_[std::size_t(t)];
   }
   const Tensor& plain = value(t);  // (the graph's inputs, and what plain operators computed)
-  const Tensor& q = pool_.acquire(quad_floats(s));
+  const Tensor& q = pool_.acquire(s.quad_floats());
   record_to_c4(ctx_, seq_, plain, q, s.c, s.h * s.w);
   quads_[std::size_t(t)] = &q;
   quads_pooled_[std::size_t(t)] = true;
@@ -199,12 +180,12 @@ bool Network::may_define_quads(int32_t t) const {
   // (the C4 kernels split texel indices with float divisions, exact below
   // 2^22: larger images stay plain)
   return layout_ == Layout::c4 && t >= 0 && is_chw(model_.tensor(t)) &&
-         quad_floats(chw_of(model_.tensor(t))) / 4 < (std::size_t(1) << 22);
+         chw_of(model_.tensor(t)).quad_floats() / 4 < kFloatQuotientLimit;
 }
 
 const Tensor& Network::define_quads(int32_t t) {
   if (!may_define_quads(t)) throw Error(model_.path + ": tensor '" + model_.tensor(t).name + "' cannot be C4");
-  quads_[std::size_t(t)] = &pool_.acquire(quad_floats(chw_of(model_.tensor(t))));
+  quads_[std::size_t(t)] = &pool_.acquire(chw_of(model_.tensor(t)).quad_floats());
   quads_pooled_[std::size_t(t)] = true;
   return *quads_[std::size_t(t)];
 }
@@ -310,9 +291,8 @@ void Network::record() {
   for (std::size_t i = 0; i < model_.outputs.size(); ++i) {
     const int32_t t = model_.outputs[i];
     if (!outputs_wanted_[i] || values_[std::size_t(t)] || !quads_[std::size_t(t)]) continue;
-    owned_.push_back(std::make_unique<Tensor>(ctx_, std::max<std::size_t>(model_.tensor(t).elements(), 1) * 4));
-    record_c4_to_hwc(ctx_, seq_, *quads_[std::size_t(t)], chw_of(model_.tensor(t)), *owned_.back());
-    values_[std::size_t(t)] = owned_.back().get();
+    const Tensor& quads = *quads_[std::size_t(t)];
+    record_c4_to_hwc(ctx_, seq_, quads, chw_of(model_.tensor(t)), define(t));  // (an output: its own tensor)
     converted[std::size_t(t)] = true;
   }
   output_nhwc_.assign(model_.outputs.size(), false);
@@ -379,7 +359,6 @@ const std::vector<int32_t>& OperatorRecorder::constant_ints(std::size_t i) const
 Activation OperatorRecorder::fused(fmt::Fused f) const { return tflite::fused(model, index_, f); }
 const Tensor& OperatorRecorder::value(int32_t t) { return net_.value(t); }
 const Tensor& OperatorRecorder::define(int32_t t) { return net_.define(t); }
-bool OperatorRecorder::c4() const { return net_.layout_ == Network::Layout::c4; }
 const Tensor& OperatorRecorder::quads(int32_t t) { return net_.quads(t); }
 const Tensor& OperatorRecorder::define_quads(int32_t t) { return net_.define_quads(t); }
 bool OperatorRecorder::may_define_quads(int32_t t) const { return net_.may_define_quads(t); }

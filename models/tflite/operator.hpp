@@ -54,11 +54,10 @@ class OperatorRecorder {
   const Tensor& value(int32_t tensor);        // the device tensor holding a model tensor's value
   const Tensor& define(int32_t tensor);       // allocates a model tensor's output storage
   const Tensor& nhwc(int32_t tensor);         // its values in TFLite's row-major order (a temporary if needed)
-  // The C4 layout (network.hpp): whether the network uses it, an image's C4
-  // value (converted once if it was computed plain), whether it has one, and
-  // its C4 output storage where it may (an image; a graph output is
-  // converted to its plain tensor after the last operator).
-  bool c4() const;
+  // The C4 layout (network.hpp): an image's C4 value (converted once if it
+  // was computed plain), whether it has one, and its C4 output storage where
+  // it may (the C4 layout and an image; a graph output is converted to its
+  // own tensor after the last operator).
   const Tensor& quads(int32_t tensor);
   bool has_quads(int32_t tensor) const;
   bool may_define_quads(int32_t tensor) const;

@@ -63,7 +63,7 @@ void op_prelu(OperatorRecorder& r) {
   const bool per_channel = alpha.size() == s.c;  // else one slope per element
   if (!per_channel && alpha.size() != s.size()) r.unsupported("alpha shape does not broadcast to the input");
   if (per_channel && r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
-    std::vector<float> slopes((s.c + 3) / 4 * 4, 0.f);
+    std::vector<float> slopes(s.quads() * 4, 0.f);
     std::copy(alpha.begin(), alpha.end(), slopes.begin());
     const Tensor& slopes_t = r.constant(std::move(slopes));
     const Tensor& x = r.quads(op.inputs[0]);

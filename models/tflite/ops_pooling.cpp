@@ -25,7 +25,7 @@ void op_pool(OperatorRecorder& r) {
   // On channel quads where the input is (padding channels: max and mean of zeros).
   if (r.has_quads(op.inputs[0]) && r.may_define_quads(op.outputs[0])) {
     const Tensor& x = r.quads(op.inputs[0]);
-    record_pool2d_c4(r.ctx, r.seq, x, r.define_quads(op.outputs[0]), (is.c + 3) / 4 * 4, 1, is.h, is.w, s);
+    record_pool2d_c4(r.ctx, r.seq, x, r.define_quads(op.outputs[0]), is.quads() * 4, 1, is.h, is.w, s);
     return;
   }
   const Tensor& x = r.value(op.inputs[0]);
