@@ -119,14 +119,17 @@ int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& ou
     const std::string op = t.label.substr(0, t.label.find(' '));
     per_op[op] += t.ms, ++count[op], total += t.ms;
     if (each) {
-      // The operator's output shape (NHWC) and, for a convolution, its input's channels.
+      // The operator's input and output shapes (NHWC), its constant filter and fused activation.
       std::string shape;
       const std::size_t space = t.label.find(' ');
       if (space != std::string::npos && std::isdigit(static_cast<unsigned char>(t.label[space + 1]))) {
         const fmt::Operator& op = net.model().operators.at(std::stoul(t.label.substr(space + 1)));
         const auto dims = [&](int32_t tensor) {
           std::string d;
-          for (int32_t v : net.model().tensor(tensor).shape) d += (d.empty() ? "" : "x") + std::to_string(v);
+          for (int32_t v : net.model().tensor(tensor).shape) {
+            if (!d.empty()) d += 'x';
+            d += std::to_string(v);
+          }
           return d;
         };
         if (!op.outputs.empty() && op.outputs[0] >= 0) shape = dims(op.outputs[0]);

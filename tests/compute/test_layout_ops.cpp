@@ -76,23 +76,34 @@ float resize_reference(const std::vector<float>& x, Chw is, uint32_t c, uint32_t
   return (at(y0, x0) * (1 - tx) + at(y0, x1) * tx) * (1 - ty) + (at(y1, x0) * (1 - tx) + at(y1, x1) * tx) * ty;
 }
 
+// Output sizes up and down, odd and even, and the three sampling rules.
+struct ResizeCase {
+  uint32_t oh, ow;
+  bool align, half;
+};
+constexpr ResizeCase kResizeCases[] = {{14, 12, false, true}, {13, 17, false, true}, {14, 12, false, false},
+                                       {11, 9, true, false},  {4, 3, false, true}};
+
+// y ([C][oh][ow]) against the reference for input x of shape is.
+void expect_resize(const std::vector<float>& y, const std::vector<float>& x, Chw is, const ResizeCase& k) {
+  const float sy = k.align ? float(is.h - 1) / float(k.oh - 1) : float(is.h) / float(k.oh);
+  const float sx = k.align ? float(is.w - 1) / float(k.ow - 1) : float(is.w) / float(k.ow);
+  for (uint32_t c = 0; c < is.c; ++c)
+    for (uint32_t j = 0; j < k.oh; ++j)
+      for (uint32_t i = 0; i < k.ow; ++i)
+        ASSERT_NEAR(y[(std::size_t(c) * k.oh + j) * k.ow + i], resize_reference(x, is, c, j, i, sy, sx, k.half), 1e-5f)
+            << k.oh << "x" << k.ow;
+}
+
 TEST_F(LayoutOpsTest, ResizeBilinearMatchesTflite) {
   const Chw is{5, 7, 6};
   std::vector<float> x = test::random_floats(is.size(), 3);
   Tensor tx = Tensor::from<float>(ctx(), x);
-  struct Case { uint32_t oh, ow; bool align, half; };
-  for (Case k : {Case{14, 12, false, true}, Case{13, 17, false, true}, Case{14, 12, false, false}, Case{11, 9, true, false},
-                 Case{4, 3, false, true}}) {
+  for (const ResizeCase& k : kResizeCases) {
     auto y = run([&](Sequence& s, const Tensor& o) {
       record_resize_bilinear(ctx(), s, tx, is, o, k.oh, k.ow, k.align, k.half);
     }, std::size_t(is.c) * k.oh * k.ow);
-    const float sy = k.align ? float(is.h - 1) / float(k.oh - 1) : float(is.h) / float(k.oh);
-    const float sx = k.align ? float(is.w - 1) / float(k.ow - 1) : float(is.w) / float(k.ow);
-    for (uint32_t c = 0; c < is.c; ++c)
-      for (uint32_t j = 0; j < k.oh; ++j)
-        for (uint32_t i = 0; i < k.ow; ++i)
-          ASSERT_NEAR(y[(std::size_t(c) * k.oh + j) * k.ow + i], resize_reference(x, is, c, j, i, sy, sx, k.half), 1e-5f)
-              << k.oh << "x" << k.ow;
+    expect_resize(y, x, is, k);
   }
 }
 
@@ -172,7 +183,9 @@ class LayoutOpsC4Test : public LayoutOpsTest {
     for (std::size_t q = 0; q < out_quads; ++q)
       for (std::size_t pixel = 0; pixel < std::size_t(os.h) * os.w; ++pixel)
         for (std::size_t k = 0; k < 4; ++k)
-          if (4 * q + k >= os.c) EXPECT_EQ(quads[(q * os.h * os.w + pixel) * 4 + k], 0.f) << "padding channel " << 4 * q + k;
+          if (4 * q + k >= os.c) {
+            EXPECT_EQ(quads[(q * os.h * os.w + pixel) * 4 + k], 0.f) << "padding channel " << 4 * q + k;
+          }
     return y.download<float>();
   }
 };
@@ -213,20 +226,12 @@ TEST_F(LayoutOpsC4Test, DepthToSpaceFollowsTfliteNhwcOrder) {
 TEST_F(LayoutOpsC4Test, ResizeBilinearMatchesTflite) {
   const Chw is{6, 7, 6};
   std::vector<float> x = test::random_floats(is.size(), 23);
-  struct Case { uint32_t oh, ow; bool align, half; };
-  for (Case k : {Case{14, 12, false, true}, Case{13, 17, false, true}, Case{14, 12, false, false}, Case{11, 9, true, false},
-                 Case{4, 3, false, true}}) {
+  for (const ResizeCase& k : kResizeCases) {
     const Chw os{is.c, k.oh, k.ow};
     auto y = via_c4(x, is, os, [&](Sequence& s, const Tensor& x4, const Tensor& y4) {
       record_resize_bilinear_c4(ctx(), s, x4, is, y4, k.oh, k.ow, k.align, k.half);
     });
-    const float sy = k.align ? float(is.h - 1) / float(k.oh - 1) : float(is.h) / float(k.oh);
-    const float sx = k.align ? float(is.w - 1) / float(k.ow - 1) : float(is.w) / float(k.ow);
-    for (uint32_t c = 0; c < is.c; ++c)
-      for (uint32_t j = 0; j < k.oh; ++j)
-        for (uint32_t i = 0; i < k.ow; ++i)
-          ASSERT_NEAR(y[(std::size_t(c) * k.oh + j) * k.ow + i], resize_reference(x, is, c, j, i, sy, sx, k.half), 1e-5f)
-              << k.oh << "x" << k.ow;
+    expect_resize(y, x, is, k);
   }
 }
 
