@@ -50,8 +50,10 @@ void model_latency(benchmark::State& state, const std::string& name) {
   state.counters["GFLOP/s"] = benchmark::Counter(2 * net.macs() * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
 }
 
-void detect_frame(benchmark::State& state, const std::string& file, bool video) {
-  host::detect::HolisticDetector detector(context(), gemm(), {VKMOCAP_SOURCE_DIR "/data/mediapipe"});
+void detect_frame(benchmark::State& state, const std::string& file, bool video, int max_batch = 8) {
+  host::detect::DetectorOptions options{VKMOCAP_SOURCE_DIR "/data/mediapipe"};
+  options.max_batch = max_batch;
+  host::detect::HolisticDetector detector(context(), gemm(), options);
   cv::Mat frame;
   if (video) cv::VideoCapture("/usr/share/doc/opencv-doc/examples/data/" + file).read(frame);
   else frame = cv::imread("/usr/share/doc/opencv-doc/examples/data/" + file);
@@ -149,6 +151,45 @@ int kernel_breakdown(const std::string& name, const std::vector<std::size_t>& ou
   return 0;
 }
 
+// One model on n crops, as n calls of batch 1 and as one call of batch n,
+// alternating round by round (bench_detection --batch NAME N [OUTPUT ...]):
+// ms per crop, the best of VKMOCAP_BENCH_CALLS rounds (5) of each.
+int batch_comparison(const std::string& name, std::size_t n, const std::vector<std::size_t>& outputs) {
+  const std::string path = VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite";
+  const formats::tflite::Model model = formats::tflite::read_tflite(path);
+  const auto layout = models::tflite::Network::layout_for(context());
+  models::tflite::Network one(context(), gemm(), model, outputs, layout);
+  models::tflite::Network batch(context(), gemm(), model, outputs, layout, uint32_t(n));
+  // n different crops: the model's input range, varied per crop.
+  std::vector<std::vector<float>> crops;
+  std::vector<float> together;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> value(0.f, 1.f);
+  for (std::size_t k = 0; k < n; ++k) {
+    crops.emplace_back(model.tensor(model.inputs[0]).elements());
+    for (float& v : crops.back()) v = value(rng);
+    together.insert(together.end(), crops.back().begin(), crops.back().end());
+  }
+  one.run({crops[0]}), batch.run({together});  // pipelines built
+  const char* calls_env = std::getenv("VKMOCAP_BENCH_CALLS");
+  const int rounds = std::max(1, calls_env ? std::atoi(calls_env) : 5);
+  double separate = 1e300, batched = 1e300;
+  using clock = std::chrono::steady_clock;
+  for (int round = 0; round < rounds; ++round) {
+    auto start = clock::now();
+    for (const std::vector<float>& c : crops) one.run({c});
+    separate = std::min(separate, std::chrono::duration<double, std::milli>(clock::now() - start).count());
+    start = clock::now();
+    batch.run({together});
+    batched = std::min(batched, std::chrono::duration<double, std::milli>(clock::now() - start).count());
+  }
+  std::printf("%s on %s, %zu crops: %.2f ms a crop in %zu calls (%zu dispatches each), %.2f ms a crop in one batch "
+              "(%zu dispatches): %.2fx\n",
+              name.c_str(), context().device().info().name.c_str(), n, separate / double(n), n,
+              one.sequence().dispatch_count(), batched / double(n), batch.sequence().dispatch_count(), separate / batched);
+  return 0;
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(model_latency, pose_detection, std::string("pose_detection"))->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -160,6 +201,10 @@ BENCHMARK_CAPTURE(model_latency, hand_landmark_full, std::string("hand_landmark_
 BENCHMARK_CAPTURE(model_latency, face_detection_short_range, std::string("face_detection_short_range"))->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(model_latency, face_landmark, std::string("face_landmark"))->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(detect_frame, messi5_image, std::string("messi5.jpg"), false)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+// The same frame with a network call per crop (no batches), for the side-by-side figure.
+BENCHMARK_CAPTURE(detect_frame, messi5_image_unbatched, std::string("messi5.jpg"), false, 1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(detect_frame, basketball1_image, std::string("basketball1.png"), false)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(detect_frame, basketball1_image_unbatched, std::string("basketball1.png"), false, 1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked, std::string("vtest.avi"), true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(fit_person)->Unit(benchmark::kMillisecond)->UseRealTime();
 int main(int argc, char** argv) {
@@ -167,6 +212,11 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> outputs;
     for (int i = 3; i < argc; ++i) outputs.push_back(std::stoul(argv[i]));
     return kernel_breakdown(argv[2], outputs);
+  }
+  if (argc >= 4 && std::strcmp(argv[1], "--batch") == 0) {
+    std::vector<std::size_t> outputs;
+    for (int i = 4; i < argc; ++i) outputs.push_back(std::stoul(argv[i]));
+    return batch_comparison(argv[2], std::stoul(argv[3]), outputs);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

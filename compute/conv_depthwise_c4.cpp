@@ -14,7 +14,7 @@ namespace {
 
 // Matches shaders/conv_depthwise_c4.comp.
 struct DepthwiseC4Push {
-  uint32_t C4, H, W, Ho, Wo;
+  uint32_t C4, N, H, W, Ho, Wo;
   uint32_t sh, dh;
   int32_t ph, pw;
 };
@@ -59,18 +59,20 @@ DepthwiseConvC4::DepthwiseConvC4(Context& ctx, Conv2dShape s, std::span<const fl
   slopes_ = Tensor::from<float>(ctx, per_quad(prelu_slopes, s.cin));
 }
 
-void DepthwiseConvC4::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t h, uint32_t w) const {
+void DepthwiseConvC4::record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h,
+                             uint32_t w) const {
   const Conv2dShape& s = shape_;
   if (h + s.pad_h() < s.dh * (s.kh - 1) + 1 || w + s.pad_w() < s.dw * (s.kw - 1) + 1)
     throw Error("DepthwiseConvC4: input smaller than the kernel");
   const uint32_t ho = s.out_h(h), wo = s.out_w(w);
-  const uint64_t runs = uint64_t((wo + run_ - 1) / run_) * ho * quads();
+  if (n == 0) throw Error("DepthwiseConvC4: empty batch");
+  const uint64_t runs = uint64_t((wo + run_ - 1) / run_) * ho * quads() * n;
   // The kernel splits its index with float divisions (shaders/quotient.glsl).
   if (runs >= kFloatQuotientLimit) throw Error("DepthwiseConvC4: more than 2^22 runs of outputs");
-  if (input.bytes() < uint64_t(quads()) * 16 * h * w || output.bytes() < uint64_t(quads()) * 16 * ho * wo)
+  if (input.bytes() < uint64_t(quads()) * 16 * n * h * w || output.bytes() < uint64_t(quads()) * 16 * n * ho * wo)
     throw Error("DepthwiseConvC4: tensor smaller than the activation");
 
-  const DepthwiseC4Push push{quads(), h, w, ho, wo, s.sh, s.dh, int32_t(s.ph), int32_t(s.pw)};
+  const DepthwiseC4Push push{quads(), n, h, w, ho, wo, s.sh, s.dh, int32_t(s.ph), int32_t(s.pw)};
   seq.dispatch(ctx_.kernel(shaders::id::conv_depthwise_c4),
                {texels(input, 4), texels(weights_, 4), texels(bias_, 4), out(output), texels(slopes_, 4)}, push,
                spread_groups(ctx_.device().info(), runs), {s.kh, s.kw, s.sw, s.dw, run_, uint32_t(activation_)});

@@ -1,5 +1,5 @@
 #pragma once
-// Depthwise convolution on channel quads C4 = [C/4][H][W][4] (batch 1):
+// Depthwise convolution on channel quads C4 = [C/4][N][H][W][4] (N images):
 // every channel convolved with its own kh x kw filter, with bias and an
 // activation (ReLU, ReLU6, sigmoid or PReLU with a slope per channel) in the
 // epilogue (shaders/conv_depthwise_c4.comp). Beside Conv2dC4 it puts the
@@ -34,8 +34,8 @@ class DepthwiseConvC4 {
 
   const Conv2dShape& shape() const { return shape_; }
   uint32_t quads() const { return (shape_.cin + 3) / 4; }
-  // input C4 [quads][h][w] -> output C4 [quads][ho][wo].
-  void record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t h, uint32_t w) const;
+  // input C4 [quads][n][h][w] -> output C4 [quads][n][ho][wo].
+  void record(Sequence& seq, const Tensor& input, const Tensor& output, uint32_t n, uint32_t h, uint32_t w) const;
 
  private:
   Context& ctx_;

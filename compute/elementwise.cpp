@@ -53,7 +53,7 @@ void record_activation(Context& ctx, Sequence& seq, const Tensor& a, const Tenso
 
 void record_eltwise_c4(Context& ctx, Sequence& seq, EltwiseOp op, const Tensor& a, const Tensor& b, const Tensor& out,
                        Chw shape, Activation activation, const Tensor* slopes) {
-  const uint64_t plane = uint64_t(shape.h) * shape.w, texels = uint64_t(shape.quads()) * plane;
+  const uint64_t plane = shape.pixels(), texels = uint64_t(shape.quads()) * plane;  // (a quad's plane holds every image)
   if (texels == 0) return;
   if (activation == Activation::sigmoid) throw Error("element-wise kernel (C4): sigmoid would make padding channels 0.5");
   if ((activation == Activation::prelu) != (slopes != nullptr)) throw Error("element-wise kernel (C4): PReLU takes slopes, and only PReLU");

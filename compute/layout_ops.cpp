@@ -21,6 +21,7 @@ struct LayoutPush {
   uint32_t half_pixel;
   uint32_t outer, axis_in, axis_out, axis_offset, inner;
   uint32_t to_hwc;
+  uint32_t images;
 };
 
 Groups grid(Context& ctx, std::size_t invocations) { return spread_groups(ctx.device().info(), invocations); }
@@ -32,8 +33,14 @@ void need(const Tensor& t, std::size_t floats, const char* what) {
 LayoutPush push_for(Chw in, Chw out) {
   LayoutPush p{};
   p.C = in.c, p.H = in.h, p.W = in.w, p.Co = out.c, p.Ho = out.h, p.Wo = out.w;
+  p.images = in.n;
   return p;
 }
+
+// For kernels that treat every (channel, image) plane alike (padding,
+// resizing): a batch of n images of c channels is c*n planes of one image,
+// plane c*n + image in [C][N][H][W].
+Chw as_planes(Chw s) { return {s.c * s.n, s.h, s.w, 1}; }
 
 // TFLite's input pixels per output pixel.
 float resize_scale(uint32_t in_size, uint32_t out_size, bool align_corners) {
@@ -46,15 +53,16 @@ float resize_scale(uint32_t in_size, uint32_t out_size, bool align_corners) {
 void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, Chw os, uint32_t c0,
                 uint32_t y0, uint32_t x0) {
   if (c0 + is.c > os.c || y0 + is.h > os.h || x0 + is.w > os.w) throw Error("pad: input does not fit the output");
+  if (is.n != os.n) throw Error("pad: input and output batches differ");
   need(in, is.size(), "pad"), need(out, os.size(), "pad");
-  LayoutPush p = push_for(is, os);
-  p.c0 = int32_t(c0), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
+  LayoutPush p = push_for(as_planes(is), as_planes(os));
+  p.c0 = int32_t(c0 * is.n), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
   seq.dispatch(ctx.kernel(shaders::id::pad), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
 }
 
 void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
   if (b == 0 || is.c % (b * b)) throw Error("depth_to_space: channels not divisible by block^2");
-  const Chw os{is.c / (b * b), is.h * b, is.w * b};
+  const Chw os{is.c / (b * b), is.h * b, is.w * b, is.n};
   need(in, is.size(), "depth_to_space"), need(out, os.size(), "depth_to_space");
   LayoutPush p = push_for(is, os);
   p.block = b;
@@ -64,9 +72,9 @@ void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is
 void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
                             uint32_t ow, bool align_corners, bool half_pixel) {
   if (oh == 0 || ow == 0) throw Error("resize_bilinear: empty output");
-  const Chw os{is.c, oh, ow};
+  const Chw os{is.c, oh, ow, is.n};
   need(in, is.size(), "resize_bilinear"), need(out, os.size(), "resize_bilinear");
-  LayoutPush p = push_for(is, os);
+  LayoutPush p = push_for(as_planes(is), as_planes(os));
   p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
   seq.dispatch(ctx.kernel(shaders::id::resize_bilinear), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
@@ -74,14 +82,17 @@ void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw i
 
 void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
   need(in, s.size(), "chw_to_hwc"), need(out, s.size(), "chw_to_hwc");
-  LayoutPush p = push_for(s, s);
+  // (a transpose of [C][pixels]: the images of a batch are more rows)
+  const Chw rows{s.c, s.n * s.h, s.w};
+  LayoutPush p = push_for(rows, rows);
   p.to_hwc = 1;
   seq.dispatch(ctx.kernel(shaders::id::chw_hwc), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
 }
 
 void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
   need(in, s.size(), "hwc_to_chw"), need(out, s.size(), "hwc_to_chw");
-  LayoutPush p = push_for(s, s);
+  const Chw rows{s.c, s.n * s.h, s.w};
+  LayoutPush p = push_for(rows, rows);
   p.to_hwc = 0;
   seq.dispatch(ctx.kernel(shaders::id::chw_hwc), {vkm::in(in), vkm::out(out)}, p, grid(ctx, s.size()));
 }
@@ -124,7 +135,7 @@ void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Te
   need(alpha, per_channel ? s.c : s.size(), "prelu alpha");
   struct {
     uint32_t n, plane;
-  } p{uint32_t(s.size()), s.h * s.w};
+  } p{uint32_t(s.size()), uint32_t(s.pixels())};
   seq.dispatch(ctx.kernel(shaders::id::prelu), {vkm::in(in), vkm::in(alpha), vkm::out(out)}, p, grid(ctx, s.size()),
                {per_channel ? 1u : 0u});
 }
@@ -144,20 +155,21 @@ void record_pad_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const 
                    uint32_t y0, uint32_t x0) {
   if (c0 + is.c > os.c || y0 + is.h > os.h || x0 + is.w > os.w) throw Error("pad (C4): input does not fit the output");
   if (c0 % 4) throw Error("pad (C4): the channel padding before must be whole quads");
+  if (is.n != os.n) throw Error("pad (C4): input and output batches differ");
   need(in, is.quad_floats(), "pad (C4)"), need(out, os.quad_floats(), "pad (C4)");
   fits_quotient(os.quad_floats() / 4, "pad (C4)");
-  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
-  p.c0 = int32_t(c0 / 4), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
+  LayoutPush p = push_for(as_planes({is.quads(), is.h, is.w, is.n}), as_planes({os.quads(), os.h, os.w, os.n}));
+  p.c0 = int32_t(c0 / 4 * is.n), p.y0 = int32_t(y0), p.x0 = int32_t(x0);
   seq.dispatch(ctx.kernel(shaders::id::pad_c4), {texels(in, 4), vkm::out(out)}, p, grid(ctx, os.quad_floats() / 4));
 }
 
 void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t b) {
   if (b == 0 || is.c % (b * b)) throw Error("depth_to_space (C4): channels not divisible by block^2");
-  const Chw os{is.c / (b * b), is.h * b, is.w * b};
+  const Chw os{is.c / (b * b), is.h * b, is.w * b, is.n};
   if (os.c % 4) throw Error("depth_to_space (C4): output channels must be whole quads");
   need(in, is.quad_floats(), "depth_to_space (C4)"), need(out, os.quad_floats(), "depth_to_space (C4)");
   fits_quotient(os.quad_floats() / 4, "depth_to_space (C4)");
-  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
+  LayoutPush p = push_for({is.quads(), is.h, is.w, is.n}, {os.quads(), os.h, os.w, os.n});
   p.block = b;
   seq.dispatch(ctx.kernel(shaders::id::depth_to_space_c4), {texels(in, 4), vkm::out(out)}, p,
                grid(ctx, os.quad_floats() / 4));
@@ -166,10 +178,10 @@ void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw
 void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
                                uint32_t ow, bool align_corners, bool half_pixel) {
   if (oh == 0 || ow == 0) throw Error("resize_bilinear (C4): empty output");
-  const Chw os{is.c, oh, ow};
+  const Chw os{is.c, oh, ow, is.n};
   need(in, is.quad_floats(), "resize_bilinear (C4)"), need(out, os.quad_floats(), "resize_bilinear (C4)");
   fits_quotient(os.quad_floats() / 4, "resize_bilinear (C4)");
-  LayoutPush p = push_for({is.quads(), is.h, is.w}, {os.quads(), os.h, os.w});
+  LayoutPush p = push_for(as_planes({is.quads(), is.h, is.w, is.n}), as_planes({os.quads(), os.h, os.w, os.n}));
   p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
   seq.dispatch(ctx.kernel(shaders::id::resize_bilinear_c4), {texels(in, 4), vkm::out(out)}, p,
@@ -181,7 +193,7 @@ void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, cons
   fits_quotient(s.quad_floats() / 4, "c4_to_hwc");
   struct {
     uint32_t c, columns;
-  } p{s.c, s.h * s.w};
+  } p{s.c, uint32_t(s.pixels())};
   seq.dispatch(ctx.kernel(shaders::id::c4_to_hwc), {texels(in, 4), vkm::out(out)}, p, grid(ctx, s.quad_floats() / 4));
 }
 

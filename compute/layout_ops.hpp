@@ -1,7 +1,8 @@
 #pragma once
-// Kernels that move values between layouts or sizes, for one image laid out
-// [C][H][W]: zero padding, depth-to-space, bilinear resize, conversion to and
-// from row-major [H][W][C], concatenation along an axis, and PReLU.
+// Kernels that move values between layouts or sizes, for images laid out
+// [C][N][H][W] (a batch of N, one image when N = 1): zero padding,
+// depth-to-space, bilinear resize, conversion to and from row-major
+// [N][H][W][C], concatenation along an axis, and PReLU.
 #include <cstdint>
 
 namespace vkm {
@@ -10,13 +11,18 @@ class Context;
 class Sequence;
 class Tensor;
 
+// The shape of a batch of images: c channels, h x w pixels, n images, stored
+// [c][n][h][w] (plain) or [ceil(c/4)][n][h][w][4] (channel quads): within a
+// channel (quad) the n images follow each other, as ResNet-50's batches do.
 struct Chw {
-  uint32_t c = 1, h = 1, w = 1;
-  std::size_t size() const { return std::size_t(c) * h * w; }
+  uint32_t c = 1, h = 1, w = 1, n = 1;
+  // The pixels of all images: the columns of a channel's plane.
+  std::size_t pixels() const { return std::size_t(n) * h * w; }
+  std::size_t size() const { return std::size_t(c) * pixels(); }
   // In channel quads (C4, compute/conv2d_c4.hpp): its quads, and the floats
   // of its C4 value (whole quads).
   uint32_t quads() const { return (c + 3) / 4; }
-  std::size_t quad_floats() const { return std::size_t(quads()) * 4 * h * w; }
+  std::size_t quad_floats() const { return std::size_t(quads()) * 4 * pixels(); }
 };
 
 // out (c,h,w) = in placed at (c0, y0, x0), zeros elsewhere.

@@ -1,8 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Depthwise convolution (one filter per channel, depth multiplier 1) on
-// channel quads C4 = [C/4][H][W][4], batch 1:
-// y[c][oy][ox] = act(b[c] + sum_{ky,kx} w[c][ky][kx] x[c][oy*sh + ky*dh - ph][ox*SW + kx*DW - pw]).
+// channel quads C4 = [C/4][N][H][W][4] (N images):
+// y[c][n][oy][ox] = act(b[c] + sum_{ky,kx} w[c][ky][kx] x[c][n][oy*sh + ky*dh - ph][ox*SW + kx*DW - pw]).
 // An invocation computes TX neighbouring outputs of one row for four
 // channels: per kernel row it fetches the SEG input texels the run reads
 // (each four channels of one pixel) and one weight texel per tap, then does
@@ -29,7 +29,7 @@ layout(binding = 2) uniform samplerBuffer bias4;   // texel c4
 layout(std430, binding = 3) writeonly buffer Out { vec4 y4[]; };  // output, C4
 layout(binding = 4) uniform samplerBuffer slopes4;  // PReLU slopes, texel c4 (ACTIVATION 4)
 layout(push_constant) uniform Params {
-  uint C4, H, W, Ho, Wo;
+  uint C4, N, H, W, Ho, Wo;
   uint sh, dh;
   int ph, pw;
 } p;
@@ -38,19 +38,19 @@ layout(push_constant) uniform Params {
 #include "quotient.glsl"
 
 void main() {
-  // One index over (channel quad, output row, run along the row), so that
-  // small planes (7 x 7: 14 runs) share workgroups instead of leaving most
-  // of one idle per quad.
+  // One index over (plane, output row, run along the row), so that small
+  // planes (7 x 7: 14 runs) share workgroups instead of leaving most of one
+  // idle per quad; plane c4*N + n is image n's channel quad c4.
   const uint runs = (p.Wo + TX - 1u) / TX;
   const uint g = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
-  if (g >= runs * p.Ho * p.C4) return;
-  const uint row = quotient(g, runs), c4 = quotient(row, p.Ho);
-  const uint oy = row - c4 * p.Ho, ox0 = (g - row * runs) * TX;
+  if (g >= runs * p.Ho * p.C4 * p.N) return;
+  const uint row = quotient(g, runs), image_plane = quotient(row, p.Ho), c4 = quotient(image_plane, p.N);
+  const uint oy = row - image_plane * p.Ho, ox0 = (g - row * runs) * TX;
   const int x0 = int(ox0 * SW) - p.pw;
   const vec4 b = texelFetch(bias4, int(c4));
   vec4 acc[TX];
   for (uint t = 0u; t < TX; ++t) acc[t] = b;
-  const int plane = int(c4 * p.H * p.W);
+  const int plane = int(image_plane * p.H * p.W);
   for (uint ky = 0u; ky < KH; ++ky) {
     const int iy = int(oy * p.sh + ky * p.dh) - p.ph;
     if (iy < 0 || iy >= int(p.H)) continue;
@@ -66,7 +66,7 @@ void main() {
     }
   }
   const vec4 slope = ACTIVATION == 4u ? texelFetch(slopes4, int(c4)) : vec4(0.0);
-  const uint out_row = (c4 * p.Ho + oy) * p.Wo;
+  const uint out_row = (image_plane * p.Ho + oy) * p.Wo;
   for (uint t = 0u; t < TX; ++t)
     if (ox0 + t < p.Wo) y4[out_row + ox0 + t] = activate4(acc[t], ACTIVATION, slope);
 }

@@ -9,9 +9,10 @@ layout(std430, binding = 1) writeonly buffer Out { float y[]; };
 
 void main() {
   const uint id = linear_id();
-  if (id >= p.Co * p.Ho * p.Wo) return;
-  const uint i = id % p.Wo, j = (id / p.Wo) % p.Ho, c = id / (p.Wo * p.Ho);
+  if (id >= p.Co * p.images * p.Ho * p.Wo) return;
+  const uint i = id % p.Wo, j = (id / p.Wo) % p.Ho, plane = id / (p.Wo * p.Ho);
+  const uint c = plane / p.images, n = plane % p.images;  // plane c*N + n of [C][N][H][W]
   const uint b = p.block;
   const uint cin = ((j % b) * b + i % b) * p.Co + c;
-  y[id] = x[(cin * p.H + j / b) * p.W + i / b];
+  y[id] = x[((cin * p.images + n) * p.H + j / b) * p.W + i / b];
 }

@@ -11,10 +11,11 @@ layout(std430, binding = 1) writeonly buffer Out { vec4 y4[]; };
 
 void main() {
   const uint id = linear_id();
-  if (id >= p.Co * p.Ho * p.Wo) return;
-  const uint row = quotient(id, p.Wo), q = quotient(row, p.Ho);
-  const uint i = id - row * p.Wo, j = row - q * p.Ho, b = p.block;
+  if (id >= p.Co * p.images * p.Ho * p.Wo) return;
+  const uint row = quotient(id, p.Wo), plane = quotient(row, p.Ho);
+  const uint q = quotient(plane, p.images), n = plane - q * p.images;  // plane q*N + n of [Co/4][N][H][W]
+  const uint i = id - row * p.Wo, j = row - plane * p.Ho, b = p.block;
   const uint jb = quotient(j, b), ib = quotient(i, b);
   const uint cin = ((j - jb * b) * b + (i - ib * b)) * p.Co + q;
-  y4[id] = texelFetch(x4, int((cin * p.H + jb) * p.W + ib));
+  y4[id] = texelFetch(x4, int(((cin * p.images + n) * p.H + jb) * p.W + ib));
 }

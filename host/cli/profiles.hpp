@@ -25,7 +25,8 @@ inline void print_model_times(const std::vector<host::detect::ModelTime>& times,
   if (frames <= 0) return;
   std::cerr << std::fixed << std::setprecision(1) << "detection per frame, by model:";
   for (const host::detect::ModelTime& t : times)
-    std::cerr << " " << t.model << " " << double(t.calls) / frames << " calls " << t.milliseconds / frames << " ms;";
+    std::cerr << " " << t.model << " " << double(t.calls) / frames << " calls (" << double(t.crops) / frames << " crops) "
+              << t.milliseconds / frames << " ms;";
   std::cerr << "\n";
 }
 

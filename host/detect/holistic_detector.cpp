@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "compute/error.hpp"
+#include "models/formats/npz.hpp"
 #include "host/detect/landmark_rois.hpp"
 
 namespace vkm::host::detect {
@@ -26,23 +28,84 @@ bool same_person(const Roi& a, const Roi& b) {
 
 }  // namespace
 
-// One model with its input conventions (golden README: size, value range, border, letterbox).
+// One model with its input conventions (golden README: size, value range,
+// border, letterbox), and its networks: batch 1, and one per batch size a
+// frame has needed (built on first use; the same pipelines, so warm-up and
+// the caches cover them). A model that cannot run batches (the attention
+// face mesh's crop operators) runs its crops one by one.
 struct HolisticDetector::Net {
+  Net(Context& ctx, const Gemm& gemm, std::string name, formats::tflite::Model m, std::vector<std::size_t> outputs,
+      float lo, Border border, bool keep_aspect, int max_batch)
+      : name(std::move(name)), ctx(ctx), gemm(gemm), model(m), outputs(std::move(outputs)),
+        network(ctx, gemm, std::move(m), this->outputs), size(model.tensor(model.inputs[0]).shape[1]), lo(lo),
+        border(border), keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, max_batch))) {}
+
   std::string name;
+  Context& ctx;
+  const Gemm& gemm;
+  formats::tflite::Model model;  // batch 1, for the batch networks
+  std::vector<std::size_t> outputs;
   models::tflite::Network network;
   int size;
-  float lo, hi;
+  float lo, hi = 1.f;
   Border border;
   bool keep_aspect;
-  ModelTime time{name};  // the crop and the network, every call
+  std::size_t max_batch;  // crops per call at most (DetectorOptions::max_batch)
+  ModelTime time{name};  // the crops and the networks, every call
+  std::map<std::size_t, std::unique_ptr<models::tflite::Network>> batches;
+  bool runs_batches = true;
+
+  // The network for n crops, or null where the model cannot run batches.
+  models::tflite::Network* network_for(std::size_t n) {
+    if (n == 1) return &network;
+    if (!runs_batches) return nullptr;
+    std::unique_ptr<models::tflite::Network>& net = batches[n];
+    if (!net) try {
+        net = std::make_unique<models::tflite::Network>(ctx, gemm, model, outputs, network.layout(), uint32_t(n));
+      } catch (const formats::FormatError&) {
+        // (the batch-1 network of the same graph was built: what failed is the batch)
+        runs_batches = false;
+        batches.erase(n);
+        return nullptr;
+      }
+    return net.get();
+  }
+
+  // Per crop: the graph's outputs; crops[i] is roi i's crop.
+  std::vector<std::vector<std::vector<float>>> run(const cv::Mat& rgb, const std::vector<Roi>& rois,
+                                                   std::vector<TensorCrop>& crops) {
+    const auto start = std::chrono::steady_clock::now();
+    crops.clear();
+    for (const Roi& roi : rois) crops.push_back(crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi));
+    std::vector<std::vector<std::vector<float>>> per_crop;
+    for (std::size_t first = 0; first < rois.size();) {
+      std::size_t n = std::min(max_batch, rois.size() - first);
+      models::tflite::Network* net = network_for(n);
+      if (!net) net = &network, n = 1;
+      std::vector<float> input;
+      for (std::size_t k = first; k < first + n; ++k) input.insert(input.end(), crops[k].nhwc.begin(), crops[k].nhwc.end());
+      const std::vector<std::vector<float>> out = net->run({input});
+      for (std::size_t k = 0; k < n; ++k) {
+        std::vector<std::vector<float>> mine(out.size());
+        for (std::size_t i = 0; i < out.size(); ++i) {
+          const std::size_t each = out[i].size() / n;
+          mine[i].assign(out[i].begin() + std::ptrdiff_t(k * each), out[i].begin() + std::ptrdiff_t((k + 1) * each));
+        }
+        per_crop.push_back(std::move(mine));
+      }
+      time.calls += 1;
+      time.crops += int(n);
+      first += n;
+    }
+    time.milliseconds += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return per_crop;
+  }
 
   std::vector<std::vector<float>> run(const cv::Mat& rgb, const Roi& roi, TensorCrop& crop) {
-    const auto start = std::chrono::steady_clock::now();
-    crop = crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi);
-    std::vector<std::vector<float>> out = network.run({crop.nhwc});
-    time.calls += 1;
-    time.milliseconds += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return out;
+    std::vector<TensorCrop> crops;
+    std::vector<std::vector<std::vector<float>>> out = run(rgb, std::vector<Roi>{roi}, crops);
+    crop = std::move(crops.front());
+    return std::move(out.front());
   }
 };
 
@@ -63,8 +126,7 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
         throw Error(path + ": output " + std::to_string(outputs[i]) + " missing or smaller than " +
                     std::to_string(least) + " values");
     }
-    const int size = model.tensor(model.inputs[0]).shape[1];
-    return std::unique_ptr<Net>(new Net{name, models::tflite::Network(ctx, gemm, std::move(model), outputs), size, lo, 1.f, border, keep_aspect});
+    return std::make_unique<Net>(ctx, gemm, name, std::move(model), outputs, lo, border, keep_aspect, options_.max_batch);
   };
   pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
   // The pose landmark models' outputs: landmarks, presence, segmentation
@@ -125,20 +187,31 @@ std::vector<ModelTime> HolisticDetector::model_times() const {
 }
 
 void HolisticDetector::warm_up() {
-  for (Net* net : nets())
-    net->network.run({std::vector<float>(std::size_t(net->size) * net->size * 3, 0.f)});
+  // Batch 1, and batch 2 where the model runs batches (two hands, two
+  // people): a batch also converts some outputs between layouts, and every
+  // larger batch runs the same pipelines as batch 2.
+  for (Net* net : nets()) {
+    std::vector<TensorCrop> crops;
+    net->run(cv::Mat(net->size, net->size, CV_8UC3, cv::Scalar(0, 0, 0)),
+             std::vector<Roi>(2, Roi{net->size / 2.0, net->size / 2.0, double(net->size), double(net->size), 0}), crops);
+  }
 }
 
-std::vector<Detection> HolisticDetector::run_detector(Net& net, const cv::Mat& rgb, const Roi& roi,
-                                                      const std::vector<Anchor>& anchors, int keypoints, float min_score) {
-  TensorCrop crop;
-  std::vector<std::vector<float>> out = net.run(rgb, roi, crop);
-  return decode_detections(out[0], out[1], anchors, {net.size, keypoints, min_score}, crop);
+std::vector<std::vector<Detection>> HolisticDetector::run_detector(Net& net, const cv::Mat& rgb,
+                                                                   const std::vector<Roi>& rois,
+                                                                   const std::vector<Anchor>& anchors, int keypoints,
+                                                                   float min_score) {
+  std::vector<TensorCrop> crops;
+  const std::vector<std::vector<std::vector<float>>> out = net.run(rgb, rois, crops);
+  std::vector<std::vector<Detection>> detections;
+  for (std::size_t k = 0; k < out.size(); ++k)
+    detections.push_back(decode_detections(out[k][0], out[k][1], anchors, {net.size, keypoints, min_score}, crops[k]));
+  return detections;
 }
 
 std::vector<Detection> HolisticDetector::detect_people(const cv::Mat& rgb) {
   const double W = rgb.cols, H = rgb.rows;
-  std::vector<Detection> all = run_detector(*pose_detector_, rgb, {W / 2, H / 2, W, H, 0}, pose_anchors_, 4, options_.detection_score);
+  std::vector<Roi> crops = {{W / 2, H / 2, W, H, 0}};
   if (options_.tiles) {
     // Overlapping square tiles (a quarter of their side overlaps), so that a
     // person a fraction of the frame tall fills the detector's input there.
@@ -151,93 +224,146 @@ std::vector<Detection> HolisticDetector::detect_people(const cv::Mat& rgb) {
       for (int i = 0; i < nx; ++i) {
         const double cx = nx == 1 ? W / 2 : tile / 2 + i * (W - tile) / (nx - 1);
         const double cy = ny == 1 ? H / 2 : tile / 2 + j * (H - tile) / (ny - 1);
-        std::vector<Detection> d = run_detector(*pose_detector_, rgb, {cx, cy, tile, tile, 0}, pose_anchors_, 4, options_.detection_score);
-        all.insert(all.end(), d.begin(), d.end());
+        crops.push_back({cx, cy, tile, tile, 0});
       }
   }
+  // The frame and its tiles in one batch.
+  std::vector<Detection> all;
+  for (const std::vector<Detection>& d : run_detector(*pose_detector_, rgb, crops, pose_anchors_, 4, options_.detection_score))
+    all.insert(all.end(), d.begin(), d.end());
   return weighted_nms(std::move(all), 0.3);
 }
 
-bool HolisticDetector::landmarks(const cv::Mat& rgb, const Roi& roi, PersonLandmarks& p) {
-  TensorCrop crop;
-  std::vector<std::vector<float>> out = pose_landmarks_->run(rgb, roi, crop);
-  p.roi = crop.roi;
-  p.presence = out[1][0];
-  if (p.presence < options_.presence) return false;
-  const double z_scale = 1.0 / crop.tensor_px_per_image_px();
-  p.body.clear();
-  for (int k = 0; k < 39; ++k) {
-    const float* v = &out[0][std::size_t(k) * 5];
-    const cv::Point2d image = crop.to_image({v[0], v[1]});
-    p.body.push_back({image.x, image.y, v[2] * z_scale, sigmoid(v[3])});
-  }
-  p.world.clear();
-  for (int k = 0; k < 33; ++k) p.world.emplace_back(out[4][k * 3], out[4][k * 3 + 1], out[4][k * 3 + 2]);
-  return true;
-}
-
-bool HolisticDetector::hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& h) {
-  TensorCrop crop;
-  std::vector<std::vector<float>> out = hand_landmarks_->run(rgb, roi, crop);
-  h.roi = crop.roi;
-  h.presence = out[1][0];
-  h.handedness = out[2][0];
-  h.found = h.presence >= options_.presence;
-  const double z_scale = 1.0 / crop.tensor_px_per_image_px();
-  h.points.clear(), h.world.clear();
-  for (int k = 0; k < 21; ++k) {
-    const cv::Point2d image = crop.to_image({out[0][k * 3], out[0][k * 3 + 1]});
-    h.points.push_back({image.x, image.y, out[0][k * 3 + 2] * z_scale, h.presence});
-    h.world.emplace_back(out[3][k * 3], out[3][k * 3 + 1], out[3][k * 3 + 2]);
-  }
-  return h.found;
-}
-
-void HolisticDetector::hands(const cv::Mat& rgb, PersonLandmarks& p, std::vector<Detection>* palms, bool& palms_ran) {
-  // BlazePose: 15/16 wrists, 17/18 pinkies, 19/20 index fingers (left, right).
-  for (int side = 0; side < 2; ++side) {
-    HandLandmarks& h = side == 0 ? p.left_hand : p.right_hand;
-    const cv::Point2d wrist = xy(p.body[15 + side]), pinky = xy(p.body[17 + side]), index = xy(p.body[19 + side]);
-    const Roi roi = hand_roi_from_pose(wrist, index, pinky);
-    if (roi.w < options_.min_part_px || p.body[15 + side].visibility < 0.3f) continue;
-    if (options_.hands_from_pose && hand(rgb, roi, h)) continue;
-    // The pose's crop missed the hand: a palm detection near this wrist.
-    if (!palms_ran) {
-      const double W = rgb.cols, H = rgb.rows;
-      *palms = weighted_nms(run_detector(*palm_detector_, rgb, {W / 2, H / 2, W, H, 0}, palm_anchors_, 7, options_.part_detection_score), 0.3);
-      palms_ran = true;
+std::vector<PersonLandmarks> HolisticDetector::landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois) {
+  std::vector<TensorCrop> crops;
+  const std::vector<std::vector<std::vector<float>>> outs = pose_landmarks_->run(rgb, rois, crops);
+  std::vector<PersonLandmarks> people(rois.size());
+  for (std::size_t i = 0; i < rois.size(); ++i) {
+    const std::vector<std::vector<float>>& out = outs[i];
+    const TensorCrop& crop = crops[i];
+    PersonLandmarks& p = people[i];
+    p.roi = crop.roi;
+    p.presence = out[1][0];
+    if (p.presence < options_.presence) continue;
+    const double z_scale = 1.0 / crop.tensor_px_per_image_px();
+    for (int k = 0; k < 39; ++k) {
+      const float* v = &out[0][std::size_t(k) * 5];
+      const cv::Point2d image = crop.to_image({v[0], v[1]});
+      p.body.push_back({image.x, image.y, v[2] * z_scale, sigmoid(v[3])});
     }
+    for (int k = 0; k < 33; ++k) p.world.emplace_back(out[4][k * 3], out[4][k * 3 + 1], out[4][k * 3 + 2]);
+  }
+  return people;
+}
+
+std::vector<HandLandmarks> HolisticDetector::hand_landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois) {
+  std::vector<TensorCrop> crops;
+  const std::vector<std::vector<std::vector<float>>> outs = hand_landmarks_->run(rgb, rois, crops);
+  std::vector<HandLandmarks> hands(rois.size());
+  for (std::size_t i = 0; i < rois.size(); ++i) {
+    const std::vector<std::vector<float>>& out = outs[i];
+    const TensorCrop& crop = crops[i];
+    HandLandmarks& h = hands[i];
+    h.roi = crop.roi;
+    h.presence = out[1][0];
+    h.handedness = out[2][0];
+    h.found = h.presence >= options_.presence;
+    const double z_scale = 1.0 / crop.tensor_px_per_image_px();
+    for (int k = 0; k < 21; ++k) {
+      const cv::Point2d image = crop.to_image({out[0][k * 3], out[0][k * 3 + 1]});
+      h.points.push_back({image.x, image.y, out[0][k * 3 + 2] * z_scale, h.presence});
+      h.world.emplace_back(out[3][k * 3], out[3][k * 3 + 1], out[3][k * 3 + 2]);
+    }
+  }
+  return hands;
+}
+
+void HolisticDetector::hands(const cv::Mat& rgb, std::vector<PersonLandmarks>& people) {
+  // Every hand of every person: first from the pose's crops, all in one
+  // batch; then, for those the pose's crop missed, from a palm detection near
+  // the wrist (the palm detector on the frame once), again in one batch.
+  struct Wanted {
+    HandLandmarks* hand;
+    cv::Point2d wrist;
+    double reach;  // how far from the wrist a palm may be
+  };
+  std::vector<Wanted> wanted;
+  std::vector<Roi> from_pose;
+  for (PersonLandmarks& p : people)
+    // BlazePose: 15/16 wrists, 17/18 pinkies, 19/20 index fingers (left, right).
+    for (int side = 0; side < 2; ++side) {
+      const cv::Point2d wrist = xy(p.body[15 + side]), pinky = xy(p.body[17 + side]), index = xy(p.body[19 + side]);
+      const Roi roi = hand_roi_from_pose(wrist, index, pinky);
+      if (roi.w < options_.min_part_px || p.body[15 + side].visibility < 0.3f) continue;
+      wanted.push_back({side == 0 ? &p.left_hand : &p.right_hand, wrist, roi.w});
+      from_pose.push_back(roi);
+    }
+  std::vector<Wanted> missed;
+  if (options_.hands_from_pose) {
+    std::vector<HandLandmarks> found = hand_landmarks(rgb, from_pose);
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      *wanted[i].hand = std::move(found[i]);
+      if (!wanted[i].hand->found) missed.push_back(wanted[i]);
+    }
+  } else {
+    missed = wanted;
+  }
+  if (missed.empty()) return;
+  const double W = rgb.cols, H = rgb.rows;
+  const std::vector<Detection> palms = weighted_nms(
+      std::move(run_detector(*palm_detector_, rgb, {{W / 2, H / 2, W, H, 0}}, palm_anchors_, 7, options_.part_detection_score)
+                    .front()),
+      0.3);
+  std::vector<Wanted> near_palms;
+  std::vector<Roi> palm_rois;
+  for (const Wanted& w : missed) {
     const Detection* best = nullptr;
-    double best_distance = roi.w;
-    for (const Detection& d : *palms) {
-      const double distance = cv::norm(d.keypoints[0] - wrist);
+    double best_distance = w.reach;
+    for (const Detection& d : palms) {
+      const double distance = cv::norm(d.keypoints[0] - w.wrist);
       if (distance < best_distance) best = &d, best_distance = distance;
     }
     if (!best) continue;
-    const Roi palm_roi = hand_roi_from_palm(*best);
-    HandLandmarks from_palm;
-    if (hand(rgb, palm_roi, from_palm)) {
-      from_palm.from_palm_detector = true;
-      h = std::move(from_palm);
-    }
+    near_palms.push_back(w);
+    palm_rois.push_back(hand_roi_from_palm(*best));
   }
+  std::vector<HandLandmarks> found = hand_landmarks(rgb, palm_rois);
+  for (std::size_t i = 0; i < near_palms.size(); ++i)
+    if (found[i].found) {
+      found[i].from_palm_detector = true;
+      *near_palms[i].hand = std::move(found[i]);
+    }
 }
 
-void HolisticDetector::face(const cv::Mat& rgb, PersonLandmarks& p) {
-  std::vector<cv::Point2d> face_points;
-  for (int k = 0; k <= 10; ++k) face_points.push_back(xy(p.body[k]));
-  const Roi pose_face = face_roi_from_pose(face_points);
-  if (pose_face.w < options_.min_part_px || p.body[0].visibility < 0.5f) return;
-  std::vector<Detection> faces = weighted_nms(run_detector(*face_detector_, rgb, pose_face, face_anchors_, 6, options_.part_detection_score), 0.3);
-  Roi roi;
-  if (!faces.empty()) {
-    roi = face_roi_from_detection(faces.front());
-  } else {
-    roi = transform_roi(pose_face, 0.6);  // no detection: the pose's crop, tightened to the face
+void HolisticDetector::faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people) {
+  // Each person's face crop from the pose's face points, the face detector
+  // on all of them in one batch, then the mesh on the detected (or pose) crops.
+  std::vector<PersonLandmarks*> with_face;
+  std::vector<Roi> pose_faces;
+  for (PersonLandmarks& p : people) {
+    std::vector<cv::Point2d> face_points;
+    for (int k = 0; k <= 10; ++k) face_points.push_back(xy(p.body[k]));
+    const Roi pose_face = face_roi_from_pose(face_points);
+    if (pose_face.w < options_.min_part_px || p.body[0].visibility < 0.5f) continue;
+    with_face.push_back(&p);
+    pose_faces.push_back(pose_face);
   }
-  TensorCrop crop;
-  std::vector<std::vector<float>> out = face_mesh_->run(rgb, roi, crop);
-  FaceLandmarks& f = p.face;
+  if (with_face.empty()) return;
+  const std::vector<std::vector<Detection>> detections =
+      run_detector(*face_detector_, rgb, pose_faces, face_anchors_, 6, options_.part_detection_score);
+  std::vector<Roi> mesh_rois;
+  for (std::size_t i = 0; i < with_face.size(); ++i) {
+    const std::vector<Detection> faces = weighted_nms(detections[i], 0.3);
+    // no detection: the pose's crop, tightened to the face
+    mesh_rois.push_back(faces.empty() ? transform_roi(pose_faces[i], 0.6) : face_roi_from_detection(faces.front()));
+  }
+  std::vector<TensorCrop> crops;
+  const std::vector<std::vector<std::vector<float>>> outs = face_mesh_->run(rgb, mesh_rois, crops);
+  for (std::size_t i = 0; i < with_face.size(); ++i) face_mesh(outs[i], crops[i], with_face[i]->face);
+}
+
+void HolisticDetector::face_mesh(const std::vector<std::vector<float>>& out, const TensorCrop& crop,
+                                 FaceLandmarks& f) const {
   f.roi = crop.roi;
   const std::vector<float>& mesh = out[std::size_t(face_outputs_.mesh)];
   f.presence = sigmoid(out[std::size_t(face_outputs_.presence)][0]);
@@ -284,23 +410,22 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
       if (!tracked && int(rois.size()) < options_.max_people) rois.push_back(roi), scores.push_back(d.score);
     }
   }
+  std::vector<PersonLandmarks> found = landmarks(rgb, rois);
   std::vector<PersonLandmarks> people;
-  std::vector<Detection> palms;
-  bool palms_ran = false;
   tracks_.clear();
-  for (std::size_t i = 0; i < rois.size(); ++i) {
-    PersonLandmarks p;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    PersonLandmarks& p = found[i];
+    if (p.presence < options_.presence) continue;
     p.detection_score = scores[i];
-    if (!landmarks(rgb, rois[i], p)) continue;
     // Two tracks that converged on one person: keep the first.
     const Roi next = pose_roi(xy(p.body[33]), xy(p.body[34]));
     if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return same_person(t, next); })) continue;
     tracks_.push_back(next);
-    hands(rgb, p, &palms, palms_ran);
-    face(rgb, p);
-    p.body.resize(33);  // the auxiliary alignment points have served
     people.push_back(std::move(p));
   }
+  hands(rgb, people);
+  faces(rgb, people);
+  for (PersonLandmarks& p : people) p.body.resize(33);  // the auxiliary alignment points have served
   return people;
 }
 

@@ -78,13 +78,18 @@ struct DetectorOptions {
   int redetect_every = 10;  // video: frames between detector runs while tracking
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
+  // Crops per network call at most (the frame's tiles, people, hands; 1: a
+  // call per crop). Each batch size a frame needs gets its network on first use.
+  int max_batch = 8;
 };
 
-// Where a detector's time went: per model, the calls since construction and
-// their time (the crop into the model's input and the network).
+// Where a detector's time went: per model, the network calls since
+// construction, the crops they ran (a call runs a batch of crops) and their
+// time (the crops into the model's input and the network).
 struct ModelTime {
   std::string model;
   int calls = 0;
+  int crops = 0;
   double milliseconds = 0;
 };
 
@@ -112,12 +117,17 @@ class HolisticDetector {
  private:
   struct Net;
   std::array<Net*, 6> nets() const;  // the six models, in pipeline order
-  bool landmarks(const cv::Mat& rgb, const Roi& roi, PersonLandmarks& person);
-  void hands(const cv::Mat& rgb, PersonLandmarks& person, std::vector<Detection>* palms, bool& palms_ran);
-  bool hand(const cv::Mat& rgb, const Roi& roi, HandLandmarks& out);
-  void face(const cv::Mat& rgb, PersonLandmarks& person);
-  std::vector<Detection> run_detector(Net& net, const cv::Mat& rgb, const Roi& roi, const std::vector<Anchor>& anchors,
-                                      int keypoints, float min_score);
+  // Each stage takes every crop of a frame at once (one batched call per
+  // model where the model can run batches).
+  // Per crop, in order (presence below the threshold: no person there).
+  std::vector<PersonLandmarks> landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois);
+  void hands(const cv::Mat& rgb, std::vector<PersonLandmarks>& people);
+  std::vector<HandLandmarks> hand_landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois);
+  void faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people);
+  void face_mesh(const std::vector<std::vector<float>>& outputs, const TensorCrop& crop, FaceLandmarks& face) const;
+  // Detections per crop (decoded with the net's anchors), one batch for all crops.
+  std::vector<std::vector<Detection>> run_detector(Net& net, const cv::Mat& rgb, const std::vector<Roi>& rois,
+                                                   const std::vector<Anchor>& anchors, int keypoints, float min_score);
 
   DetectorOptions options_;
   std::unique_ptr<Net> pose_detector_, pose_landmarks_, palm_detector_, hand_landmarks_, face_detector_, face_mesh_;

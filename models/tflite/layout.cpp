@@ -6,22 +6,25 @@ namespace vkm::models::tflite {
 
 std::vector<float> hwc_to_chw(const std::vector<float>& v, Chw s) {
   std::vector<float> out(v.size());
+  const std::size_t pixels = s.pixels();
   for (uint32_t c = 0; c < s.c; ++c)
-    for (uint32_t i = 0; i < s.h * s.w; ++i) out[std::size_t(c) * s.h * s.w + i] = v[std::size_t(i) * s.c + c];
+    for (std::size_t i = 0; i < pixels; ++i) out[c * pixels + i] = v[i * s.c + c];
   return out;
 }
 
 std::vector<float> hwc_to_c4(const std::vector<float>& v, Chw s) {
   std::vector<float> out(s.quad_floats(), 0.f);
-  for (uint32_t i = 0; i < s.h * s.w; ++i)
-    for (uint32_t c = 0; c < s.c; ++c) out[(std::size_t(c / 4) * s.h * s.w + i) * 4 + c % 4] = v[std::size_t(i) * s.c + c];
+  const std::size_t pixels = s.pixels();
+  for (std::size_t i = 0; i < pixels; ++i)
+    for (uint32_t c = 0; c < s.c; ++c) out[((c / 4) * pixels + i) * 4 + c % 4] = v[i * s.c + c];
   return out;
 }
 
 std::vector<float> chw_to_hwc(const std::vector<float>& v, Chw s) {
   std::vector<float> out(v.size());
+  const std::size_t pixels = s.pixels();
   for (uint32_t c = 0; c < s.c; ++c)
-    for (uint32_t i = 0; i < s.h * s.w; ++i) out[std::size_t(i) * s.c + c] = v[std::size_t(c) * s.h * s.w + i];
+    for (std::size_t i = 0; i < pixels; ++i) out[i * s.c + c] = v[c * pixels + i];
   return out;
 }
 

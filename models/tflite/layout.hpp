@@ -1,7 +1,8 @@
 #pragma once
-// How TFLite's NHWC tensors live in the engine: rank-4 activations (batch 1)
-// as [C][H][W], every other tensor row-major as TFLite orders it; and
-// TFLite's SAME / VALID padding.
+// How TFLite's NHWC tensors live in the engine: rank-4 activations as
+// [C][N][H][W] (compute/layout_ops.hpp; N = 1 but where a network runs a
+// batch), every other tensor row-major as TFLite orders it; and TFLite's
+// SAME / VALID padding.
 #include <cstdint>
 #include <vector>
 
@@ -12,16 +13,16 @@ namespace vkm::models::tflite {
 
 inline bool is_chw(const formats::tflite::TensorInfo& t) { return t.shape.size() == 4; }
 inline Chw chw_of(const formats::tflite::TensorInfo& t) {
-  return {uint32_t(t.shape[3]), uint32_t(t.shape[1]), uint32_t(t.shape[2])};
+  return {uint32_t(t.shape[3]), uint32_t(t.shape[1]), uint32_t(t.shape[2]), uint32_t(t.shape[0])};
 }
-// Whether [C][H][W] and [H][W][C] hold the same sequence of values.
+// Whether [C][N][H][W] and [N][H][W][C] hold the same sequence of values.
 inline bool layouts_agree(const formats::tflite::TensorInfo& t) {
-  return !is_chw(t) || t.shape[3] == 1 || t.shape[1] * t.shape[2] == 1;
+  return !is_chw(t) || t.shape[3] == 1 || t.shape[0] * t.shape[1] * t.shape[2] == 1;
 }
 
 std::vector<float> hwc_to_chw(const std::vector<float>& v, Chw s);
 std::vector<float> chw_to_hwc(const std::vector<float>& v, Chw s);
-// NHWC -> channel quads [ceil(C/4)][H][W][4], zeros past the last channel.
+// NHWC -> channel quads [ceil(C/4)][N][H][W][4], zeros past the last channel.
 std::vector<float> hwc_to_c4(const std::vector<float>& v, Chw s);
 
 // TFLite's SAME / VALID padding of one dimension: (before, after) and the output size.

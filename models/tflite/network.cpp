@@ -44,10 +44,11 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     : Network(ctx, gemm, std::move(model), outputs_needed, layout_for(ctx)) {}
 
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
-                 Layout layout)
-    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), seq_(ctx), pool_(ctx) {
+                 Layout layout, uint32_t batch)
+    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), batch_(batch), seq_(ctx), pool_(ctx) {
   if (layout_ == Layout::c4 && !ctx_.device().info().runs_shuffle_kernels())
     throw Error(model_.path + ": the C4 layout needs subgroup shuffles, which this device lacks");
+  if (batch_ == 0) throw Error(model_.path + ": a batch of no images");
   const std::size_t n = model_.tensors.size();
   values_.assign(n, nullptr);
   quads_.assign(n, nullptr);
@@ -65,6 +66,7 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     if (!t.constant && t.shape.size() == 4 && t.shape[0] != 1)
       throw formats::FormatError(model_.path + ": tensor '" + t.name + "' has batch " + std::to_string(t.shape[0]) +
                             "; only batch 1 graphs are supported");
+  if (batch_ > 1) set_batch();
   for (int32_t t : model_.inputs) {
     const TensorInfo& info = model_.tensor(t);
     if (info.type != fmt::TensorType::float32) throw formats::FormatError(model_.path + ": input '" + info.name + "' is not float32");
@@ -82,6 +84,19 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     if (outputs_wanted_[i] && !values_[std::size_t(t)])
       throw formats::FormatError(model_.path + ": output '" + model_.tensor(t).name + "' is never computed");
     outputs_.push_back(outputs_wanted_[i] ? values_[std::size_t(t)] : nullptr);
+  }
+}
+
+void Network::set_batch() {
+  // Every activation becomes [batch, ...]: the recorders read the batch from
+  // the shapes (chw_of's n; the element counts of row-major tensors). That
+  // holds only where an activation's leading dimension is the batch.
+  for (TensorInfo& t : model_.tensors) {
+    if (t.constant) continue;
+    if (t.shape.empty() || t.shape[0] != 1)
+      throw formats::FormatError(model_.path + ": tensor '" + t.name +
+                                 "' does not lead with a batch dimension of 1; the graph cannot run batches");
+    t.shape[0] = int32_t(batch_);
   }
 }
 
@@ -134,7 +149,7 @@ const Tensor& Network::value(int32_t t) {
     // reader, or for good where it is a graph output: define() decides).
     const Chw s = chw_of(info);
     const Tensor& plain = define(t);
-    record_from_c4(ctx_, seq_, *q, plain, s.c, s.h * s.w);
+    record_from_c4(ctx_, seq_, *q, plain, s.c, uint32_t(s.pixels()));
     return plain;
   }
   if (!info.constant)
@@ -170,7 +185,7 @@ const Tensor& Network::quads(int32_t t) {
   }
   const Tensor& plain = value(t);  // (the graph's inputs, and what plain operators computed)
   const Tensor& q = pool_.acquire(s.quad_floats());
-  record_to_c4(ctx_, seq_, plain, q, s.c, s.h * s.w);
+  record_to_c4(ctx_, seq_, plain, q, s.c, uint32_t(s.pixels()));
   quads_[std::size_t(t)] = &q;
   quads_pooled_[std::size_t(t)] = true;
   return q;

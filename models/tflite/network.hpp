@@ -2,7 +2,7 @@
 // A TFLite graph on the Vulkan engine: every operator of the model becomes
 // one or a few of the engine's kernels, recorded once into one Sequence and
 // re-submitted per call. NHWC semantics are kept while the data lives in the
-// engine's layout: rank-4 activations (batch 1) are stored [C][H][W], all
+// engine's layout: rank-4 activations are stored [C][N][H][W], all
 // other tensors row-major as TFLite orders them; RESHAPE, FULLY_CONNECTED and
 // the graph's inputs and outputs convert between the two where it matters.
 // Intermediate tensors are reused after their last reader (TensorPool).
@@ -10,12 +10,18 @@
 //
 // On CPU devices (lavapipe) the convolutions, element-wise sums and products,
 // max pooling and channel concatenations run on channel quads instead, C4 =
-// [ceil(C/4)][H][W][4] (compute/conv2d_c4.hpp): there one texel fetch reads a
+// [ceil(C/4)][N][H][W][4] (compute/conv2d_c4.hpp): there one texel fetch reads a
 // pixel's four channels, whatever the width, which is what made ResNet-50
 // fast. A tensor then has a C4 value, a plain one or both: an operator that
 // needs the other layout converts (to_c4 / from_c4) once, and the copy lives
 // as long as the tensor. Padding channels of a C4 value are always zero, so
 // every C4 operator may run on whole quads.
+//
+// A network may run a batch: the graph (of batch 1, as MediaPipe's are) is
+// recorded for N images, every activation's leading dimension N, so one
+// call runs N crops through each kernel once (the pose detector's tiles,
+// every person's landmark crops). Inputs and outputs are then N images
+// after one another, as TFLite's NHWC batches are.
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,14 +49,20 @@ class Network {
   // landmark model's segmentation mask and heatmap cost a third of its time).
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
           const std::vector<std::size_t>& outputs_needed = {});
+  // batch > 1: the graph for that many images; a formats::FormatError when
+  // an operator of the graph cannot run batches (MediaPipe's crop
+  // operators, activations whose leading dimension is not the batch).
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
-          const std::vector<std::size_t>& outputs_needed, Layout layout);
+          const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch = 1);
   ~Network();
 
   const formats::tflite::Model& model() const { return model_; }
   Layout layout() const { return layout_; }
-  // Inputs in the graph's input order, NHWC as TFLite lays them out; returns
-  // the outputs in the graph's output order, NHWC as well (empty where not needed).
+  uint32_t batch() const { return batch_; }
+  // Inputs in the graph's input order, NHWC as TFLite lays them out (batch()
+  // images one after the other); returns the outputs in the graph's output
+  // order, NHWC as well (empty where not needed). model()'s shapes are the
+  // batch's.
   std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
   // Multiply-accumulates of one call (convolutions and fully connected layers).
   double macs() const { return macs_; }
@@ -59,6 +71,7 @@ class Network {
 
  private:
   friend class OperatorRecorder;  // the recorders (operator.hpp) read and define the graph's tensors
+  void set_batch();
   void find_needed_operators(const std::vector<std::size_t>& outputs_needed);
   void find_fusions();
   void record();
@@ -77,6 +90,7 @@ class Network {
   const Gemm& gemm_;
   formats::tflite::Model model_;
   Layout layout_;
+  uint32_t batch_;
   Sequence seq_;
   TensorPool pool_;
   std::vector<const Tensor*> values_;           // per model tensor, once computed (plain layout)

@@ -57,7 +57,7 @@ void op_convolution(OperatorRecorder& r) {
   Activation act = r.fused(add ? add->options.activation : o.activation);
   std::vector<float> slopes;
   if (prelu) act = Activation::prelu, slopes = r.model.tensor(prelu->inputs[1]).values;
-  r.macs += double(cout) * os.h * os.w * cin_per_group * kh * kw;
+  r.macs += double(cout) * os.pixels() * cin_per_group * kh * kw;
   const int32_t residual_input = add ? (add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : -1;
   // On channel quads (network.hpp): the implicit-GEMM convolution for whole
   // quads of outputs, the depthwise kernel for one filter per channel.
@@ -66,7 +66,7 @@ void op_convolution(OperatorRecorder& r) {
     if (depthwise) {
       const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes));
       const Tensor& x = r.quads(input);
-      conv.record(r.seq, x, r.define_quads(output), is.h, is.w);
+      conv.record(r.seq, x, r.define_quads(output), is.n, is.h, is.w);
     } else {
       // Output channels up to whole quads with zero filters, bias and slopes:
       // the padding channels come out zero, as C4 values need (a 3x3
@@ -77,11 +77,15 @@ void op_convolution(OperatorRecorder& r) {
       w.resize(std::size_t(quads.cout) * cin_per_group * kh * kw, 0.f);
       bias.resize(quads.cout, 0.f);
       if (!slopes.empty()) slopes.resize(quads.cout, 0.f);
-      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, quads, w, bias, act,
-                                                              ConvC4Tile::for_device(r.ctx.device().info()), slopes));
+      // The kernel and its tile are chosen for one image's pixels, whatever
+      // the batch: every batch size then runs the pipelines batch 1 (and
+      // `vkmocap warmup`) built.
+      ConvC4Tile tile = ConvC4Tile::for_device(r.ctx.device().info());
+      tile.p = tile.channel_lane_pixels(uint64_t(os.h) * os.w, quads.cout);
+      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, quads, w, bias, act, tile, slopes));
       const Tensor& x = r.quads(input);
       const Tensor* residual = add ? &r.quads(residual_input) : nullptr;
-      conv.record(r.seq, x, r.define_quads(output), 1, is.h, is.w, residual);
+      conv.record(r.seq, x, r.define_quads(output), is.n, is.h, is.w, residual);
     }
     return;
   }
@@ -89,9 +93,9 @@ void op_convolution(OperatorRecorder& r) {
   const Tensor& x = r.value(input);
   const Tensor* residual = add ? &r.value(residual_input) : nullptr;
   const Tensor& y = r.define(output);
-  const std::size_t scratch_floats = conv.scratch_floats(1, is.h, is.w);
+  const std::size_t scratch_floats = conv.scratch_floats(is.n, is.h, is.w);
   const Tensor* scratch = scratch_floats ? &r.pool.acquire(scratch_floats) : nullptr;
-  conv.record(r.seq, x, y, 1, is.h, is.w, scratch, residual);
+  conv.record(r.seq, x, y, is.n, is.h, is.w, scratch, residual);
   if (scratch) r.pool.release(*scratch);
 }
 

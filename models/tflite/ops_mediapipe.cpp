@@ -49,6 +49,7 @@ void op_landmarks_to_transform_matrix(OperatorRecorder& r) {
 void op_transform_tensor_bilinear(OperatorRecorder& r) {
   const fmt::OpOptions& o = r.options;
   const Chw is = r.need_chw(r.in_info(0)), os = r.need_chw(r.out_info());
+  if (is.n != 1) r.unsupported("one crop matrix per call: no batches");
   need_matrix(r, r.in_info(1));
   if (os.c != is.c || os.h != uint32_t(o.output_h) || os.w != uint32_t(o.output_w))
     r.unsupported("output shape does not match the options");

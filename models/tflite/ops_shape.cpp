@@ -80,9 +80,9 @@ void op_concatenation(OperatorRecorder& r) {
   const std::size_t rank = r.out_info().shape.size();
   const int32_t axis = o.axis < 0 ? o.axis + int32_t(rank) : o.axis;
   if (axis < 0 || std::size_t(axis) >= rank) r.unsupported("bad axis");
-  // Physical dimensions, outermost first: rank-4 tensors are [C][H][W] (N = 1 leads).
+  // Physical dimensions, outermost first: rank-4 tensors are [C][N][H][W].
   std::vector<int> physical;
-  if (is_chw(r.out_info())) physical = {0, 3, 1, 2};
+  if (is_chw(r.out_info())) physical = {3, 0, 1, 2};
   else for (std::size_t d = 0; d < rank; ++d) physical.push_back(int(d));
   const std::size_t position = std::find(physical.begin(), physical.end(), axis) - physical.begin();
   uint32_t outer = 1, inner = 1;
@@ -99,7 +99,7 @@ void op_concatenation(OperatorRecorder& r) {
     }
     if (whole && quads) {
       const Chw os = chw_of(r.out_info());
-      const uint32_t pixel_floats = 4 * os.h * os.w;  // one quad of channels
+      const uint32_t pixel_floats = 4 * uint32_t(os.pixels());  // one quad of channels (of every image)
       std::vector<const Tensor*> parts;
       for (std::size_t i = 0; i < op.inputs.size(); ++i) parts.push_back(&r.quads(op.inputs[i]));
       const Tensor& y = r.define_quads(op.outputs[0]);
@@ -161,8 +161,8 @@ void op_strided_slice(OperatorRecorder& r) {
   // Input strides per logical dimension in its physical layout.
   std::vector<int64_t> in_stride(rank);
   if (is_chw(x_info)) {
-    const int64_t H = x_info.shape[1], W = x_info.shape[2];
-    in_stride = {0, W, 1, H * W};  // n (batch 1), h, w, c of [C][H][W]
+    const int64_t N = x_info.shape[0], H = x_info.shape[1], W = x_info.shape[2];
+    in_stride = {H * W, W, 1, N * H * W};  // n, h, w, c of [C][N][H][W]
   } else {
     int64_t acc = 1;
     for (std::size_t d = rank; d-- > 0;) in_stride[d] = acc, acc *= x_info.shape[d];

@@ -240,12 +240,14 @@ TEST_F(ConvPReluTest, C4KernelsTakeSlopesAndPaddingAfter) {
 // Depthwise convolution on channel quads (DepthwiseConvC4) against the same
 // reference: widths that are not a multiple of 4 (14, 7, 5), SAME padding
 // after, strides, dilation, channel counts with a partial quad (its padding
-// channels stay zero), every epilogue and runs of 1 to 8 outputs.
+// channels stay zero), every epilogue, runs of 1 to 8 outputs, and batches
+// (the images of a quad's plane must not read each other's rows).
 struct DepthwiseConvC4Case {
   Conv2dShape shape;
   uint32_t h, w;
   Activation act;
   uint32_t run;
+  uint32_t n = 1;
 };
 
 class DepthwiseConvC4Test : public test::VulkanTest, public ::testing::WithParamInterface<DepthwiseConvC4Case> {};
@@ -254,31 +256,32 @@ TEST_P(DepthwiseConvC4Test, MatchesTheCpuReference) {
   const DepthwiseConvC4Case c = GetParam();
   const Conv2dShape& s = c.shape;
   const uint32_t ho = s.out_h(c.h), wo = s.out_w(c.w), quads = (s.cin + 3) / 4;
-  std::vector<float> x = test::random_floats(std::size_t(s.cin) * c.h * c.w, 71);
+  const uint32_t hw = c.n * c.h * c.w, out_hw = c.n * ho * wo;  // pixels of the batch, in and out
+  std::vector<float> x = test::random_floats(std::size_t(s.cin) * hw, 71);
   std::vector<float> wt = test::random_floats(std::size_t(s.cin) * s.kh * s.kw, 72);
   std::vector<float> b = test::random_floats(s.cin, 73), slopes = test::random_floats(s.cin, 74);
-  std::vector<float> want = conv_reference(x, wt, b, s, 1, c.h, c.w, Activation::none);
+  std::vector<float> want = conv_reference(x, wt, b, s, c.n, c.h, c.w, Activation::none);
   for (std::size_t i = 0; i < want.size(); ++i) {
     double v = want[i];
     if (c.act == Activation::relu) v = std::max(v, 0.0);
     if (c.act == Activation::relu6) v = std::clamp(v, 0.0, 6.0);
-    if (c.act == Activation::prelu && v < 0) v *= slopes[i / (std::size_t(ho) * wo)];
+    if (c.act == Activation::prelu && v < 0) v *= slopes[i / out_hw];
     want[i] = float(v);
   }
   DepthwiseConvC4 conv(ctx(), s, wt, b, c.act, c.act == Activation::prelu ? std::span<const float>(slopes) : std::span<const float>(),
                        c.run);
   Tensor tx = Tensor::from<float>(ctx(), x);
-  Tensor x4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * c.h * c.w);
-  Tensor y4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * ho * wo);
-  Tensor ty = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * ho * wo);
+  Tensor x4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * hw);
+  Tensor y4 = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * out_hw);
+  Tensor ty = Tensor::of<float>(ctx(), std::size_t(quads) * 4 * out_hw);
   Sequence seq(ctx());
   seq.fill(y4, 0x7fc00000u);  // NaN: every output texel must be written
-  record_to_c4(ctx(), seq, tx, x4, s.cin, c.h * c.w);
-  conv.record(seq, x4, y4, c.h, c.w);
-  record_from_c4(ctx(), seq, y4, ty, quads * 4, ho * wo);
+  record_to_c4(ctx(), seq, tx, x4, s.cin, hw);
+  conv.record(seq, x4, y4, c.n, c.h, c.w);
+  record_from_c4(ctx(), seq, y4, ty, quads * 4, out_hw);
   Tensor channels = Tensor::of<float>(ctx(), want.size() + 1);  // from_c4 drops the padding channels
   seq.fill(channels, 0x7fc00000u);
-  record_from_c4(ctx(), seq, y4, channels, s.cin, ho * wo);
+  record_from_c4(ctx(), seq, y4, channels, s.cin, out_hw);
   seq.submit();
   std::vector<float> got = ty.download<float>(), dropped = channels.download<float>();
   const float tol = 1e-5f * std::sqrt(float(s.kh * s.kw)) + 1e-6f;
@@ -300,7 +303,10 @@ INSTANTIATE_TEST_SUITE_P(
                       DepthwiseConvC4Case{conv(16, 16, 7, 3, 3, 1, 16), 17, 23, Activation::none, 3},  // 7x7 stride 3
                       DepthwiseConvC4Case{conv(3, 3, 1, 1, 0, 1, 3), 6, 9, Activation::relu6, 4},  // 1x1, three channels
                       // 3x5, strides (2, 1), padding (1, 2), dilation (1, 2): height and width apart
-                      DepthwiseConvC4Case{Conv2dShape{8, 8, 3, 5, 2, 1, 1, 2, 1, 2, 8}, 11, 13, Activation::none, 4}));
+                      DepthwiseConvC4Case{Conv2dShape{8, 8, 3, 5, 2, 1, 1, 2, 1, 2, 8}, 11, 13, Activation::none, 4},
+                      // batches: 3 images of 7x7 with a partial quad and padding; 2 of 14x14 SAME stride 2 with PReLU
+                      DepthwiseConvC4Case{conv(6, 6, 3, 1, 1, 1, 6), 7, 7, Activation::relu, 4, 3},
+                      DepthwiseConvC4Case{same_padded(conv(8, 8, 5, 2, 1, 1, 8), 2, 2), 14, 13, Activation::prelu, 4, 2}));
 
 TEST_F(DepthwiseConvC4Test, RefusesWhatItCannotCompute) {
   const std::vector<float> w(4 * 9), b(4), slopes(4);
@@ -313,8 +319,9 @@ TEST_F(DepthwiseConvC4Test, RefusesWhatItCannotCompute) {
   DepthwiseConvC4 ok(ctx(), conv(4, 4, 3, 1, 0, 1, 4), w, b, Activation::none);
   Tensor small = Tensor::of<float>(ctx(), 4), big = Tensor::of<float>(ctx(), 4 * 64);
   Sequence seq(ctx());
-  EXPECT_THROW(ok.record(seq, small, big, 8, 8), Error) << "input too small";
-  EXPECT_THROW(ok.record(seq, big, big, 2, 2), Error) << "input smaller than the kernel";
+  EXPECT_THROW(ok.record(seq, small, big, 1, 8, 8), Error) << "input too small";
+  EXPECT_THROW(ok.record(seq, big, big, 0, 8, 8), Error) << "an empty batch";
+  EXPECT_THROW(ok.record(seq, big, big, 1, 2, 2), Error) << "input smaller than the kernel";
 }
 
 TEST(ConvC4TileTest, ChannelLanesTakeThePixelCountsConvC4PadsBadly) {

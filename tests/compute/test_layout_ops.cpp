@@ -171,20 +171,20 @@ class LayoutOpsC4Test : public LayoutOpsTest {
                             const std::function<void(Sequence&, const Tensor&, const Tensor&)>& record) {
     const std::size_t in_quads = (is.c + 3) / 4, out_quads = (os.c + 3) / 4;
     Tensor tx = Tensor::from<float>(ctx(), x);
-    Tensor x4 = Tensor::of<float>(ctx(), in_quads * 4 * is.h * is.w), y4 = Tensor::of<float>(ctx(), out_quads * 4 * os.h * os.w);
+    Tensor x4 = Tensor::of<float>(ctx(), in_quads * 4 * is.pixels()), y4 = Tensor::of<float>(ctx(), out_quads * 4 * os.pixels());
     Tensor y = Tensor::of<float>(ctx(), os.size());
     Sequence seq(ctx());
     seq.fill(y4, 0x7fc00000u);  // NaN: every output texel must be written
-    record_to_c4(ctx(), seq, tx, x4, is.c, is.h * is.w);
+    record_to_c4(ctx(), seq, tx, x4, is.c, uint32_t(is.pixels()));
     record(seq, x4, y4);
-    record_from_c4(ctx(), seq, y4, y, os.c, os.h * os.w);
+    record_from_c4(ctx(), seq, y4, y, os.c, uint32_t(os.pixels()));
     seq.submit();
     const std::vector<float> quads = y4.download<float>();
     for (std::size_t q = 0; q < out_quads; ++q)
-      for (std::size_t pixel = 0; pixel < std::size_t(os.h) * os.w; ++pixel)
+      for (std::size_t pixel = 0; pixel < os.pixels(); ++pixel)
         for (std::size_t k = 0; k < 4; ++k)
           if (4 * q + k >= os.c) {
-            EXPECT_EQ(quads[(q * os.h * os.w + pixel) * 4 + k], 0.f) << "padding channel " << 4 * q + k;
+            EXPECT_EQ(quads[(q * os.pixels() + pixel) * 4 + k], 0.f) << "padding channel " << 4 * q + k;
           }
     return y.download<float>();
   }
@@ -246,6 +246,74 @@ TEST_F(LayoutOpsC4Test, QuadsGoStraightToTfliteOrder) {
     for (uint32_t c = 0; c < s.c; ++c)
       for (uint32_t p = 0; p < s.h * s.w; ++p) ASSERT_EQ(hwc[std::size_t(p) * s.c + c], x[std::size_t(c) * s.h * s.w + p]);
   }
+}
+
+// A batch [C][N][H][W] (plain) or [C/4][N][H][W][4] (C4): every kernel gives
+// each image what a call on that image alone gives, in both layouts.
+TEST_F(LayoutOpsC4Test, BatchesAreImagesOneAfterAnother) {
+  const uint32_t n = 3;
+  // Image k of a batch [c][n][h][w], and a batch from images.
+  auto image = [](const std::vector<float>& v, Chw s, uint32_t k) {
+    std::vector<float> out;
+    for (uint32_t c = 0; c < s.c; ++c) {
+      const auto at = v.begin() + std::ptrdiff_t((std::size_t(c) * s.n + k) * s.h * s.w);
+      out.insert(out.end(), at, at + std::ptrdiff_t(s.h * s.w));
+    }
+    return out;
+  };
+  // The batched result of record on the batch against record on each image.
+  struct Op {
+    const char* name;
+    Chw is, os;  // of one image
+    std::function<void(Sequence&, const Tensor&, Chw, const Tensor&, Chw)> plain, quads;
+  };
+  const std::vector<Op> ops = {
+      {"pad", {6, 5, 7}, {13, 8, 9},
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw os) { record_pad(ctx(), s, x, is, y, os, 4, 1, 2); },
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw os) { record_pad_c4(ctx(), s, x, is, y, os, 4, 1, 2); }},
+      {"depth_to_space", {32, 3, 5}, {8, 6, 10},
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw) { record_depth_to_space(ctx(), s, x, is, y, 2); },
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw) { record_depth_to_space_c4(ctx(), s, x, is, y, 2); }},
+      {"resize_bilinear", {6, 7, 6}, {6, 11, 4},
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw os) {
+         record_resize_bilinear(ctx(), s, x, is, y, os.h, os.w, false, true);
+       },
+       [&](Sequence& s, const Tensor& x, Chw is, const Tensor& y, Chw os) {
+         record_resize_bilinear_c4(ctx(), s, x, is, y, os.h, os.w, false, true);
+       }},
+  };
+  for (const Op& op : ops) {
+    SCOPED_TRACE(op.name);
+    const Chw bis{op.is.c, op.is.h, op.is.w, n}, bos{op.os.c, op.os.h, op.os.w, n};
+    const std::vector<float> x = test::random_floats(bis.size(), 28);
+    Tensor tx = Tensor::from<float>(ctx(), x);
+    const std::vector<float> plain = run([&](Sequence& s, const Tensor& y) { op.plain(s, tx, bis, y, bos); }, bos.size());
+    const std::vector<float> quads = via_c4(x, bis, bos, [&](Sequence& s, const Tensor& x4, const Tensor& y4) { op.quads(s, x4, bis, y4, bos); });
+    for (uint32_t k = 0; k < n; ++k) {
+      Tensor one = Tensor::from<float>(ctx(), image(x, bis, k));
+      const std::vector<float> want = run([&](Sequence& s, const Tensor& y) { op.plain(s, one, op.is, y, op.os); }, op.os.size());
+      EXPECT_EQ(image(plain, bos, k), want) << "image " << k << ", plain";
+      EXPECT_EQ(image(quads, bos, k), want) << "image " << k << ", C4";
+    }
+  }
+  // To TFLite's NHWC: the images one after another, each [h][w][c].
+  const Chw s{7, 5, 3, n};
+  const std::vector<float> x = test::random_floats(s.size(), 29);
+  Tensor tx = Tensor::from<float>(ctx(), x), x4 = Tensor::of<float>(ctx(), s.quad_floats());
+  const std::vector<float> from_plain = run([&](Sequence& q, const Tensor& o) { record_chw_to_hwc(ctx(), q, tx, s, o); }, s.size());
+  const std::vector<float> from_quads = run([&](Sequence& q, const Tensor& o) {
+    record_to_c4(ctx(), q, tx, x4, s.c, uint32_t(s.pixels()));
+    record_c4_to_hwc(ctx(), q, x4, s, o);
+  }, s.size());
+  for (uint32_t k = 0; k < n; ++k)
+    for (uint32_t p = 0; p < s.h * s.w; ++p)
+      for (uint32_t c = 0; c < s.c; ++c) {
+        const float want = x[(std::size_t(c) * n + k) * s.h * s.w + p];
+        ASSERT_EQ(from_plain[(std::size_t(k) * s.h * s.w + p) * s.c + c], want);
+        ASSERT_EQ(from_quads[(std::size_t(k) * s.h * s.w + p) * s.c + c], want);
+      }
+  Tensor back = Tensor::from<float>(ctx(), from_plain);
+  EXPECT_EQ(run([&](Sequence& q, const Tensor& o) { record_hwc_to_chw(ctx(), q, back, s, o); }, s.size()), x);
 }
 
 TEST_F(LayoutOpsC4Test, ElementwiseOnQuadsKeepsThePaddingZero) {

@@ -115,6 +115,61 @@ INSTANTIATE_TEST_SUITE_P(Models, MediapipeGolden,
                                            "face_detection_short_range", "face_landmark"),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
+// A batch of three crops in one call gives each crop what a call of its own
+// gives, in both layouts: the golden inputs of three cases (two of them the
+// same crop, flipped, where a model has fewer), every output compared.
+class MediapipeBatch : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(MediapipeBatch, EveryCropOfABatchGetsItsOwnOutputs) {
+  const std::string name = GetParam();
+  const fs::path model_path = model_dir() / (name + ".tflite");
+  ASSERT_TRUE(fs::exists(model_path)) << model_path << " is missing: run scripts/setup.sh (fetches the models)";
+  const formats::tflite::Model model = formats::tflite::read_tflite(model_path.string());
+  ASSERT_EQ(model.inputs.size(), 1u);
+  const std::size_t input_size = model.tensor(model.inputs[0]).elements();
+  std::vector<std::vector<float>> crops;
+  for (const auto& file : fs::directory_iterator(golden())) {
+    const std::string stem = file.path().stem().string();
+    if (file.path().extension() != ".npz" || stem.rfind(name + "__", 0) != 0 || crops.size() == 3) continue;
+    const formats::NpyArray& a = formats::read_npz(file.path().string()).at(model.tensor(model.inputs[0]).name);
+    crops.emplace_back(a.values.begin(), a.values.end());
+  }
+  ASSERT_FALSE(crops.empty()) << "no golden inputs of " << name;
+  while (crops.size() < 3) crops.emplace_back(crops.front().rbegin(), crops.front().rend());
+  std::vector<float> batch;
+  for (const std::vector<float>& c : crops) {
+    ASSERT_EQ(c.size(), input_size);
+    batch.insert(batch.end(), c.begin(), c.end());
+  }
+  Gemm gemm(ctx());
+  for (const tflite::Network::Layout layout : test_layouts(ctx())) {
+    SCOPED_TRACE(layout_name(layout));
+    tflite::Network one(ctx(), gemm, model, {}, layout);
+    tflite::Network three(ctx(), gemm, model, {}, layout, 3);
+    EXPECT_EQ(three.batch(), 3u);
+    const std::vector<std::vector<float>> together = three.run({batch});
+    for (std::size_t k = 0; k < crops.size(); ++k) {
+      SCOPED_TRACE("crop " + std::to_string(k));
+      const std::vector<std::vector<float>> alone = one.run({crops[k]});
+      ASSERT_EQ(together.size(), alone.size());
+      for (std::size_t i = 0; i < alone.size(); ++i) {
+        ASSERT_EQ(together[i].size(), alone[i].size() * 3) << "output " << i;
+        double max_ref = 0, max_diff = 0;
+        for (std::size_t j = 0; j < alone[i].size(); ++j) {
+          max_ref = std::max(max_ref, double(std::abs(alone[i][j])));
+          max_diff = std::max(max_diff, double(std::abs(together[i][k * alone[i].size() + j] - alone[i][j])));
+        }
+        EXPECT_LE(max_diff, 1e-6 + 1e-5 * max_ref) << "output " << i << ": max |diff| " << max_diff;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, MediapipeBatch,
+                         ::testing::Values("pose_detection", "pose_landmark_full", "palm_detection_full",
+                                           "hand_landmark_full", "face_detection_short_range", "face_landmark"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
 // --- The reader on bad files --------------------------------------------------------------------
 
 TEST(TfliteReader, TruncatedFilesGiveClearErrors) {
@@ -882,6 +937,39 @@ TEST_F(TfliteEngine, BuiltModelRunsLogistic) {
   std::vector<float> x = {-2.f, 0.f, 0.5f, 3.f};
   std::vector<float> y = net.run({x})[0];
   for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(y[i], 1.f / (1.f + std::exp(-x[i])), 1e-6f);
+}
+
+TEST_F(TfliteEngine, GraphsThatCannotRunBatchesSaySo) {
+  Gemm gemm(ctx());
+  const tflite::Network::Layout layout = tflite::Network::layout_for(ctx());
+  // MediaPipe's crop operators take one matrix per call.
+  const fs::path attention = model_dir() / "face_landmark_with_attention.tflite";
+  ASSERT_TRUE(fs::exists(attention)) << attention << " is missing: run scripts/setup.sh";
+  try {
+    tflite::Network net(ctx(), gemm, formats::tflite::read_tflite(attention.string()), {}, layout, 2);
+    FAIL() << "the attention model ran a batch";
+  } catch (const formats::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("face_landmark_with_attention.tflite"), std::string::npos) << e.what();
+  }
+  auto model = [](const std::string& bytes) { return formats::tflite::parse_tflite(bytes, "slice.tflite"); };
+  // An output [4, 2] has no batch dimension; a slice of the batch's first image only.
+  const std::string shrunk = strided_slice_model({1, 4, 4, 3}, {4, 2}, {0, 0, 1, 1}, {1, 4, 4, 2}, {1, 1, 2, 1}, 0, 0, 0b1001);
+  EXPECT_THROW(tflite::Network(ctx(), gemm, model(shrunk), {}, layout, 2), formats::FormatError);
+  const std::string first = strided_slice_model({1, 5, 6, 7}, {1, 2, 3, 2}, {0, 1, 5, 2}, {1, 5, 0, 9}, {1, 2, -2, 3}, 0, 0, 0);
+  EXPECT_THROW(tflite::Network(ctx(), gemm, model(first), {}, layout, 2), formats::FormatError);
+  EXPECT_THROW(tflite::Network(ctx(), gemm, model(first), {}, layout, 0), Error);
+  // The same slice over the whole batch (begin and end masks on it): each image sliced alike.
+  const std::string whole = strided_slice_model({1, 5, 6, 7}, {1, 2, 3, 2}, {0, 1, 5, 2}, {1, 5, 0, 9}, {1, 2, -2, 3}, 1, 1, 0);
+  tflite::Network net(ctx(), gemm, model(whole), {}, layout, 2);
+  std::vector<float> x(2 * 5 * 6 * 7);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(i);
+  const std::vector<float> y = net.run({x})[0];
+  ASSERT_EQ(y.size(), 24u);
+  for (int n = 0; n < 2; ++n)
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 2; ++k)
+          EXPECT_EQ(y[((n * 2 + i) * 3 + j) * 2 + k], float(((n * 5 + 1 + 2 * i) * 6 + (5 - 2 * j)) * 7 + 2 + 3 * k));
 }
 
 }  // namespace

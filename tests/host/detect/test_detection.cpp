@@ -6,8 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "compute/gemm.hpp"
@@ -218,6 +220,67 @@ TEST_F(HolisticDetectorTest, HandsFromThePalmDetectorMatchTheReference) {
   }
   EXPECT_LT(worst, 1.0) << "largest landmark distance, pixels";
   EXPECT_NEAR(hand->presence, g.at("Identity_1").values[0], 1e-3);
+}
+
+// Batches: a frame of vtest.avi with several people and messi5.jpg (both
+// hands and the face), detected with every stage's crops in one call per
+// model and with a call per crop, give the same people, points, hands and
+// faces; the batched detector makes fewer calls for the same crops.
+TEST_F(HolisticDetectorTest, BatchedCallsFindWhatACallPerCropFinds) {
+  Gemm gemm(ctx());
+  cv::VideoCapture video(kData + "vtest.avi");
+  cv::Mat frame;
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(video.read(frame)) << "vtest.avi frame " << i;
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  HolisticDetector batched(ctx(), gemm, options);
+  options.max_batch = 1;
+  HolisticDetector one_by_one(ctx(), gemm, options);
+  auto expect_same = [](const std::vector<Landmark>& x, const std::vector<Landmark>& y, const std::string& what) {
+    ASSERT_EQ(x.size(), y.size()) << what;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      EXPECT_NEAR(x[k].x, y[k].x, 1e-3) << what << " point " << k;
+      EXPECT_NEAR(x[k].y, y[k].y, 1e-3) << what << " point " << k;
+      EXPECT_NEAR(x[k].visibility, y[k].visibility, 1e-4) << what << " point " << k;
+    }
+  };
+  int people = 0, hands = 0, faces = 0;
+  for (const auto& [name, image] : {std::pair{std::string("vtest.avi frame 30"), frame},
+                                    std::pair{std::string("messi5.jpg"), cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR)}}) {
+    SCOPED_TRACE(name);
+    const std::vector<PersonLandmarks> a = batched.detect(image, false), b = one_by_one.detect(image, false);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string who = "person " + std::to_string(i);
+      expect_same(a[i].body, b[i].body, who);
+      for (const auto& [x, y] : {std::pair{&a[i].left_hand, &b[i].left_hand}, std::pair{&a[i].right_hand, &b[i].right_hand}}) {
+        EXPECT_EQ(x->found, y->found) << who;
+        EXPECT_EQ(x->from_palm_detector, y->from_palm_detector) << who;
+        expect_same(x->points, y->points, who + " hand");
+        hands += x->found;
+      }
+      EXPECT_EQ(a[i].face.found, b[i].face.found) << who;
+      expect_same(a[i].face.points, b[i].face.points, who + " face");
+      expect_same(a[i].face.iris, b[i].face.iris, who + " irises");
+      faces += a[i].face.found;
+    }
+    people += int(a.size());
+  }
+  EXPECT_GE(people, 4) << "vtest.avi's frame 30 shows several people, messi5.jpg one";
+  EXPECT_GE(hands, 2);
+  EXPECT_GE(faces, 1);
+  const std::vector<ModelTime> ta = batched.model_times(), tb = one_by_one.model_times();
+  ASSERT_EQ(ta.size(), tb.size());
+  for (std::size_t m = 0; m < ta.size(); ++m) {
+    EXPECT_EQ(ta[m].crops, tb[m].crops) << ta[m].model;
+    EXPECT_EQ(tb[m].calls, tb[m].crops) << tb[m].model << ": a call per crop";
+    EXPECT_LE(ta[m].calls, tb[m].calls) << ta[m].model;
+  }
+  // The pose detector: the frames and their tiles in calls of 8 crops at most.
+  EXPECT_EQ(ta[0].crops, 16 + 7) << "vtest.avi's frame and 15 tiles, messi5.jpg's and 6";
+  EXPECT_EQ(ta[0].calls, 2 + 1);
+  EXPECT_LT(ta[1].calls, ta[1].crops) << "the people's landmark crops in fewer calls";
+  EXPECT_LT(ta[3].calls, ta[3].crops) << "both hands in one call";
 }
 
 }  // namespace
