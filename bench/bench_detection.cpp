@@ -184,9 +184,10 @@ int batch_comparison(const std::string& name, std::size_t n, const std::vector<s
     batched = std::min(batched, std::chrono::duration<double, std::milli>(clock::now() - start).count());
   }
   std::printf("%s on %s, %zu crops: %.2f ms a crop in %zu calls (%zu dispatches each), %.2f ms a crop in one batch "
-              "(%zu dispatches): %.2fx\n",
+              "(%zu dispatches; largest layer %.1f MB, %.1f MB a crop): %.2fx\n",
               name.c_str(), context().device().info().name.c_str(), n, separate / double(n), n,
-              one.sequence().dispatch_count(), batched / double(n), batch.sequence().dispatch_count(), separate / batched);
+              one.sequence().dispatch_count(), batched / double(n), batch.sequence().dispatch_count(),
+              double(batch.largest_layer_bytes()) / 1e6, double(one.largest_layer_bytes()) / 1e6, separate / batched);
   return 0;
 }
 
@@ -206,6 +207,7 @@ BENCHMARK_CAPTURE(detect_frame, messi5_image_unbatched, std::string("messi5.jpg"
 BENCHMARK_CAPTURE(detect_frame, basketball1_image, std::string("basketball1.png"), false)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(detect_frame, basketball1_image_unbatched, std::string("basketball1.png"), false, 1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked, std::string("vtest.avi"), true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(detect_frame, vtest_tracked_unbatched, std::string("vtest.avi"), true, 1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(fit_person)->Unit(benchmark::kMillisecond)->UseRealTime();
 int main(int argc, char** argv) {
   if (argc >= 3 && std::strcmp(argv[1], "--kernels") == 0) {

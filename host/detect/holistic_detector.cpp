@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <map>
 
+#include "compute/context.hpp"
+#include "compute/device.hpp"
 #include "compute/error.hpp"
 #include "models/formats/npz.hpp"
 #include "host/detect/landmark_rois.hpp"
@@ -34,11 +36,22 @@ bool same_person(const Roi& a, const Roi& b) {
 // the caches cover them). A model that cannot run batches (the attention
 // face mesh's crop operators) runs its crops one by one.
 struct HolisticDetector::Net {
+  // On a CPU device a batch pays for leaving the caches: measured on
+  // lavapipe (bench/README.md, "Batches of crops"), calls whose largest layer
+  // read and wrote up to about 32 MB ran 1.06-1.10x faster per crop than a
+  // call per crop, and 39 MB (6 pose-detector crops) no faster, 45-68 MB
+  // (7 of them, 8 pose-landmark crops) 0.85-0.92x. A GPU takes max_batch.
+  static constexpr std::size_t kCpuBatchBytes = std::size_t(32) << 20;
+
   Net(Context& ctx, const Gemm& gemm, std::string name, formats::tflite::Model m, std::vector<std::size_t> outputs,
       float lo, Border border, bool keep_aspect, int max_batch)
       : name(std::move(name)), ctx(ctx), gemm(gemm), model(m), outputs(std::move(outputs)),
         network(ctx, gemm, std::move(m), this->outputs), size(model.tensor(model.inputs[0]).shape[1]), lo(lo),
-        border(border), keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, max_batch))) {}
+        border(border), keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, max_batch))) {
+    if (ctx.device().info().kind == DeviceKind::cpu)
+      this->max_batch = std::clamp<std::size_t>(kCpuBatchBytes / std::max<std::size_t>(network.largest_layer_bytes(), 1), 1,
+                                                this->max_batch);
+  }
 
   std::string name;
   Context& ctx;
@@ -50,7 +63,7 @@ struct HolisticDetector::Net {
   float lo, hi = 1.f;
   Border border;
   bool keep_aspect;
-  std::size_t max_batch;  // crops per call at most (DetectorOptions::max_batch)
+  std::size_t max_batch;  // crops per call at most (DetectorOptions::max_batch; less on CPUs, above)
   ModelTime time{name};  // the crops and the networks, every call
   std::map<std::size_t, std::unique_ptr<models::tflite::Network>> batches;
   bool runs_batches = true;
@@ -78,8 +91,11 @@ struct HolisticDetector::Net {
     crops.clear();
     for (const Roi& roi : rois) crops.push_back(crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi));
     std::vector<std::vector<std::vector<float>>> per_crop;
+    // As few calls as the limit allows, of sizes as even as they can be (7
+    // crops at 4 a call: 4 and 3).
     for (std::size_t first = 0; first < rois.size();) {
-      std::size_t n = std::min(max_batch, rois.size() - first);
+      const std::size_t left = rois.size() - first, calls = (left + max_batch - 1) / max_batch;
+      std::size_t n = (left + calls - 1) / calls;
       models::tflite::Network* net = network_for(n);
       if (!net) net = &network, n = 1;
       std::vector<float> input;

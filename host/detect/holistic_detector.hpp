@@ -79,7 +79,8 @@ struct DetectorOptions {
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
   // Crops per network call at most (the frame's tiles, people, hands; 1: a
-  // call per crop). Each batch size a frame needs gets its network on first use.
+  // call per crop); on CPU devices fewer where a model's batch would leave
+  // the caches. Each batch size a frame needs gets its network on first use.
   int max_batch = 8;
 };
 

@@ -416,6 +416,23 @@ const fmt::Operator* OperatorRecorder::fused_prelu() const {
 
 void OperatorRecorder::unsupported(const std::string& what) const { tflite::unsupported(model, index_, what); }
 
+std::size_t Network::largest_layer_bytes() const {
+  auto bytes = [&](int32_t t) -> std::size_t {
+    if (t < 0 || model_.tensor(t).constant) return 0;
+    const TensorInfo& info = model_.tensor(t);
+    return 4 * (quads_[std::size_t(t)] ? chw_of(info).quad_floats() : info.elements());
+  };
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < model_.operators.size(); ++k) {
+    if (!needed_[k]) continue;
+    std::size_t layer = 0;
+    for (int32_t t : model_.operators[k].inputs) layer += bytes(t);
+    for (int32_t t : model_.operators[k].outputs) layer += bytes(t);
+    largest = std::max(largest, layer);
+  }
+  return largest;
+}
+
 std::vector<std::vector<float>> Network::run(const std::vector<std::vector<float>>& inputs) {
   if (inputs.size() != inputs_.size())
     throw Error(model_.path + ": expected " + std::to_string(inputs_.size()) + " inputs, got " + std::to_string(inputs.size()));

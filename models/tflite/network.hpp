@@ -66,6 +66,10 @@ class Network {
   std::vector<std::vector<float>> run(const std::vector<std::vector<float>>& inputs);
   // Multiply-accumulates of one call (convolutions and fully connected layers).
   double macs() const { return macs_; }
+  // The most bytes one operator reads and writes in a call (its activations,
+  // in the layout they are stored in): how far a batch stays in the CPU's
+  // caches from one layer to the next.
+  std::size_t largest_layer_bytes() const;
   // Timings of the last run (when the context profiles).
   const Sequence& sequence() const { return seq_; }
 

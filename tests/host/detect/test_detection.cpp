@@ -276,11 +276,26 @@ TEST_F(HolisticDetectorTest, BatchedCallsFindWhatACallPerCropFinds) {
     EXPECT_EQ(tb[m].calls, tb[m].crops) << tb[m].model << ": a call per crop";
     EXPECT_LE(ta[m].calls, tb[m].calls) << ta[m].model;
   }
-  // The pose detector: the frames and their tiles in calls of 8 crops at most.
+  // The pose detector: the frames and their tiles in calls of several crops.
   EXPECT_EQ(ta[0].crops, 16 + 7) << "vtest.avi's frame and 15 tiles, messi5.jpg's and 6";
-  EXPECT_EQ(ta[0].calls, 2 + 1);
+  EXPECT_LE(ta[0].calls, 4 + 2) << "4 crops a call at least";
   EXPECT_LT(ta[1].calls, ta[1].crops) << "the people's landmark crops in fewer calls";
   EXPECT_LT(ta[3].calls, ta[3].crops) << "both hands in one call";
+}
+
+// Warm-up runs every model on two crops: one batched call where the model
+// runs batches, two calls for the attention face mesh (its crop operators
+// take one image), which must still give two crops' outputs.
+TEST_F(HolisticDetectorTest, WarmUpRunsEveryModelOnTwoCrops) {
+  Gemm gemm(ctx());
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  HolisticDetector detector(ctx(), gemm, options);
+  detector.warm_up();
+  for (const ModelTime& t : detector.model_times()) {
+    EXPECT_EQ(t.crops, 2) << t.model;
+    EXPECT_EQ(t.calls, t.model == "face_landmark_with_attention" ? 2 : 1) << t.model;
+  }
 }
 
 }  // namespace
