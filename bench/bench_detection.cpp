@@ -57,7 +57,10 @@ void detect_frame(benchmark::State& state, const std::string& file, bool video, 
   cv::Mat frame;
   if (video) cv::VideoCapture("/usr/share/doc/opencv-doc/examples/data/" + file).read(frame);
   else frame = cv::imread("/usr/share/doc/opencv-doc/examples/data/" + file);
-  std::size_t people = detector.detect(frame, video).size();  // the first call also builds the pipelines
+  // The first calls also build the pipelines and, the second time a batch
+  // size comes, its network (DetectorOptions::batch_after).
+  std::size_t people = detector.detect(frame, video).size();
+  people = detector.detect(frame, video).size();
   for (auto _ : state) people = detector.detect(frame, video).size();
   state.counters["people"] = double(people);
 }
@@ -158,8 +161,14 @@ int batch_comparison(const std::string& name, std::size_t n, const std::vector<s
   const std::string path = VKMOCAP_SOURCE_DIR "/data/mediapipe/" + name + ".tflite";
   const formats::tflite::Model model = formats::tflite::read_tflite(path);
   const auto layout = models::tflite::Network::layout_for(context());
+  using clock = std::chrono::steady_clock;
+  auto ms_since = [](clock::time_point start) { return std::chrono::duration<double, std::milli>(clock::now() - start).count(); };
+  auto start = clock::now();
   models::tflite::Network one(context(), gemm(), model, outputs, layout);
-  models::tflite::Network batch(context(), gemm(), model, outputs, layout, uint32_t(n));
+  const double one_built = ms_since(start);
+  start = clock::now();
+  models::tflite::Network batch(one, uint32_t(n));  // sharing one's weights, as the detector's batches do
+  const double batch_built = ms_since(start);
   // n different crops: the model's input range, varied per crop.
   std::vector<std::vector<float>> crops;
   std::vector<float> together;
@@ -170,13 +179,19 @@ int batch_comparison(const std::string& name, std::size_t n, const std::vector<s
     for (float& v : crops.back()) v = value(rng);
     together.insert(together.end(), crops.back().begin(), crops.back().end());
   }
-  one.run({crops[0]}), batch.run({together});  // pipelines built
+  start = clock::now();
+  one.run({crops[0]});  // pipelines built
+  const double one_first = ms_since(start);
+  start = clock::now();
+  batch.run({together});
+  const double batch_first = ms_since(start);
+  std::printf("%s: built in %.1f ms, first call %.1f ms; batch of %zu built in %.1f ms, first call %.1f ms\n", name.c_str(),
+              one_built, one_first, n, batch_built, batch_first);
   const char* calls_env = std::getenv("VKMOCAP_BENCH_CALLS");
   const int rounds = std::max(1, calls_env ? std::atoi(calls_env) : 5);
   double separate = 1e300, batched = 1e300;
-  using clock = std::chrono::steady_clock;
   for (int round = 0; round < rounds; ++round) {
-    auto start = clock::now();
+    start = clock::now();
     for (const std::vector<float>& c : crops) one.run({c});
     separate = std::min(separate, std::chrono::duration<double, std::milli>(clock::now() - start).count());
     start = clock::now();

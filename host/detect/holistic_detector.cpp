@@ -31,10 +31,11 @@ bool same_person(const Roi& a, const Roi& b) {
 }  // namespace
 
 // One model with its input conventions (golden README: size, value range,
-// border, letterbox), and its networks: batch 1, and one per batch size a
-// frame has needed (built on first use; the same pipelines, so warm-up and
-// the caches cover them). A model that cannot run batches (the attention
-// face mesh's crop operators) runs its crops one by one.
+// border, letterbox), and its networks: batch 1, and one per batch size that
+// calls have needed more than once (sharing batch 1's weights and running the
+// same pipelines, so warm-up and the caches cover them). A model that cannot
+// run batches (the attention face mesh's crop operators) runs its crops one
+// by one.
 struct HolisticDetector::Net {
   // On a CPU device a batch pays for leaving the caches: measured on
   // lavapipe (bench/README.md, "Batches of crops"), calls whose largest layer
@@ -44,37 +45,38 @@ struct HolisticDetector::Net {
   static constexpr std::size_t kCpuBatchBytes = std::size_t(32) << 20;
 
   Net(Context& ctx, const Gemm& gemm, std::string name, formats::tflite::Model m, std::vector<std::size_t> outputs,
-      float lo, Border border, bool keep_aspect, int max_batch)
-      : name(std::move(name)), ctx(ctx), gemm(gemm), model(m), outputs(std::move(outputs)),
-        network(ctx, gemm, std::move(m), this->outputs), size(model.tensor(model.inputs[0]).shape[1]), lo(lo),
-        border(border), keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, max_batch))) {
+      float lo, Border border, bool keep_aspect, const DetectorOptions& options)
+      : name(std::move(name)), network(ctx, gemm, std::move(m), outputs),
+        size(network.model().tensor(network.model().inputs[0]).shape[1]), lo(lo), border(border),
+        keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, options.max_batch))),
+        batch_after(std::max(1, options.batch_after)) {
     if (ctx.device().info().kind == DeviceKind::cpu)
       this->max_batch = std::clamp<std::size_t>(kCpuBatchBytes / std::max<std::size_t>(network.largest_layer_bytes(), 1), 1,
                                                 this->max_batch);
   }
 
   std::string name;
-  Context& ctx;
-  const Gemm& gemm;
-  formats::tflite::Model model;  // batch 1, for the batch networks
-  std::vector<std::size_t> outputs;
-  models::tflite::Network network;
+  models::tflite::Network network;  // batch 1; the batch networks share its weights
   int size;
   float lo, hi = 1.f;
   Border border;
   bool keep_aspect;
   std::size_t max_batch;  // crops per call at most (DetectorOptions::max_batch; less on CPUs, above)
+  int batch_after;        // DetectorOptions::batch_after
   ModelTime time{name};  // the crops and the networks, every call
   std::map<std::size_t, std::unique_ptr<models::tflite::Network>> batches;
+  std::map<std::size_t, int> asked;  // calls of each batch size so far
   bool runs_batches = true;
 
-  // The network for n crops, or null where the model cannot run batches.
-  models::tflite::Network* network_for(std::size_t n) {
+  // The network for n crops; null where the model cannot run batches, or
+  // while n crops have been asked for fewer than batch_after times (unless
+  // build_now).
+  models::tflite::Network* network_for(std::size_t n, bool build_now) {
     if (n == 1) return &network;
     if (!runs_batches) return nullptr;
     std::unique_ptr<models::tflite::Network>& net = batches[n];
-    if (!net) try {
-        net = std::make_unique<models::tflite::Network>(ctx, gemm, model, outputs, network.layout(), uint32_t(n));
+    if (!net && (build_now || ++asked[n] >= batch_after)) try {
+        net = std::make_unique<models::tflite::Network>(network, uint32_t(n));
       } catch (const formats::FormatError&) {
         // (the batch-1 network of the same graph was built: what failed is the batch)
         runs_batches = false;
@@ -84,9 +86,10 @@ struct HolisticDetector::Net {
     return net.get();
   }
 
-  // Per crop: the graph's outputs; crops[i] is roi i's crop.
+  // Per crop: the graph's outputs; crops[i] is roi i's crop. build_batches:
+  // make the batch networks now (warm-up).
   std::vector<std::vector<std::vector<float>>> run(const cv::Mat& rgb, const std::vector<Roi>& rois,
-                                                   std::vector<TensorCrop>& crops) {
+                                                   std::vector<TensorCrop>& crops, bool build_batches = false) {
     const auto start = std::chrono::steady_clock::now();
     crops.clear();
     for (const Roi& roi : rois) crops.push_back(crop_to_tensor(rgb, roi, size, keep_aspect, border, lo, hi));
@@ -95,23 +98,27 @@ struct HolisticDetector::Net {
     // crops at 4 a call: 4 and 3).
     for (std::size_t first = 0; first < rois.size();) {
       const std::size_t left = rois.size() - first, calls = (left + max_batch - 1) / max_batch;
-      std::size_t n = (left + calls - 1) / calls;
-      models::tflite::Network* net = network_for(n);
-      if (!net) net = &network, n = 1;
-      std::vector<float> input;
-      for (std::size_t k = first; k < first + n; ++k) input.insert(input.end(), crops[k].nhwc.begin(), crops[k].nhwc.end());
-      const std::vector<std::vector<float>> out = net->run({input});
-      for (std::size_t k = 0; k < n; ++k) {
-        std::vector<std::vector<float>> mine(out.size());
-        for (std::size_t i = 0; i < out.size(); ++i) {
-          const std::size_t each = out[i].size() / n;
-          mine[i].assign(out[i].begin() + std::ptrdiff_t(k * each), out[i].begin() + std::ptrdiff_t((k + 1) * each));
+      const std::size_t n = (left + calls - 1) / calls;
+      models::tflite::Network* batch = network_for(n, build_batches);
+      // Without that batch's network, these n crops one by one.
+      for (std::size_t done = 0; done < n;) {
+        models::tflite::Network& net = batch ? *batch : network;
+        const std::size_t m = batch ? n : 1;
+        std::vector<float> input;
+        for (std::size_t k = first; k < first + m; ++k) input.insert(input.end(), crops[k].nhwc.begin(), crops[k].nhwc.end());
+        const std::vector<std::vector<float>> out = net.run({input});
+        for (std::size_t k = 0; k < m; ++k) {
+          std::vector<std::vector<float>> mine(out.size());
+          for (std::size_t i = 0; i < out.size(); ++i) {
+            const std::size_t each = out[i].size() / m;
+            mine[i].assign(out[i].begin() + std::ptrdiff_t(k * each), out[i].begin() + std::ptrdiff_t((k + 1) * each));
+          }
+          per_crop.push_back(std::move(mine));
         }
-        per_crop.push_back(std::move(mine));
+        time.calls += 1;
+        time.crops += int(m);
+        first += m, done += m;
       }
-      time.calls += 1;
-      time.crops += int(n);
-      first += n;
     }
     time.milliseconds += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return per_crop;
@@ -142,7 +149,7 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
         throw Error(path + ": output " + std::to_string(outputs[i]) + " missing or smaller than " +
                     std::to_string(least) + " values");
     }
-    return std::make_unique<Net>(ctx, gemm, name, std::move(model), outputs, lo, border, keep_aspect, options_.max_batch);
+    return std::make_unique<Net>(ctx, gemm, name, std::move(model), outputs, lo, border, keep_aspect, options_);
   };
   pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
   // The pose landmark models' outputs: landmarks, presence, segmentation
@@ -209,7 +216,8 @@ void HolisticDetector::warm_up() {
   for (Net* net : nets()) {
     std::vector<TensorCrop> crops;
     net->run(cv::Mat(net->size, net->size, CV_8UC3, cv::Scalar(0, 0, 0)),
-             std::vector<Roi>(2, Roi{net->size / 2.0, net->size / 2.0, double(net->size), double(net->size), 0}), crops);
+             std::vector<Roi>(2, Roi{net->size / 2.0, net->size / 2.0, double(net->size), double(net->size), 0}), crops,
+             true);
   }
 }
 

@@ -82,6 +82,12 @@ struct DetectorOptions {
   // call per crop); on CPU devices fewer where a model's batch would leave
   // the caches. Each batch size a frame needs gets its network on first use.
   int max_batch = 8;
+  // A batch size's network is built the batch_after-th time a call asks for
+  // that many crops; until then they run one by one. Building one and
+  // touching its activations for the first time cost more than a batch saves
+  // in one call (a photo's first frame: 0.46 s one by one, 0.70-0.77 s with
+  // new batch networks), and videos ask for the same sizes frame after frame.
+  int batch_after = 2;
 };
 
 // Where a detector's time went: per model, the network calls since

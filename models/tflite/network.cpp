@@ -45,7 +45,29 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
 
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
                  Layout layout, uint32_t batch)
-    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), batch_(batch), seq_(ctx), pool_(ctx) {
+    : Network(ctx, gemm, std::move(model), outputs_needed, layout, batch, std::make_shared<Weights>()) {}
+
+namespace {
+
+// other's graph at batch 1 again (every activation of a batch network leads with its batch).
+fmt::Model unbatched(const fmt::Model& model, uint32_t batch) {
+  fmt::Model m = model;
+  if (batch > 1)
+    for (TensorInfo& t : m.tensors)
+      if (!t.constant) t.shape[0] = 1;
+  return m;
+}
+
+}  // namespace
+
+Network::Network(const Network& other, uint32_t batch)
+    : Network(other.ctx_, other.gemm_, unbatched(other.model_, other.batch_), other.outputs_needed_, other.layout_, batch,
+              other.weights_) {}
+
+Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
+                 Layout layout, uint32_t batch, std::shared_ptr<Weights> weights)
+    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), batch_(batch), seq_(ctx), pool_(ctx),
+      outputs_needed_(outputs_needed), weights_(std::move(weights)) {
   if (layout_ == Layout::c4 && !ctx_.device().info().runs_shuffle_kernels())
     throw Error(model_.path + ": the C4 layout needs subgroup shuffles, which this device lacks");
   if (batch_ == 0) throw Error(model_.path + ": a batch of no images");
@@ -384,19 +406,37 @@ const Tensor& OperatorRecorder::constant_indices(const std::vector<int32_t>& val
   return net_.constant_indices(values);
 }
 
-const Conv2d& OperatorRecorder::keep(std::unique_ptr<Conv2d> conv) {
-  net_.convs_.push_back(std::move(conv));
-  return *net_.convs_.back();
+namespace {
+
+template <class T>
+const T& get_or_make(std::map<std::pair<std::size_t, int>, std::unique_ptr<T>>& objects, std::pair<std::size_t, int> key,
+                     const std::function<std::unique_ptr<T>()>& make) {
+  std::unique_ptr<T>& object = objects[key];
+  if (!object) object = make();
+  return *object;
 }
 
-const Conv2dC4& OperatorRecorder::keep(std::unique_ptr<Conv2dC4> conv) {
-  net_.convs_c4_.push_back(std::move(conv));
-  return *net_.convs_c4_.back();
+}  // namespace
+
+const Conv2d& OperatorRecorder::conv(const std::function<std::unique_ptr<Conv2d>()>& make) {
+  return get_or_make(net_.weights_->convs, {index_, made_[0]++}, make);
 }
 
-const DepthwiseConvC4& OperatorRecorder::keep(std::unique_ptr<DepthwiseConvC4> conv) {
-  net_.depthwise_c4_.push_back(std::move(conv));
-  return *net_.depthwise_c4_.back();
+const Conv2dC4& OperatorRecorder::conv_c4(const std::function<std::unique_ptr<Conv2dC4>()>& make) {
+  return get_or_make(net_.weights_->convs_c4, {index_, made_[1]++}, make);
+}
+
+const DepthwiseConvC4& OperatorRecorder::depthwise_c4(const std::function<std::unique_ptr<DepthwiseConvC4>()>& make) {
+  return get_or_make(net_.weights_->depthwise_c4, {index_, made_[2]++}, make);
+}
+
+const Tensor& OperatorRecorder::shared_constant(const std::function<std::vector<float>()>& values) {
+  const std::function<std::unique_ptr<Tensor>()> make = [&] {
+    std::vector<float> v = values();
+    if (v.empty()) v.push_back(0.f);
+    return std::make_unique<Tensor>(Tensor::from<float>(ctx, v));
+  };
+  return get_or_make(net_.weights_->constants, {index_, made_[3]++}, make);
 }
 
 const fmt::Operator* OperatorRecorder::fused_add() const {

@@ -22,8 +22,11 @@
 // call runs N crops through each kernel once (the pose detector's tiles,
 // every person's landmark crops). Inputs and outputs are then N images
 // after one another, as TFLite's NHWC batches are.
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "compute/conv2d.hpp"
@@ -54,6 +57,10 @@ class Network {
   // operators, activations whose leading dimension is not the batch).
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
           const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch = 1);
+  // The same graph, outputs and layout for `batch` images, sharing `other`'s
+  // weights (packed and uploaded once: a batch network costs its activations
+  // and its recording only).
+  Network(const Network& other, uint32_t batch);
   ~Network();
 
   const formats::tflite::Model& model() const { return model_; }
@@ -90,6 +97,21 @@ class Network {
   const Tensor& constant(std::vector<float> values);
   const Tensor& constant_indices(const std::vector<int32_t>& values);
 
+  // What a network's operators keep across calls and share with the networks
+  // of other batch sizes made from it: per operator (and per object the
+  // operator makes, in order), its convolution with packed weights, and
+  // large constants.
+  struct Weights {
+    using Key = std::pair<std::size_t, int>;
+    std::map<Key, std::unique_ptr<Conv2d>> convs;
+    std::map<Key, std::unique_ptr<Conv2dC4>> convs_c4;
+    std::map<Key, std::unique_ptr<DepthwiseConvC4>> depthwise_c4;
+    std::map<Key, std::unique_ptr<Tensor>> constants;
+  };
+  Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
+          const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch,
+          std::shared_ptr<Weights> weights);
+
   Context& ctx_;
   const Gemm& gemm_;
   formats::tflite::Model model_;
@@ -112,10 +134,9 @@ class Network {
   std::vector<bool> outputs_wanted_;            // per graph output
   std::vector<bool> is_output_;                 // per model tensor: a needed graph output
   std::vector<bool> pooled_, quads_pooled_;     // per model tensor: its (C4) storage came from pool_
-  std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants
-  std::vector<std::unique_ptr<Conv2d>> convs_;
-  std::vector<std::unique_ptr<Conv2dC4>> convs_c4_;
-  std::vector<std::unique_ptr<DepthwiseConvC4>> depthwise_c4_;
+  std::vector<std::unique_ptr<Tensor>> owned_;  // inputs, outputs, constants of this batch size
+  std::vector<std::size_t> outputs_needed_;
+  std::shared_ptr<Weights> weights_;
   std::vector<Tensor*> inputs_;
   std::vector<bool> input_quads_;   // per graph input: its tensor holds channel quads
   std::vector<bool> output_nhwc_;   // per graph output: its tensor holds TFLite's order

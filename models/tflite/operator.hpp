@@ -8,6 +8,7 @@
 // in the reader (models/formats/tflite_model.*), one row in the table, a
 // recorder, and a test in tests/models/test_tflite.cpp.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,10 +65,15 @@ class OperatorRecorder {
   const Tensor& define_quads(int32_t tensor);
   const Tensor& constant(std::vector<float> values);
   const Tensor& constant_indices(const std::vector<int32_t>& values);  // uint32 on the device (non-negative values)
-  // The network owns its convolutions.
-  const Conv2d& keep(std::unique_ptr<Conv2d> conv);
-  const Conv2dC4& keep(std::unique_ptr<Conv2dC4> conv);
-  const DepthwiseConvC4& keep(std::unique_ptr<DepthwiseConvC4> conv);
+  // The network keeps its convolutions, shared with the networks of other
+  // batch sizes made from it: `make` runs (packing the weights) only where
+  // this operator has none yet; an operator's objects of one kind are told
+  // apart by the order it asks for them in.
+  const Conv2d& conv(const std::function<std::unique_ptr<Conv2d>()>& make);
+  const Conv2dC4& conv_c4(const std::function<std::unique_ptr<Conv2dC4>()>& make);
+  const DepthwiseConvC4& depthwise_c4(const std::function<std::unique_ptr<DepthwiseConvC4>()>& make);
+  // A constant that does not depend on the batch, shared the same way.
+  const Tensor& shared_constant(const std::function<std::vector<float>()>& values);
 
   // Operators fused into this one (see Network::find_fusions): the PAD before
   // a convolution, and CONV_2D epilogues.
@@ -81,6 +87,7 @@ class OperatorRecorder {
   Network& net_;
   std::size_t index_;
   std::vector<const Tensor*> temporaries_;
+  int made_[4] = {0, 0, 0, 0};  // objects of each kind asked for (conv, conv_c4, depthwise_c4, constant)
 };
 
 using Recorder = void (*)(OperatorRecorder&);

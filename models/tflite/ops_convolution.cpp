@@ -33,13 +33,17 @@ void op_convolution(OperatorRecorder& r) {
   const uint32_t cout = depthwise ? uint32_t(filter.shape[3]) : uint32_t(filter.shape[0]);
   if (cout != os.c || (!depthwise && cin_per_group != is.c) || (depthwise && cout != is.c * uint32_t(o.depth_multiplier)))
     r.unsupported("filter does not match the channels");
-  std::vector<float> w(f.size());
-  for (uint32_t oc = 0; oc < cout; ++oc)
-    for (uint32_t c = 0; c < cin_per_group; ++c)
-      for (uint32_t y = 0; y < kh; ++y)
-        for (uint32_t x = 0; x < kw; ++x)
-          w[((std::size_t(oc) * cin_per_group + c) * kh + y) * kw + x] =
-              depthwise ? f[(std::size_t(y) * kw + x) * cout + oc] : f[((std::size_t(oc) * kh + y) * kw + x) * cin_per_group + c];
+  // (reordered only where no network of another batch size made this operator's convolution)
+  auto engine_weights = [&] {
+    std::vector<float> w(f.size());
+    for (uint32_t oc = 0; oc < cout; ++oc)
+      for (uint32_t c = 0; c < cin_per_group; ++c)
+        for (uint32_t y = 0; y < kh; ++y)
+          for (uint32_t x = 0; x < kw; ++x)
+            w[((std::size_t(oc) * cin_per_group + c) * kh + y) * kw + x] =
+                depthwise ? f[(std::size_t(y) * kw + x) * cout + oc] : f[((std::size_t(oc) * kh + y) * kw + x) * cin_per_group + c];
+    return w;
+  };
   std::vector<float> bias(cout, 0.f);
   if (op.inputs.size() > 2 && op.inputs[2] >= 0) bias = r.constant_floats(2);
   if (bias.size() != cout) r.unsupported("bias does not match the output channels");
@@ -64,7 +68,7 @@ void op_convolution(OperatorRecorder& r) {
   const bool c4_depthwise = depthwise && cout == is.c && kw <= 9 && s.sw <= 4 && s.dw <= 4;
   if (r.may_define_quads(output) && (!depthwise || c4_depthwise)) {
     if (depthwise) {
-      const DepthwiseConvC4& conv = r.keep(std::make_unique<DepthwiseConvC4>(r.ctx, s, w, bias, act, slopes));
+      const DepthwiseConvC4& conv = r.depthwise_c4([&] { return std::make_unique<DepthwiseConvC4>(r.ctx, s, engine_weights(), bias, act, slopes); });
       const Tensor& x = r.quads(input);
       conv.record(r.seq, x, r.define_quads(output), is.n, is.h, is.w);
     } else {
@@ -74,7 +78,6 @@ void op_convolution(OperatorRecorder& r) {
       // the plain path's im2col).
       Conv2dShape quads = s;
       quads.cout = (cout + 3) / 4 * 4;
-      w.resize(std::size_t(quads.cout) * cin_per_group * kh * kw, 0.f);
       bias.resize(quads.cout, 0.f);
       if (!slopes.empty()) slopes.resize(quads.cout, 0.f);
       // The kernel and its tile are chosen for one image's pixels, whatever
@@ -82,14 +85,18 @@ void op_convolution(OperatorRecorder& r) {
       // `vkmocap warmup`) built.
       ConvC4Tile tile = ConvC4Tile::for_device(r.ctx.device().info());
       tile.p = tile.channel_lane_pixels(uint64_t(os.h) * os.w, quads.cout);
-      const Conv2dC4& conv = r.keep(std::make_unique<Conv2dC4>(r.ctx, quads, w, bias, act, tile, slopes));
+      const Conv2dC4& conv = r.conv_c4([&] {
+        std::vector<float> w = engine_weights();
+        w.resize(std::size_t(quads.cout) * cin_per_group * kh * kw, 0.f);
+        return std::make_unique<Conv2dC4>(r.ctx, quads, w, bias, act, tile, slopes);
+      });
       const Tensor& x = r.quads(input);
       const Tensor* residual = add ? &r.quads(residual_input) : nullptr;
       conv.record(r.seq, x, r.define_quads(output), is.n, is.h, is.w, residual);
     }
     return;
   }
-  const Conv2d& conv = r.keep(std::make_unique<Conv2d>(r.ctx, r.gemm, s, w, bias, act, slopes));
+  const Conv2d& conv = r.conv([&] { return std::make_unique<Conv2d>(r.ctx, r.gemm, s, engine_weights(), bias, act, slopes); });
   const Tensor& x = r.value(input);
   const Tensor* residual = add ? &r.value(residual_input) : nullptr;
   const Tensor& y = r.define(output);
@@ -111,10 +118,12 @@ void op_fully_connected(OperatorRecorder& r) {
   if (!layouts_agree(r.out_info())) r.unsupported("an image-shaped output is not supported");
   // y[rows][out] = x[rows][in] W^T + b: B = W^T, row-major [in][out], packed once.
   const std::vector<float>& w = r.constant_floats(1);
-  std::vector<float> wt(w.size());
-  for (uint32_t r = 0; r < outputs; ++r)
-    for (uint32_t c = 0; c < inputs; ++c) wt[std::size_t(c) * outputs + r] = w[std::size_t(r) * inputs + c];
-  const Tensor& wt_t = r.constant(std::move(wt));
+  const Tensor& wt_t = r.shared_constant([&] {
+    std::vector<float> wt(w.size());
+    for (uint32_t row = 0; row < outputs; ++row)
+      for (uint32_t c = 0; c < inputs; ++c) wt[std::size_t(c) * outputs + row] = w[std::size_t(row) * inputs + c];
+    return wt;
+  });
   std::vector<float> bias(outputs, 0.f);
   if (op.inputs.size() > 2 && op.inputs[2] >= 0) bias = r.constant_floats(2);
   if (bias.size() != outputs) r.unsupported("bias does not match the outputs");

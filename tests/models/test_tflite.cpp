@@ -117,7 +117,8 @@ INSTANTIATE_TEST_SUITE_P(Models, MediapipeGolden,
 
 // A batch of three crops in one call gives each crop what a call of its own
 // gives, in both layouts: the golden inputs of three cases (two of them the
-// same crop, flipped, where a model has fewer), every output compared.
+// same crop, flipped, where a model has fewer), every output compared; batch
+// networks made from others (sharing their weights) give the same.
 class MediapipeBatch : public test::VulkanTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(MediapipeBatch, EveryCropOfABatchGetsItsOwnOutputs) {
@@ -146,8 +147,16 @@ TEST_P(MediapipeBatch, EveryCropOfABatchGetsItsOwnOutputs) {
     SCOPED_TRACE(layout_name(layout));
     tflite::Network one(ctx(), gemm, model, {}, layout);
     tflite::Network three(ctx(), gemm, model, {}, layout, 3);
+    // Batch networks made from another share its weights: from batch 1, and from a batch network.
+    tflite::Network three_shared(one, 3), two_shared(three, 2);
     EXPECT_EQ(three.batch(), 3u);
+    EXPECT_EQ(two_shared.batch(), 2u);
     const std::vector<std::vector<float>> together = three.run({batch});
+    EXPECT_EQ(three_shared.run({batch}), together);
+    const std::vector<float> first_two(batch.begin(), batch.begin() + std::ptrdiff_t(2 * input_size));
+    const std::vector<std::vector<float>> pair = two_shared.run({first_two});
+    for (std::size_t i = 0; i < pair.size(); ++i)
+      EXPECT_TRUE(std::equal(pair[i].begin(), pair[i].end(), together[i].begin())) << "output " << i << " of the first two crops";
     for (std::size_t k = 0; k < crops.size(); ++k) {
       SCOPED_TRACE("crop " + std::to_string(k));
       const std::vector<std::vector<float>> alone = one.run({crops[k]});

@@ -233,6 +233,7 @@ TEST_F(HolisticDetectorTest, BatchedCallsFindWhatACallPerCropFinds) {
   for (int i = 0; i < 30; ++i) ASSERT_TRUE(video.read(frame)) << "vtest.avi frame " << i;
   DetectorOptions options;
   options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  options.batch_after = 1;  // every batch size's network at its first call
   HolisticDetector batched(ctx(), gemm, options);
   options.max_batch = 1;
   HolisticDetector one_by_one(ctx(), gemm, options);
@@ -296,6 +297,25 @@ TEST_F(HolisticDetectorTest, WarmUpRunsEveryModelOnTwoCrops) {
     EXPECT_EQ(t.crops, 2) << t.model;
     EXPECT_EQ(t.calls, t.model == "face_landmark_with_attention" ? 2 : 1) << t.model;
   }
+}
+
+// By default a batch size's network is built the second time a call needs
+// it: a photo's first frame runs its crops one by one, the same photo again
+// (as a video's next frame would) in batches.
+TEST_F(HolisticDetectorTest, BatchNetworksAreBuiltForSizesThatRecur) {
+  Gemm gemm(ctx());
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  HolisticDetector detector(ctx(), gemm, options);
+  const cv::Mat bgr = cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR);
+  ASSERT_EQ(detector.detect(bgr, false).size(), 1u);
+  for (const ModelTime& t : detector.model_times()) EXPECT_EQ(t.calls, t.crops) << t.model << ": one by one at first";
+  ASSERT_EQ(detector.detect(bgr, false).size(), 1u);
+  const std::vector<ModelTime> times = detector.model_times();
+  EXPECT_EQ(times[0].crops, 14) << "messi5.jpg's frame and 6 tiles, twice";
+  EXPECT_LT(times[0].calls, 7 + 7) << "the second time in batches";
+  EXPECT_EQ(times[3].crops, 4) << "both hands, twice";
+  EXPECT_EQ(times[3].calls, 2 + 1);
 }
 
 }  // namespace
