@@ -359,27 +359,38 @@ void HolisticDetector::hands(const cv::Mat& rgb, std::vector<PersonLandmarks>& p
     }
 }
 
-void HolisticDetector::faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people) {
-  // Each person's face crop from the pose's face points, the face detector
-  // on all of them in one batch, then the mesh on the detected (or pose) crops.
+void HolisticDetector::faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people,
+                             const std::vector<std::optional<Roi>>& tracked) {
+  // Each person's face crop: from the previous frame's mesh where the face
+  // is tracked, else from the pose's face points through the face detector
+  // (all such crops in one batch); then the mesh on every face crop.
   std::vector<PersonLandmarks*> with_face;
+  std::vector<Roi> mesh_rois;
+  std::vector<std::size_t> to_detect;  // indices into with_face
   std::vector<Roi> pose_faces;
-  for (PersonLandmarks& p : people) {
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    PersonLandmarks& p = people[i];
     std::vector<cv::Point2d> face_points;
     for (int k = 0; k <= 10; ++k) face_points.push_back(xy(p.body[k]));
     const Roi pose_face = face_roi_from_pose(face_points);
     if (pose_face.w < options_.min_part_px || p.body[0].visibility < 0.5f) continue;
     with_face.push_back(&p);
-    pose_faces.push_back(pose_face);
+    if (i < tracked.size() && tracked[i]) {
+      mesh_rois.push_back(*tracked[i]);
+    } else {
+      to_detect.push_back(with_face.size() - 1);
+      pose_faces.push_back(pose_face);
+      mesh_rois.emplace_back();  // from the detection, below
+    }
   }
   if (with_face.empty()) return;
   const std::vector<std::vector<Detection>> detections =
-      run_detector(*face_detector_, rgb, pose_faces, face_anchors_, 6, options_.part_detection_score);
-  std::vector<Roi> mesh_rois;
-  for (std::size_t i = 0; i < with_face.size(); ++i) {
-    const std::vector<Detection> faces = weighted_nms(detections[i], 0.3);
+      pose_faces.empty() ? std::vector<std::vector<Detection>>{}
+                         : run_detector(*face_detector_, rgb, pose_faces, face_anchors_, 6, options_.part_detection_score);
+  for (std::size_t d = 0; d < to_detect.size(); ++d) {
+    const std::vector<Detection> faces = weighted_nms(detections[d], 0.3);
     // no detection: the pose's crop, tightened to the face
-    mesh_rois.push_back(faces.empty() ? transform_roi(pose_faces[i], 0.6) : face_roi_from_detection(faces.front()));
+    mesh_rois[to_detect[d]] = faces.empty() ? transform_roi(pose_faces[d], 0.6) : face_roi_from_detection(faces.front());
   }
   std::vector<TensorCrop> crops;
   const std::vector<std::vector<std::vector<float>>> outs = face_mesh_->run(rgb, mesh_rois, crops);
@@ -424,6 +435,7 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   std::vector<Roi> rois = video ? tracks_ : std::vector<Roi>{};
+  std::vector<std::optional<Roi>> face_rois = video ? face_tracks_ : std::vector<std::optional<Roi>>{};
   std::vector<float> scores(rois.size(), 1.f);
   if (!video || tracks_.empty() || ++frames_since_detection_ >= options_.redetect_every) {
     frames_since_detection_ = 0;
@@ -435,7 +447,9 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     }
   }
   std::vector<PersonLandmarks> found = landmarks(rgb, rois);
+  face_rois.resize(rois.size());  // (people who walked in have no face track)
   std::vector<PersonLandmarks> people;
+  std::vector<std::optional<Roi>> people_faces;
   tracks_.clear();
   for (std::size_t i = 0; i < found.size(); ++i) {
     PersonLandmarks& p = found[i];
@@ -446,9 +460,21 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return same_person(t, next); })) continue;
     tracks_.push_back(next);
     people.push_back(std::move(p));
+    people_faces.push_back(face_rois[i]);
   }
   hands(rgb, people);
-  faces(rgb, people);
+  faces(rgb, people, people_faces);
+  // The next frame's face crops: from each mesh that found its face.
+  face_tracks_.clear();
+  for (const PersonLandmarks& p : people) {
+    std::optional<Roi> next;
+    if (p.face.found) {
+      std::vector<cv::Point2d> mesh;
+      for (const Landmark& l : p.face.points) mesh.push_back(xy(l));
+      next = face_roi_from_mesh(mesh);
+    }
+    face_tracks_.push_back(next);
+  }
   for (PersonLandmarks& p : people) p.body.resize(33);  // the auxiliary alignment points have served
   return people;
 }

@@ -5,13 +5,14 @@
 // hand landmarks from the pose's wrist, index and pinky points (the palm
 // detector when the pose's hand crop holds no hand) -> face detector on a
 // crop from the pose's face points -> the 468-point face mesh.
-// For video, each person's landmarks give the next frame's crop (tracking);
-// detection runs again when a track is lost and every few frames for people
-// who walk in.
+// For video, each person's landmarks give the next frame's crop (tracking),
+// and a face mesh the next frame's face crop; detection runs again when a
+// track is lost and every few frames for people who walk in.
 #include <opencv2/core.hpp>
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,7 +108,7 @@ class HolisticDetector {
 
   // One frame (BGR, 8-bit). With `video`, the previous frame's tracks are used.
   std::vector<PersonLandmarks> detect(const cv::Mat& bgr, bool video);
-  void reset_tracking() { tracks_.clear(); frames_since_detection_ = 0; }
+  void reset_tracking() { tracks_.clear(), face_tracks_.clear(); frames_since_detection_ = 0; }
 
   // Runs each of the six models once on a blank input, so every compute
   // pipeline detection uses is built (and lands in the pipeline caches)
@@ -130,7 +131,8 @@ class HolisticDetector {
   std::vector<PersonLandmarks> landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois);
   void hands(const cv::Mat& rgb, std::vector<PersonLandmarks>& people);
   std::vector<HandLandmarks> hand_landmarks(const cv::Mat& rgb, const std::vector<Roi>& rois);
-  void faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people);
+  // tracked[i]: person i's face crop from the previous frame's mesh (video), if any.
+  void faces(const cv::Mat& rgb, std::vector<PersonLandmarks>& people, const std::vector<std::optional<Roi>>& tracked);
   void face_mesh(const std::vector<std::vector<float>>& outputs, const TensorCrop& crop, FaceLandmarks& face) const;
   // Detections per crop (decoded with the net's anchors), one batch for all crops.
   std::vector<std::vector<Detection>> run_detector(Net& net, const cv::Mat& rgb, const std::vector<Roi>& rois,
@@ -151,6 +153,9 @@ class HolisticDetector {
     std::vector<Refinement> refinements;  // lips, right eye, left eye
   } face_outputs_;
   std::vector<Roi> tracks_;
+  // Per track, the next frame's face mesh crop from this frame's mesh (while
+  // the mesh finds the face, the face detector does not run for it).
+  std::vector<std::optional<Roi>> face_tracks_;
   int frames_since_detection_ = 0;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace vkm::host::detect {
 namespace {
@@ -42,6 +43,15 @@ Roi face_roi_from_detection(const Detection& face) {
   return transform_roi({c.x, c.y, face.box.width, face.box.height,
                         rotation_between(face.keypoints.at(0), face.keypoints.at(1), 0)},
                        1.5);
+}
+
+Roi face_roi_from_mesh(const std::vector<cv::Point2d>& mesh) {
+  if (mesh.size() < 468) throw std::invalid_argument("face_roi_from_mesh: needs the 468 mesh points");
+  double x0 = mesh[0].x, y0 = mesh[0].y, x1 = x0, y1 = y0;
+  for (const cv::Point2d& p : mesh) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+  const cv::Rect2d box(x0, y0, x1 - x0, y1 - y0);
+  const cv::Point2d c = centre(box);
+  return transform_roi({c.x, c.y, box.width, box.height, rotation_between(mesh[33], mesh[263], 0)}, 1.5);
 }
 
 }  // namespace vkm::host::detect

@@ -23,5 +23,8 @@ Roi hand_roi_from_pose(cv::Point2d wrist, cv::Point2d index, cv::Point2d pinky);
 Roi face_roi_from_pose(const std::vector<cv::Point2d>& points_0_to_10);
 // Face mesh crop from a face detection: its box, eyes (kp0 -> kp1) level, square, x 1.5.
 Roi face_roi_from_detection(const Detection& face);
+// The next frame's face mesh crop from this frame's mesh (MediaPipe's face
+// tracking): the 468 points' box, eye corners 33 -> 263 level, square, x 1.5.
+Roi face_roi_from_mesh(const std::vector<cv::Point2d>& mesh);
 
 }  // namespace vkm::host::detect

@@ -177,6 +177,25 @@ TEST(SsdDecoder, FaceFromThePoseAndItsMeshCrop) {
                   "face mesh crop");
 }
 
+// The face mesh gives the next frame's face crop (tracking): from the
+// reference mesh of messi5's face (face_landmark__messi5, on the crop from
+// the face detection), a crop close to that one: the same face, centred
+// within a tenth of its side, the same size within 15%, level.
+TEST(SsdDecoder, FaceMeshGivesTheNextFramesCrop) {
+  const nlohmann::json entry = case_entry("face_landmark__messi5.npz");
+  const Roi detected = roi_of(entry.at("roi_px"));
+  const TensorCrop crop = crop_to_tensor(rgb_of("messi5.jpg"), detected, 192, false, Border::replicate, 0.f, 1.f);
+  const formats::NpzFile g = golden("face_landmark__messi5.npz");
+  std::vector<cv::Point2d> mesh;
+  for (int k = 0; k < 468; ++k) mesh.push_back(crop.to_image({g.at("conv2d_21").values[k * 3], g.at("conv2d_21").values[k * 3 + 1]}));
+  const Roi next = face_roi_from_mesh(mesh);
+  EXPECT_LT(std::hypot(next.cx - detected.cx, next.cy - detected.cy), 0.1 * detected.w);
+  EXPECT_NEAR(next.w / detected.w, 1.0, 0.15);
+  EXPECT_EQ(next.w, next.h) << "square";
+  EXPECT_LT(std::abs(next.rotation), 0.1) << "a level face";
+  EXPECT_THROW(face_roi_from_mesh(std::vector<cv::Point2d>(10)), std::invalid_argument);
+}
+
 TEST(SsdDecoder, HandFromThePose) {
   // basketball1: the palm detector finds nothing; the hand crop comes from the pose's wrist, index and pinky.
   const nlohmann::json lm_case = case_entry("pose_landmark_full__basketball1.npz");
@@ -316,6 +335,33 @@ TEST_F(HolisticDetectorTest, BatchNetworksAreBuiltForSizesThatRecur) {
   EXPECT_LT(times[0].calls, 7 + 7) << "the second time in batches";
   EXPECT_EQ(times[3].crops, 4) << "both hands, twice";
   EXPECT_EQ(times[3].calls, 2 + 1);
+}
+
+// In a video a face found by the mesh is tracked by the mesh: messi5.jpg as
+// two frames of a video runs the face detector once, and the second frame's
+// mesh (on the crop the first mesh gave) lands where the first did.
+TEST_F(HolisticDetectorTest, TrackedFacesSkipTheFaceDetector) {
+  Gemm gemm(ctx());
+  DetectorOptions options;
+  options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+  HolisticDetector detector(ctx(), gemm, options);
+  const cv::Mat bgr = cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR);
+  const std::vector<PersonLandmarks> first = detector.detect(bgr, true), second = detector.detect(bgr, true);
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(second.size(), 1u);
+  ASSERT_TRUE(first[0].face.found);
+  ASSERT_TRUE(second[0].face.found);
+  const std::vector<ModelTime> times = detector.model_times();
+  EXPECT_EQ(times[4].crops, 1) << times[4].model << ": once, for the first frame";
+  EXPECT_EQ(times[5].crops, 2) << times[5].model << ": every frame";
+  double worst = 0;
+  for (std::size_t k = 0; k < first[0].face.points.size(); ++k)
+    worst = std::max(worst, std::hypot(first[0].face.points[k].x - second[0].face.points[k].x,
+                                       first[0].face.points[k].y - second[0].face.points[k].y));
+  EXPECT_LT(worst, 2.0) << "largest mesh point distance between the frames, pixels (the face is 60 px wide)";
+  // A photo (not a video) never tracks: the detector runs again.
+  detector.detect(bgr, false);
+  EXPECT_EQ(detector.model_times()[4].crops, 2);
 }
 
 }  // namespace
