@@ -51,7 +51,7 @@ void record_strided_gather(Context& ctx, Sequence& seq, const Tensor& in, const 
 void record_prelu(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& alpha, bool per_channel,
                   const Tensor& out);
 
-// The same moves on channel quads C4 = [ceil(c/4)][h][w][4]
+// The same moves on channel quads C4 = [ceil(c/4)][n][h][w][4]
 // (compute/conv2d_c4.hpp), a texel (four channels of a pixel) at a time;
 // shapes count channels, and padding channels stay zero.
 // Pad: the channel padding before (c0) a multiple of 4.
@@ -62,7 +62,7 @@ void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw
                               uint32_t block);
 void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
                                uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers);
-// C4 -> TFLite's row-major [h][w][c].
+// C4 -> TFLite's row-major [n][h][w][c].
 void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
 
 }  // namespace vkm

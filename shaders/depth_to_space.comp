@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// TFLite DEPTH_TO_SPACE (NHWC, block b) on [C][H][W]:
-// y[c][j][i] = x[((j % b) * b + i % b) * Co + c][j / b][i / b].
+// TFLite DEPTH_TO_SPACE (NHWC, block b) on [C][N][H][W]:
+// y[c][n][j][i] = x[((j % b) * b + i % b) * Co + c][n][j / b][i / b].
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer In { float x[]; };
 layout(std430, binding = 1) writeonly buffer Out { float y[]; };

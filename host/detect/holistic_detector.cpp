@@ -77,8 +77,11 @@ struct HolisticDetector::Net {
     std::unique_ptr<models::tflite::Network>& net = batches[n];
     if (!net && (build_now || ++asked[n] >= batch_after)) try {
         net = std::make_unique<models::tflite::Network>(network, uint32_t(n));
-      } catch (const formats::FormatError&) {
-        // (the batch-1 network of the same graph was built: what failed is the batch)
+      } catch (const std::exception&) {
+        // A graph that cannot run batches (a FormatError: the batch-1 network
+        // of the same graph was built, so what failed is the batch), or a
+        // batch the device cannot hold: batches are an optimisation, the
+        // crops run one by one instead.
         runs_batches = false;
         batches.erase(n);
         return nullptr;
@@ -210,9 +213,10 @@ std::vector<ModelTime> HolisticDetector::model_times() const {
 }
 
 void HolisticDetector::warm_up() {
-  // Batch 1, and batch 2 where the model runs batches (two hands, two
-  // people): a batch also converts some outputs between layouts, and every
-  // larger batch runs the same pipelines as batch 2.
+  // Two crops through every model: one call of batch 2 where the model runs
+  // batches (recording the batch-1 network built its pipelines too; a batch
+  // also converts some outputs between layouts, and every larger batch runs
+  // the same pipelines as batch 2), two calls of batch 1 where it cannot.
   for (Net* net : nets()) {
     std::vector<TensorCrop> crops;
     net->run(cv::Mat(net->size, net->size, CV_8UC3, cv::Scalar(0, 0, 0)),

@@ -81,7 +81,8 @@ struct DetectorOptions {
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
   // Crops per network call at most (the frame's tiles, people, hands; 1: a
   // call per crop); on CPU devices fewer where a model's batch would leave
-  // the caches. Each batch size a frame needs gets its network on first use.
+  // the caches. A batch size gets its network when calls have asked for it
+  // batch_after times; the networks stay for the detector's lifetime.
   int max_batch = 8;
   // A batch size's network is built the batch_after-th time a call asks for
   // that many crops; until then they run one by one. Building one and
@@ -93,7 +94,8 @@ struct DetectorOptions {
 
 // Where a detector's time went: per model, the network calls since
 // construction, the crops they ran (a call runs a batch of crops) and their
-// time (the crops into the model's input and the network).
+// time (the crops into the model's input, the networks, and building a batch
+// size's network when it is first needed).
 struct ModelTime {
   std::string model;
   int calls = 0;

@@ -464,7 +464,7 @@ std::size_t Network::largest_layer_bytes() const {
   };
   std::size_t largest = 0;
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
-    if (!needed_[k]) continue;
+    if (!needed_[k] || fused_away_[k]) continue;  // (a folded PAD's output is never made)
     std::size_t layer = 0;
     for (int32_t t : model_.operators[k].inputs) layer += bytes(t);
     for (int32_t t : model_.operators[k].outputs) layer += bytes(t);

@@ -89,6 +89,14 @@ void op_concatenation(OperatorRecorder& r) {
   for (std::size_t d = 0; d < position; ++d) outer *= uint32_t(r.out_info().shape[std::size_t(physical[d])]);
   for (std::size_t d = position + 1; d < rank; ++d) inner *= uint32_t(r.out_info().shape[std::size_t(physical[d])]);
   if (o.activation != formats::tflite::Fused::none) r.unsupported("fused activation on concatenation is not supported");
+  // Off the axis every input has the output's shape (a constant [1, ...]
+  // input of a batch network is refused here, not read past its end).
+  for (std::size_t i = 0; i < op.inputs.size(); ++i) {
+    if (r.in_info(i).shape.size() != rank) r.unsupported("inputs of different ranks");
+    for (std::size_t d = 0; d < rank; ++d)
+      if (int32_t(d) != axis && r.in_info(i).shape[d] != r.out_info().shape[d])
+        r.unsupported("input " + std::to_string(i) + " differs from the output off the concatenation axis");
+  }
   // Images along their channels, each input whole quads and one of them on
   // quads: each input's C4 value is a block of the output's.
   if (is_chw(r.out_info()) && axis == 3 && r.may_define_quads(op.outputs[0])) {

@@ -62,7 +62,7 @@ with open(os.path.join(work, "run.log")) as f:
     assert created and int(created.group(1)) == len(f.readlines()), r.stderr[-1500:]
 models = {m: (float(calls), float(crops)) for m, calls, crops in re.findall(r" (\w+) ([0-9.]+) calls \(([0-9.]+) crops\)", r.stderr)}
 pose_calls, pose_crops = models.get("pose_detection", (0, 0))
-assert pose_crops == 7 and 1 <= pose_calls <= 7 and models.get("pose_landmark_full", (0, 0))[1] >= 1, r.stderr[-1500:]
+assert pose_crops == 7 and pose_calls == 7 and models.get("pose_landmark_full", (0, 0))[1] >= 1, r.stderr[-1500:]
 missed = pipelines("run.log") - built
 assert not missed, f"vkmocap run built pipelines warmup did not: {sorted(missed)}"
 
