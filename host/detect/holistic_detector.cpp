@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <utility>
 
 #include "compute/context.hpp"
 #include "compute/device.hpp"
@@ -45,8 +47,9 @@ struct HolisticDetector::Net {
   static constexpr std::size_t kCpuBatchBytes = std::size_t(32) << 20;
 
   Net(Context& ctx, const Gemm& gemm, std::string name, formats::tflite::Model m, std::vector<std::size_t> outputs,
-      float lo, Border border, bool keep_aspect, const DetectorOptions& options)
-      : name(std::move(name)), network(ctx, gemm, std::move(m), outputs),
+      float lo, Border border, bool keep_aspect, const DetectorOptions& options, std::shared_ptr<TensorPool> pool)
+      : name(std::move(name)),
+        network(ctx, gemm, std::move(m), outputs, models::tflite::Network::layout_for(ctx), 1, std::move(pool)),
         size(network.model().tensor(network.model().inputs[0]).shape[1]), lo(lo), border(border),
         keep_aspect(keep_aspect), max_batch(std::size_t(std::max(1, options.max_batch))),
         batch_after(std::max(1, options.batch_after)) {
@@ -67,6 +70,18 @@ struct HolisticDetector::Net {
   std::map<std::size_t, std::unique_ptr<models::tflite::Network>> batches;
   std::map<std::size_t, int> asked;  // calls of each batch size so far
   bool runs_batches = true;
+  std::function<void()> before_first_batch;  // the detector's: every model's batch networks built (below)
+
+  // This model's batch networks, every size from the largest down, where it can batch.
+  void build_batches() {
+    try {
+      for (std::size_t n = max_batch; runs_batches && n >= 2; --n)
+        if (!batches[n]) batches[n] = std::make_unique<models::tflite::Network>(network, uint32_t(n));
+    } catch (const std::exception&) {
+      runs_batches = false;  // (see network_for)
+      batches.clear();
+    }
+  }
 
   // The network for n crops; null where the model cannot run batches, or
   // while n crops have been asked for fewer than batch_after times (unless
@@ -74,19 +89,28 @@ struct HolisticDetector::Net {
   models::tflite::Network* network_for(std::size_t n, bool build_now) {
     if (n == 1) return &network;
     if (!runs_batches) return nullptr;
-    std::unique_ptr<models::tflite::Network>& net = batches[n];
-    if (!net && (build_now || ++asked[n] >= batch_after)) try {
-        net = std::make_unique<models::tflite::Network>(network, uint32_t(n));
+    if (!batches[n] && (build_now || ++asked[n] >= batch_after)) try {
+        // Every network of the detector shares one pool of intermediate
+        // tensors (they run one after another). At the first batch network
+        // of any model, every model's batch networks are built, largest
+        // first, so the pool reaches its final size at once: a video's memory
+        // stops growing at its first batch instead of growing with each new
+        // batch size or each model's first batch (which the soak test saw as
+        // growth late in vtest.avi, as its crowd grows).
+        if (before_first_batch) std::exchange(before_first_batch, nullptr)();
+        if (!runs_batches) return nullptr;
+        std::unique_ptr<models::tflite::Network>& net = batches[n];
+        if (!net) net = std::make_unique<models::tflite::Network>(network, uint32_t(n));
       } catch (const std::exception&) {
         // A graph that cannot run batches (a FormatError: the batch-1 network
         // of the same graph was built, so what failed is the batch), or a
         // batch the device cannot hold: batches are an optimisation, the
         // crops run one by one instead.
         runs_batches = false;
-        batches.erase(n);
+        batches.clear();
         return nullptr;
       }
-    return net.get();
+    return batches[n].get();
   }
 
   // Per crop: the graph's outputs; crops[i] is roi i's crop. build_batches:
@@ -136,6 +160,8 @@ struct HolisticDetector::Net {
 };
 
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
+  // One pool of intermediate tensors for all the detector's networks: they run one after another.
+  const auto pool = std::make_shared<TensorPool>(ctx);
   // outputs: the graph outputs this detector reads (empty: all).
   auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect,
                   const std::vector<std::size_t>& outputs = {}, const std::vector<std::size_t>& output_sizes = {}) {
@@ -152,7 +178,7 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
         throw Error(path + ": output " + std::to_string(outputs[i]) + " missing or smaller than " +
                     std::to_string(least) + " values");
     }
-    return std::make_unique<Net>(ctx, gemm, name, std::move(model), outputs, lo, border, keep_aspect, options_);
+    return std::make_unique<Net>(ctx, gemm, name, std::move(model), outputs, lo, border, keep_aspect, options_, pool);
   };
   pose_detector_ = load("pose_detection", -1.f, Border::zero, true);
   // The pose landmark models' outputs: landmarks, presence, segmentation
@@ -197,6 +223,12 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
   pose_anchors_ = ssd_anchors(224, {8, 16, 32, 32, 32});
   palm_anchors_ = ssd_anchors(192, {8, 16, 16, 16});
   face_anchors_ = ssd_anchors(128, {8, 16, 16, 16});
+  // Before any model's first batch network, every model's batch networks (Net::network_for).
+  for (Net* net : nets())
+    net->before_first_batch = [this] {
+      for (Net* n : nets()) n->before_first_batch = nullptr;
+      for (Net* n : nets()) n->build_batches();
+    };
 }
 
 HolisticDetector::~HolisticDetector() = default;

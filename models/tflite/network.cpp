@@ -44,8 +44,9 @@ Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::ve
     : Network(ctx, gemm, std::move(model), outputs_needed, layout_for(ctx)) {}
 
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
-                 Layout layout, uint32_t batch)
-    : Network(ctx, gemm, std::move(model), outputs_needed, layout, batch, std::make_shared<Weights>()) {}
+                 Layout layout, uint32_t batch, std::shared_ptr<TensorPool> pool)
+    : Network(ctx, gemm, std::move(model), outputs_needed, layout, batch, std::make_shared<Weights>(),
+              pool ? std::move(pool) : std::make_shared<TensorPool>(ctx)) {}
 
 namespace {
 
@@ -62,11 +63,11 @@ fmt::Model unbatched(const fmt::Model& model, uint32_t batch) {
 
 Network::Network(const Network& other, uint32_t batch)
     : Network(other.ctx_, other.gemm_, unbatched(other.model_, other.batch_), other.outputs_needed_, other.layout_, batch,
-              other.weights_) {}
+              other.weights_, other.pool_) {}
 
 Network::Network(Context& ctx, const Gemm& gemm, fmt::Model model, const std::vector<std::size_t>& outputs_needed,
-                 Layout layout, uint32_t batch, std::shared_ptr<Weights> weights)
-    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), batch_(batch), seq_(ctx), pool_(ctx),
+                 Layout layout, uint32_t batch, std::shared_ptr<Weights> weights, std::shared_ptr<TensorPool> pool)
+    : ctx_(ctx), gemm_(gemm), model_(std::move(model)), layout_(layout), batch_(batch), seq_(ctx), pool_(std::move(pool)),
       outputs_needed_(outputs_needed), weights_(std::move(weights)) {
   if (layout_ == Layout::c4 && !ctx_.device().info().runs_shuffle_kernels())
     throw Error(model_.path + ": the C4 layout needs subgroup shuffles, which this device lacks");
@@ -188,7 +189,7 @@ const Tensor& Network::define(int32_t t) {
     owned_.push_back(std::make_unique<Tensor>(ctx_, floats * 4));
     values_[std::size_t(t)] = owned_.back().get();
   } else {
-    values_[std::size_t(t)] = &pool_.acquire(floats);
+    values_[std::size_t(t)] = &pool_->acquire(floats);
     pooled_[std::size_t(t)] = true;
   }
   return *values_[std::size_t(t)];
@@ -206,7 +207,7 @@ const Tensor& Network::quads(int32_t t) {
     return *quads_[std::size_t(t)];
   }
   const Tensor& plain = value(t);  // (the graph's inputs, and what plain operators computed)
-  const Tensor& q = pool_.acquire(s.quad_floats());
+  const Tensor& q = pool_->acquire(s.quad_floats());
   record_to_c4(ctx_, seq_, plain, q, s.c, uint32_t(s.pixels()));
   quads_[std::size_t(t)] = &q;
   quads_pooled_[std::size_t(t)] = true;
@@ -222,7 +223,7 @@ bool Network::may_define_quads(int32_t t) const {
 
 const Tensor& Network::define_quads(int32_t t) {
   if (!may_define_quads(t)) throw Error(model_.path + ": tensor '" + model_.tensor(t).name + "' cannot be C4");
-  quads_[std::size_t(t)] = &pool_.acquire(chw_of(model_.tensor(t)).quad_floats());
+  quads_[std::size_t(t)] = &pool_->acquire(chw_of(model_.tensor(t)).quad_floats());
   quads_pooled_[std::size_t(t)] = true;
   return *quads_[std::size_t(t)];
 }
@@ -231,7 +232,7 @@ const Tensor& Network::nhwc(int32_t t, std::vector<const Tensor*>& temporaries) 
   if (t >= 0 && !values_[std::size_t(t)] && quads_[std::size_t(t)]) {
     // Only on channel quads: straight to TFLite's order.
     const TensorInfo& info = model_.tensor(t);
-    const Tensor& out = pool_.acquire(std::max<std::size_t>(info.elements(), 1));
+    const Tensor& out = pool_->acquire(std::max<std::size_t>(info.elements(), 1));
     record_c4_to_hwc(ctx_, seq_, *quads_[std::size_t(t)], chw_of(info), out);
     temporaries.push_back(&out);
     return out;
@@ -239,7 +240,7 @@ const Tensor& Network::nhwc(int32_t t, std::vector<const Tensor*>& temporaries) 
   const Tensor& v = value(t);
   const TensorInfo& info = model_.tensor(t);
   if (layouts_agree(info)) return v;
-  const Tensor& out = pool_.acquire(info.elements());
+  const Tensor& out = pool_->acquire(info.elements());
   record_chw_to_hwc(ctx_, seq_, v, chw_of(info), out);
   temporaries.push_back(&out);
   return out;
@@ -347,10 +348,10 @@ void Network::release_after(std::size_t k) {
   for (int32_t t : reads) {
     if (t < 0 || last_use_[std::size_t(t)] != int(k)) continue;
     // (flags cleared: an operator may read one tensor twice, x + x)
-    if (pooled_[std::size_t(t)]) pool_.release(*values_[std::size_t(t)]), pooled_[std::size_t(t)] = false;
+    if (pooled_[std::size_t(t)]) pool_->release(*values_[std::size_t(t)]), pooled_[std::size_t(t)] = false;
     // (a graph output's C4 value is read once more, at the end of the graph)
     if (quads_pooled_[std::size_t(t)] && !is_output_[std::size_t(t)])
-      pool_.release(*quads_[std::size_t(t)]), quads_pooled_[std::size_t(t)] = false;
+      pool_->release(*quads_[std::size_t(t)]), quads_pooled_[std::size_t(t)] = false;
   }
 }
 
@@ -363,7 +364,7 @@ void Network::record_op(std::size_t k) {
 
 OperatorRecorder::OperatorRecorder(Network& net, std::size_t index)
     : model(net.model_), op(net.model_.operators[index]), options(op.options), ctx(net.ctx_), seq(net.seq_),
-      gemm(net.gemm_), pool(net.pool_), macs(net.macs_), net_(net), index_(index) {}
+      gemm(net.gemm_), pool(*net.pool_), macs(net.macs_), net_(net), index_(index) {}
 
 OperatorRecorder::~OperatorRecorder() {
   for (const Tensor* t : temporaries_) pool.release(*t);

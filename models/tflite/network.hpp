@@ -55,11 +55,16 @@ class Network {
   // batch > 1: the graph for that many images; a formats::FormatError when
   // an operator of the graph cannot run batches (MediaPipe's crop
   // operators, activations whose leading dimension is not the batch).
+  // pool: intermediate tensors shared with other networks that never run at
+  // the same time as this one (null: its own).
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
-          const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch = 1);
+          const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch = 1,
+          std::shared_ptr<TensorPool> pool = nullptr);
   // The same graph, outputs and layout for `batch` images, sharing `other`'s
-  // weights (packed and uploaded once: a batch network costs its activations
-  // and its recording only).
+  // weights (packed and uploaded once) and its pool of intermediate tensors:
+  // networks made from one another must not run at the same time (run()
+  // waits for its call to finish, so calls one after another are safe), and
+  // their memory is that of the largest rather than the sum.
   Network(const Network& other, uint32_t batch);
   ~Network();
 
@@ -110,7 +115,7 @@ class Network {
   };
   Network(Context& context, const Gemm& gemm, formats::tflite::Model model,
           const std::vector<std::size_t>& outputs_needed, Layout layout, uint32_t batch,
-          std::shared_ptr<Weights> weights);
+          std::shared_ptr<Weights> weights, std::shared_ptr<TensorPool> pool);
 
   Context& ctx_;
   const Gemm& gemm_;
@@ -118,7 +123,7 @@ class Network {
   Layout layout_;
   uint32_t batch_;
   Sequence seq_;
-  TensorPool pool_;
+  std::shared_ptr<TensorPool> pool_;  // shared with the networks made from this one
   std::vector<const Tensor*> values_;           // per model tensor, once computed (plain layout)
   std::vector<const Tensor*> quads_;            // per rank-4 model tensor, its C4 value once computed
   std::vector<bool> needed_;                    // per operator: a needed output depends on it
