@@ -132,7 +132,8 @@ TEST_P(MediapipeBatch, EveryCropOfABatchGetsItsOwnOutputs) {
   for (const auto& file : fs::directory_iterator(golden())) {
     const std::string stem = file.path().stem().string();
     if (file.path().extension() != ".npz" || stem.rfind(name + "__", 0) != 0 || crops.size() == 3) continue;
-    const formats::NpyArray& a = formats::read_npz(file.path().string()).at(model.tensor(model.inputs[0]).name);
+    const formats::NpzFile arrays = formats::read_npz(file.path().string());  // (kept: the input is read from it)
+    const formats::NpyArray& a = arrays.at(model.tensor(model.inputs[0]).name);
     crops.emplace_back(a.values.begin(), a.values.end());
   }
   ASSERT_FALSE(crops.empty()) << "no golden inputs of " << name;
