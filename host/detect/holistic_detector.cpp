@@ -151,12 +151,6 @@ struct HolisticDetector::Net {
     return per_crop;
   }
 
-  std::vector<std::vector<float>> run(const cv::Mat& rgb, const Roi& roi, TensorCrop& crop) {
-    std::vector<TensorCrop> crops;
-    std::vector<std::vector<std::vector<float>>> out = run(rgb, std::vector<Roi>{roi}, crops);
-    crop = std::move(crops.front());
-    return std::move(out.front());
-  }
 };
 
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
