@@ -224,6 +224,60 @@ BENCHMARK_CAPTURE(detect_frame, basketball1_image_unbatched, std::string("basket
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked, std::string("vtest.avi"), true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK_CAPTURE(detect_frame, vtest_tracked_unbatched, std::string("vtest.avi"), true, 1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(fit_person)->Unit(benchmark::kMillisecond)->UseRealTime();
+// A still person filmed by a still camera: one photo as FRAMES video frames
+// at 30 frames/s, each with its own sensor noise (Gaussian, sigma 4 of 255,
+// a fixed seed). The truth does not move, so every landmark's motion from
+// frame to frame is the detector's noise: printed per variant, raw landmarks
+// and MediaPipe's smoothing (bench_detection --still IMAGE FRAMES).
+int still_person(const std::string& image, int frames) {
+  const cv::Mat photo = cv::imread(image);
+  if (photo.empty()) return std::fprintf(stderr, "cannot read %s\n", image.c_str()), 1;
+  for (bool smoothed : {false, true}) {
+    host::detect::DetectorOptions options{VKMOCAP_SOURCE_DIR "/data/mediapipe"};
+    options.smooth_landmarks = smoothed;
+    host::detect::HolisticDetector detector(context(), gemm(), options);
+    std::mt19937 random(7);
+    std::vector<double> motion, hand_motion, face_motion;
+    std::vector<host::detect::Landmark> last, last_hand, last_face;
+    double height = 0;
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat noise(photo.size(), CV_32FC3), frame;
+      cv::theRNG().state = random();  // (cv::randn draws from OpenCV's generator)
+      cv::randn(noise, 0, 4);
+      photo.convertTo(frame, CV_32FC3);
+      frame += noise;
+      frame.convertTo(frame, CV_8UC3);
+      const std::vector<host::detect::PersonLandmarks> people = detector.detect(frame, true, f / 30.0);
+      if (people.empty()) continue;
+      const std::vector<host::detect::Landmark>& body = people[0].body;
+      double y0 = body[0].y, y1 = y0;
+      for (const auto& l : body) y0 = std::min(y0, l.y), y1 = std::max(y1, l.y);
+      height = y1 - y0;
+      const std::vector<host::detect::Landmark>& hand = people[0].right_hand.points;
+      if (f >= 5 && last.size() == body.size())  // after the filters' first frames
+        for (std::size_t k = 0; k < body.size(); ++k) motion.push_back(std::hypot(body[k].x - last[k].x, body[k].y - last[k].y));
+      if (f >= 5 && !hand.empty() && last_hand.size() == hand.size())
+        for (std::size_t k = 0; k < hand.size(); ++k)
+          hand_motion.push_back(std::hypot(hand[k].x - last_hand[k].x, hand[k].y - last_hand[k].y));
+      const std::vector<host::detect::Landmark>& face = people[0].face.points;
+      if (f >= 5 && !face.empty() && last_face.size() == face.size())
+        for (std::size_t k = 0; k < face.size(); ++k)
+          face_motion.push_back(std::hypot(face[k].x - last_face[k].x, face[k].y - last_face[k].y));
+      last = body, last_hand = hand, last_face = face;
+    }
+    auto mean = [](const std::vector<double>& v) {
+      double s = 0;
+      for (double x : v) s += x;
+      return v.empty() ? 0.0 : s / double(v.size());
+    };
+    std::printf("%-9s body landmarks move %.2f px a frame (%.3f%% of the %.0f px body), the right hand's %.2f px, "
+                "the face mesh's %.2f px\n",
+                smoothed ? "smoothed" : "raw", mean(motion), 100 * mean(motion) / std::max(height, 1.0), height,
+                mean(hand_motion), mean(face_motion));
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc >= 3 && std::strcmp(argv[1], "--kernels") == 0) {
     std::vector<std::size_t> outputs;
@@ -235,6 +289,7 @@ int main(int argc, char** argv) {
     for (int i = 4; i < argc; ++i) outputs.push_back(std::stoul(argv[i]));
     return batch_comparison(argv[2], std::stoul(argv[3]), outputs);
   }
+  if (argc >= 4 && std::strcmp(argv[1], "--still") == 0) return still_person(argv[2], std::stoi(argv[3]));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -60,7 +60,7 @@ int run_detect(const GlobalOptions& global, const DetectArgs& a) {
     result.image = frame->image;
     {
       host::ScopedStage s(timer, "detect");
-      result.detections = host::detect::person_detections(detector.detect(frame->image, source.is_video()));
+      result.detections = host::detect::person_detections(detector.detect(frame->image, source.is_video(), frame->seconds));
     }
     keypoints.write(result);
     if (overlay) overlay->write(result);
@@ -91,6 +91,9 @@ Command add_detect_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files")->default_val("data/mediapipe");
   sub->add_option("--pose-model", a->detector.pose_model, "pose_landmark_lite, pose_landmark_full or pose_landmark_heavy")
       ->check(CLI::IsMember({"pose_landmark_lite", "pose_landmark_full", "pose_landmark_heavy"}));
+  sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
+                "video: each frame's pose landmarks as the model gives them (default: smoothed over time as "
+                "MediaPipe's pose tracking does)");
   sub->add_option("--face-model", a->detector.face_model,
                   "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
       ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))

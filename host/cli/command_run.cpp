@@ -212,7 +212,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     result.image = frame->image;
     if (detector) {
       host::ScopedStage s(timer, "detect");
-      result.detections = host::detect::person_detections(detector->detect(frame->image, source.is_video()));
+      result.detections = host::detect::person_detections(detector->detect(frame->image, source.is_video(), frame->seconds));
     } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
       result.detections = host::io::read_openpose_json(*j);
     } else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) {
@@ -291,6 +291,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember(names));
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
       ->default_val("data/mediapipe");
+  sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
+                "video: each frame's pose landmarks as the model gives them (default: smoothed over time as "
+                "MediaPipe's pose tracking does)");
   sub->add_option("--face-model", a->detector.face_model,
                   "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
       ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))

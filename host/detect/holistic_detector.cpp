@@ -30,6 +30,24 @@ bool same_person(const Roi& a, const Roi& b) {
   return std::hypot(a.cx - b.cx, a.cy - b.cy) < 0.1 * std::min(a.w, b.w);
 }
 
+// Half the sum of the width and height of the points' bounding box: the
+// object scale MediaPipe's landmark filters measure speed in.
+double object_scale(const Landmark* points, std::size_t n) {
+  double x0 = points[0].x, y0 = points[0].y, x1 = x0, y1 = y0;
+  for (std::size_t k = 1; k < n; ++k)
+    x0 = std::min(x0, points[k].x), y0 = std::min(y0, points[k].y), x1 = std::max(x1, points[k].x),
+    y1 = std::max(y1, points[k].y);
+  return ((x1 - x0) + (y1 - y0)) / 2;
+}
+
+// n points (x, y, z) through one filter, in place.
+void smooth(LandmarkSmoother& filter, Landmark* points, std::size_t n, double scale, double seconds) {
+  std::vector<double> values;
+  for (std::size_t k = 0; k < n; ++k) values.insert(values.end(), {points[k].x, points[k].y, points[k].z});
+  filter.apply(seconds, scale, values);
+  for (std::size_t k = 0; k < n; ++k) points[k].x = values[k * 3], points[k].y = values[k * 3 + 1], points[k].z = values[k * 3 + 2];
+}
+
 }  // namespace
 
 // One model with its input conventions (golden README: size, value range,
@@ -461,34 +479,66 @@ void HolisticDetector::face_mesh(const std::vector<std::vector<float>>& out, con
     }
 }
 
-std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool video) {
+void HolisticDetector::smooth_parts(PoseTrack& track, PersonLandmarks& p) const {
+  // A part not found this frame restarts its filter: the next one found
+  // (maybe far away, from the palm detector) passes through.
+  auto part = [&](LandmarkSmoother& filter, bool found, std::vector<Landmark>& points) {
+    if (!found || points.empty()) return filter.reset();
+    smooth(filter, points.data(), points.size(), object_scale(points.data(), points.size()), seconds_);
+  };
+  part(track.left_hand, p.left_hand.found, p.left_hand.points);
+  part(track.right_hand, p.right_hand.found, p.right_hand.points);
+  // The mesh and the irises in one filter, on the mesh's scale.
+  std::vector<Landmark> face = p.face.points;
+  face.insert(face.end(), p.face.iris.begin(), p.face.iris.end());
+  part(track.face, p.face.found, face);
+  if (!p.face.found) return;
+  std::copy(face.begin(), face.begin() + std::ptrdiff_t(p.face.points.size()), p.face.points.begin());
+  std::copy(face.begin() + std::ptrdiff_t(p.face.points.size()), face.end(), p.face.iris.begin());
+}
+
+std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool video, double seconds) {
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  std::vector<Roi> rois = video ? tracks_ : std::vector<Roi>{};
+  if (video) seconds_ = seconds >= 0 ? seconds : seconds_ + 1 / options_.fps;
+  std::vector<PoseTrack> candidates = video ? std::move(tracks_) : std::vector<PoseTrack>{};
+  tracks_.clear();
+  std::vector<Roi> rois;
+  for (const PoseTrack& t : candidates) rois.push_back(t.roi);
   std::vector<std::optional<Roi>> face_rois = video ? face_tracks_ : std::vector<std::optional<Roi>>{};
   std::vector<float> scores(rois.size(), 1.f);
-  if (!video || tracks_.empty() || ++frames_since_detection_ >= options_.redetect_every) {
+  if (!video || rois.empty() || ++frames_since_detection_ >= options_.redetect_every) {
     frames_since_detection_ = 0;
     for (const Detection& d : detect_people(rgb)) {
       const Roi roi = pose_roi(d.keypoints[0], d.keypoints[1]);
       // A detection of someone already tracked keeps the track.
       const bool tracked = std::any_of(rois.begin(), rois.end(), [&](const Roi& t) { return same_person(t, roi); });
-      if (!tracked && int(rois.size()) < options_.max_people) rois.push_back(roi), scores.push_back(d.score);
+      if (tracked || int(rois.size()) >= options_.max_people) continue;
+      rois.push_back(roi), scores.push_back(d.score);
+      candidates.push_back(new_track(roi));
     }
   }
   std::vector<PersonLandmarks> found = landmarks(rgb, rois);
   face_rois.resize(rois.size());  // (people who walked in have no face track)
   std::vector<PersonLandmarks> people;
   std::vector<std::optional<Roi>> people_faces;
-  tracks_.clear();
   for (std::size_t i = 0; i < found.size(); ++i) {
     PersonLandmarks& p = found[i];
     if (p.presence < options_.presence) continue;
     p.detection_score = scores[i];
+    if (video && options_.smooth_landmarks) {
+      // The 33 landmarks, and the two points that place the next crop (33,
+      // 34), on the scale of the landmarks' box.
+      const double scale = object_scale(p.body.data(), 33);
+      smooth(candidates[i].landmarks, p.body.data(), 33, scale, seconds_);
+      smooth(candidates[i].crop_points, p.body.data() + 33, 2, scale, seconds_);
+    }
     // Two tracks that converged on one person: keep the first.
     const Roi next = pose_roi(xy(p.body[33]), xy(p.body[34]));
-    if (std::any_of(tracks_.begin(), tracks_.end(), [&](const Roi& t) { return same_person(t, next); })) continue;
-    tracks_.push_back(next);
+    if (std::any_of(tracks_.begin(), tracks_.end(), [&](const PoseTrack& t) { return same_person(t.roi, next); }))
+      continue;
+    candidates[i].roi = next;
+    tracks_.push_back(std::move(candidates[i]));
     people.push_back(std::move(p));
     people_faces.push_back(face_rois[i]);
   }
@@ -505,6 +555,8 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     }
     face_tracks_.push_back(next);
   }
+  if (video && options_.smooth_landmarks)
+    for (std::size_t i = 0; i < people.size(); ++i) smooth_parts(tracks_[i], people[i]);
   for (PersonLandmarks& p : people) p.body.resize(33);  // the auxiliary alignment points have served
   return people;
 }

@@ -7,7 +7,10 @@
 // crop from the pose's face points -> the 468-point face mesh.
 // For video, each person's landmarks give the next frame's crop (tracking),
 // and a face mesh the next frame's face crop; detection runs again when a
-// track is lost and every few frames for people who walk in.
+// track is lost and every few frames for people who walk in. A tracked
+// person's landmarks, hands and face are smoothed over time as MediaPipe's
+// video graphs do (One-Euro filters, landmark_smoothing.hpp), and so is the
+// crop that follows them.
 #include <opencv2/core.hpp>
 
 #include <array>
@@ -18,6 +21,7 @@
 
 #include "compute/gemm.hpp"
 #include "host/detect/image_roi.hpp"
+#include "host/detect/landmark_smoothing.hpp"
 #include "host/detect/ssd_decoder.hpp"
 #include "models/tflite/network.hpp"
 
@@ -77,6 +81,14 @@ struct DetectorOptions {
   bool tiles = true;        // second-scale tiles for small people
   double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side (at least the detector's input)
   int redetect_every = 10;  // video: frames between detector runs while tracking
+  // Video: each tracked person's landmarks and next crop smoothed over time
+  // as MediaPipe's pose graph does (landmark_smoothing.hpp); false: each
+  // frame's landmarks as the model gave them.
+  bool smooth_landmarks = true;
+  OneEuroParameters landmark_filter{0.05, 80, 1};
+  OneEuroParameters crop_filter{0.01, 10, 1};
+  OneEuroParameters part_filter{0.05, 80, 1};  // hands and faces
+  double fps = 30;  // video frames' times when detect() is not given them
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
   // Crops per network call at most (the frame's tiles, people, hands; 1: a
@@ -108,8 +120,10 @@ class HolisticDetector {
   HolisticDetector(Context& context, const Gemm& gemm, DetectorOptions options = {});
   ~HolisticDetector();
 
-  // One frame (BGR, 8-bit). With `video`, the previous frame's tracks are used.
-  std::vector<PersonLandmarks> detect(const cv::Mat& bgr, bool video);
+  // One frame (BGR, 8-bit). With `video`, the previous frame's tracks are
+  // used, and `seconds` is the frame's time (the smoothing's clock; below 0:
+  // one frame at options.fps after the last).
+  std::vector<PersonLandmarks> detect(const cv::Mat& bgr, bool video, double seconds = -1);
   void reset_tracking() { tracks_.clear(), face_tracks_.clear(); frames_since_detection_ = 0; }
 
   // Runs each of the six models once on a blank input, so every compute
@@ -154,7 +168,21 @@ class HolisticDetector {
     };
     std::vector<Refinement> refinements;  // lips, right eye, left eye
   } face_outputs_;
-  std::vector<Roi> tracks_;
+  // A person followed from frame to frame: the next frame's crop, and the
+  // filters of their landmarks and of the crop's two points.
+  struct PoseTrack {
+    Roi roi;
+    LandmarkSmoother landmarks, crop_points, left_hand, right_hand, face;
+  };
+  PoseTrack new_track(const Roi& roi) const {
+    return {roi, LandmarkSmoother(options_.landmark_filter), LandmarkSmoother(options_.crop_filter),
+            LandmarkSmoother(options_.part_filter), LandmarkSmoother(options_.part_filter),
+            LandmarkSmoother(options_.part_filter)};
+  }
+  // The hands' and the face's points through the track's filters (video).
+  void smooth_parts(PoseTrack& track, PersonLandmarks& p) const;
+  std::vector<PoseTrack> tracks_;
+  double seconds_ = 0;  // the last video frame's time
   // Per track, the next frame's face mesh crop from this frame's mesh (while
   // the mesh finds the face, the face detector does not run for it).
   std::vector<std::optional<Roi>> face_tracks_;

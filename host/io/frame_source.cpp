@@ -85,6 +85,7 @@ std::optional<Frame> FrameSource::next() {
       char name[32];
       std::snprintf(name, sizeof name, "_%06d", f.index);
       f.name = stem_ + name;
+      f.seconds = f.index / fps();
     } else {
       if (std::size_t(f.index) >= images_.size()) return std::nullopt;
       // OpenCV's decoders throw on some damaged files (a BMP header with an

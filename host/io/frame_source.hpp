@@ -26,6 +26,7 @@ struct Frame {
   int index = 0;       // frame number in the source
   std::string name;    // output file stem: image stem, or "<video stem>_<index>"
   cv::Mat image;       // BGR, 8-bit
+  double seconds = -1; // videos: the frame's time, index / fps; images: -1
 };
 
 class FrameSource {

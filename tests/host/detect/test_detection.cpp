@@ -363,5 +363,39 @@ TEST_F(HolisticDetectorTest, TrackedFacesSkipTheFaceDetector) {
   EXPECT_EQ(detector.model_times()[4].crops, 2);
 }
 
+// A still person under a still camera: messi5.jpg as eight video frames with
+// their own sensor noise (sigma 4 of 255). The truth does not move, so the
+// landmarks' motion is the detector's noise; smoothed as MediaPipe's pose
+// tracking does, it is a fraction of the raw landmarks' (bench_detection
+// --still measures it on 30 frames).
+TEST_F(HolisticDetectorTest, StillPeopleHoldStillInVideo) {
+  Gemm gemm(ctx());
+  const cv::Mat photo = cv::imread(kData + "messi5.jpg", cv::IMREAD_COLOR);
+  double motion[2] = {0, 0};
+  for (bool smoothed : {false, true}) {
+    DetectorOptions options;
+    options.model_dir = std::string(VKMOCAP_SOURCE_DIR) + "/data/mediapipe";
+    options.smooth_landmarks = smoothed;
+    HolisticDetector detector(ctx(), gemm, options);
+    std::vector<Landmark> last;
+    for (int f = 0; f < 8; ++f) {
+      cv::Mat noise(photo.size(), CV_32FC3), frame;
+      cv::theRNG().state = 1000 + f;
+      cv::randn(noise, 0, 4);
+      photo.convertTo(frame, CV_32FC3);
+      frame += noise;
+      frame.convertTo(frame, CV_8UC3);
+      const std::vector<PersonLandmarks> people = detector.detect(frame, true, f / 30.0);
+      ASSERT_EQ(people.size(), 1u) << "frame " << f;
+      if (f >= 3)
+        for (std::size_t k = 0; k < 33; ++k)
+          motion[smoothed] += std::hypot(people[0].body[k].x - last[k].x, people[0].body[k].y - last[k].y);
+      last = people[0].body;
+    }
+  }
+  EXPECT_GT(motion[0], 0) << "the noise moves the raw landmarks";
+  EXPECT_LT(motion[1], 0.5 * motion[0]) << "raw " << motion[0] << " px, smoothed " << motion[1] << " px";
+}
+
 }  // namespace
 }  // namespace vkm::host::detect
