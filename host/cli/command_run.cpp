@@ -291,6 +291,11 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember(names));
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
       ->default_val("data/mediapipe");
+  sub->add_option("--max-batch", a->detector.max_batch,
+                  "crops per detector network call at most (1: one by one; batches are faster in videos and take "
+                  "memory: about 1 GB resident for a video's detection against 0.4 GB)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
                 "video: each frame's pose landmarks as the model gives them (default: smoothed over time as "
                 "MediaPipe's pose tracking does)");

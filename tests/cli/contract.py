@@ -46,6 +46,7 @@ bare = lambda *a: subprocess.run([vkmocap, *a], capture_output=True, text=True, 
 expect(bare("run", "--out", os.path.join(work, "o")), 2, "--input is required")
 expect(bare("run", "--input", video, "--no-such-option"), 2, "--no-such-option")
 expect(bare("frobnicate"), 2)
+expect(bare("detect", "--input", video, "--max-batch", "0"), 2, "--max-batch")
 expect(bare("run", "--help"), 0)
 
 # A video cut to 100 KB: the frames it holds are written, and the exit code says it ended early.
