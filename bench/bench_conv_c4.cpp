@@ -70,6 +70,8 @@ BENCHMARK(conv_c4)
     ->Args({4, 64, 7, 2, 224, 0})
     ->Args({4, 256, 1, 1, 56, 0})
     ->Args({4, 256, 1, 1, 56, 1})
+    ->Args({16, 64, 1, 1, 112, 0})   // the pose detector (BlazePose) expanding 1x1 layers
+    ->Args({24, 144, 1, 1, 56, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

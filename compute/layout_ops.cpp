@@ -70,14 +70,20 @@ void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw is
 }
 
 void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
-                            uint32_t ow, bool align_corners, bool half_pixel) {
+                            uint32_t ow, bool align_corners, bool half_pixel, Activation activation,
+                            const Tensor* residual) {
   if (oh == 0 || ow == 0) throw Error("resize_bilinear: empty output");
+  if (activation != Activation::none && activation != Activation::relu && activation != Activation::relu6)
+    throw Error("resize_bilinear: the epilogue takes no activation but ReLU and ReLU6");
   const Chw os{is.c, oh, ow, is.n};
   need(in, is.size(), "resize_bilinear"), need(out, os.size(), "resize_bilinear");
+  if (residual) need(*residual, os.size(), "resize_bilinear: residual");
   LayoutPush p = push_for(as_planes(is), as_planes(os));
   p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
-  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear), {vkm::in(in), vkm::out(out)}, p, grid(ctx, os.size()));
+  // (without a residual the input stands in for its binding, never read)
+  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear), {vkm::in(in), vkm::out(out), vkm::in(residual ? *residual : in)},
+               p, grid(ctx, os.size()), {uint32_t(activation), residual ? 1u : 0u});
 }
 
 void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {
@@ -176,16 +182,22 @@ void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw
 }
 
 void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw is, const Tensor& out, uint32_t oh,
-                               uint32_t ow, bool align_corners, bool half_pixel) {
+                               uint32_t ow, bool align_corners, bool half_pixel, Activation activation,
+                               const Tensor* residual) {
   if (oh == 0 || ow == 0) throw Error("resize_bilinear (C4): empty output");
+  // (ReLU and ReLU6 keep padding channels zero; sigmoid would not)
+  if (activation != Activation::none && activation != Activation::relu && activation != Activation::relu6)
+    throw Error("resize_bilinear (C4): the epilogue takes no activation but ReLU and ReLU6");
   const Chw os{is.c, oh, ow, is.n};
   need(in, is.quad_floats(), "resize_bilinear (C4)"), need(out, os.quad_floats(), "resize_bilinear (C4)");
+  if (residual) need(*residual, os.quad_floats(), "resize_bilinear (C4): residual");
   fits_quotient(os.quad_floats() / 4, "resize_bilinear (C4)");
   LayoutPush p = push_for(as_planes({is.quads(), is.h, is.w, is.n}), as_planes({os.quads(), os.h, os.w, os.n}));
   p.scale_y = resize_scale(is.h, oh, align_corners), p.scale_x = resize_scale(is.w, ow, align_corners);
   p.half_pixel = half_pixel ? 1 : 0;
-  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear_c4), {texels(in, 4), vkm::out(out)}, p,
-               grid(ctx, os.quad_floats() / 4));
+  seq.dispatch(ctx.kernel(shaders::id::resize_bilinear_c4),
+               {texels(in, 4), vkm::out(out), texels(residual ? *residual : in, 4)}, p, grid(ctx, os.quad_floats() / 4),
+               {uint32_t(activation), residual ? 1u : 0u});
 }
 
 void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw s, const Tensor& out) {

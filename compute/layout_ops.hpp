@@ -5,6 +5,8 @@
 // [N][H][W][C], concatenation along an axis, and PReLU.
 #include <cstdint>
 
+#include "compute/activation.hpp"
+
 namespace vkm {
 
 class Context;
@@ -30,9 +32,12 @@ void record_pad(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, con
                 uint32_t c0, uint32_t y0, uint32_t x0);
 void record_depth_to_space(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
                            uint32_t block);
-// TFLite's RESIZE_BILINEAR (align_corners or half-pixel centres or neither).
+// TFLite's RESIZE_BILINEAR (align_corners or half-pixel centres or neither),
+// then optionally + residual (shaped as the output) and an activation (none,
+// ReLU or ReLU6: the epilogue of a 1x1 convolution moved before the resize).
 void record_resize_bilinear(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
-                            uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers);
+                            uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers,
+                            Activation activation = Activation::none, const Tensor* residual = nullptr);
 void record_chw_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
 void record_hwc_to_chw(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
 // in viewed as [outer][axis_in][inner] -> out [outer][axis_out][inner] at axis_offset.
@@ -61,7 +66,8 @@ void record_pad_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, 
 void record_depth_to_space_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
                               uint32_t block);
 void record_resize_bilinear_c4(Context& ctx, Sequence& seq, const Tensor& in, Chw in_shape, const Tensor& out,
-                               uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers);
+                               uint32_t out_h, uint32_t out_w, bool align_corners, bool half_pixel_centers,
+                               Activation activation = Activation::none, const Tensor* residual = nullptr);
 // C4 -> TFLite's row-major [n][h][w][c].
 void record_c4_to_hwc(Context& ctx, Sequence& seq, const Tensor& in, Chw shape, const Tensor& out);
 

@@ -251,12 +251,18 @@ void Network::find_fusions() {
   add_of_.assign(ops, -1);
   prelu_of_.assign(ops, -1);
   pad_of_.assign(ops, -1);
+  resize_of_.assign(ops, -1);
   fused_away_.assign(ops, false);
   std::vector<int> readers(tensors, 0), reader(tensors, -1), producer(tensors, -1);
+  std::vector<std::vector<int>> readers_of(tensors);  // the operators that read each tensor, once each
   for (std::size_t k = 0; k < ops; ++k) {
     if (!needed_[k]) continue;
     for (int32_t t : model_.operators[k].inputs)
-      if (t >= 0) ++readers[std::size_t(t)], reader[std::size_t(t)] = int(k);
+      if (t >= 0) {
+        ++readers[std::size_t(t)], reader[std::size_t(t)] = int(k);
+        if (readers_of[std::size_t(t)].empty() || readers_of[std::size_t(t)].back() != int(k))
+          readers_of[std::size_t(t)].push_back(int(k));
+      }
     for (int32_t t : model_.operators[k].outputs)
       if (t >= 0) producer[std::size_t(t)] = int(k);
   }
@@ -266,9 +272,11 @@ void Network::find_fusions() {
     const int j = reader[std::size_t(t)];
     return model_.operators[std::size_t(j)].code == code ? j : -1;
   };
-  // x -> PAD (height and width only, zeros) -> convolution: the convolution
-  // pads instead (its kernels read zeros outside the input anyway), which
-  // saves writing and reading the padded copy.
+  // x -> PAD (height and width only, zeros) -> convolutions: each
+  // convolution pads instead (its kernels read zeros outside the input
+  // anyway), which saves writing and reading the padded copy. Every reader
+  // must be a convolution that takes the padded tensor as its input (the
+  // pose detector's heads read one PAD with two).
   for (std::size_t k = 0; k < ops; ++k) {
     const fmt::Operator& pad = model_.operators[k];
     if (!needed_[k] || pad.code != OpCode::pad || pad.inputs.size() < 2 || pad.inputs[0] < 0 || pad.inputs[1] < 0 || pad.outputs.empty())
@@ -277,14 +285,21 @@ void Network::find_fusions() {
     if (!amounts.constant || amounts.integers.size() != 8 || !is_chw(model_.tensor(pad.inputs[0]))) continue;
     const std::vector<int32_t>& a = amounts.integers;
     if (a[0] || a[1] || a[6] || a[7] || std::any_of(a.begin(), a.end(), [](int32_t v) { return v < 0 || v > 64; })) continue;
-    int j = sole_reader(pad.outputs[0], OpCode::conv_2d);
-    if (j < 0) j = sole_reader(pad.outputs[0], OpCode::depthwise_conv_2d);
-    if (j < 0 || model_.operators[std::size_t(j)].inputs.empty() || model_.operators[std::size_t(j)].inputs[0] != pad.outputs[0])
-      continue;
-    pad_of_[std::size_t(j)] = int(k);
+    const int32_t padded = pad.outputs[0];
+    if (padded < 0 || is_output_[std::size_t(padded)] || readers_of[std::size_t(padded)].empty()) continue;
+    const bool all_convolutions = std::all_of(
+        readers_of[std::size_t(padded)].begin(), readers_of[std::size_t(padded)].end(), [&](int j) {
+          const fmt::Operator& conv = model_.operators[std::size_t(j)];
+          return (conv.code == OpCode::conv_2d || conv.code == OpCode::depthwise_conv_2d) && !conv.inputs.empty() &&
+                 conv.inputs[0] == padded && std::count(conv.inputs.begin(), conv.inputs.end(), padded) == 1;
+        });
+    if (!all_convolutions) continue;
     fused_away_[k] = true;
-    int& last = last_use_[std::size_t(pad.inputs[0])];
-    last = std::max(last, j);  // the convolution reads the PAD's input
+    for (const int j : readers_of[std::size_t(padded)]) {
+      pad_of_[std::size_t(j)] = int(k);
+      int& last = last_use_[std::size_t(pad.inputs[0])];
+      last = std::max(last, j);  // the convolution reads the PAD's input
+    }
   }
   for (std::size_t k = 0; k < ops; ++k) {
     const fmt::Operator& conv = model_.operators[k];
@@ -314,6 +329,34 @@ void Network::find_fusions() {
       fused_away_[std::size_t(j)] = true;
     }
   }
+  // x -> RESIZE_BILINEAR -> 1x1 CONV_2D (stride 1) -> [+ s] [act]: the
+  // convolution runs on x and the resize on its output, adding s and
+  // applying the activation (ReLU, ReLU6 or none: the resize's epilogue has
+  // no other). The pose detector's feature pyramid upsamples 1152 channels
+  // from 7x7 and then reduces them to 192: 4x fewer pixels for the GEMM and
+  // 6x fewer channels to resize.
+  for (std::size_t k = 0; k < ops; ++k) {
+    const fmt::Operator& resize = model_.operators[k];
+    if (!needed_[k] || resize.code != OpCode::resize_bilinear || resize.inputs.empty() || resize.inputs[0] < 0 ||
+        resize.outputs.empty() || !is_chw(model_.tensor(resize.inputs[0])) || !is_chw(model_.tensor(resize.outputs[0])))
+      continue;
+    const int j = sole_reader(resize.outputs[0], OpCode::conv_2d);
+    if (j < 0) continue;
+    const fmt::Operator& conv = model_.operators[std::size_t(j)];
+    if (conv.inputs.size() < 2 || conv.inputs[0] != resize.outputs[0] || conv.inputs[1] < 0 || prelu_of_[std::size_t(j)] >= 0 ||
+        pad_of_[std::size_t(j)] >= 0)
+      continue;
+    const std::vector<int32_t>& filter = model_.tensor(conv.inputs[1]).shape;
+    if (filter.size() != 4 || filter[1] != 1 || filter[2] != 1 || conv.options.stride_h != 1 || conv.options.stride_w != 1)
+      continue;
+    const fmt::Fused act = add_of_[std::size_t(j)] >= 0 ? model_.operators[std::size_t(add_of_[std::size_t(j)])].options.activation
+                                                        : conv.options.activation;
+    if (act != fmt::Fused::none && act != fmt::Fused::relu && act != fmt::Fused::relu6) continue;
+    resize_of_[std::size_t(j)] = int(k);
+    fused_away_[k] = true;
+    int& last = last_use_[std::size_t(resize.inputs[0])];
+    last = std::max(last, j);  // the convolution reads the resize's input
+  }
 }
 
 void Network::record() {
@@ -339,12 +382,13 @@ void Network::record() {
 }
 
 void Network::release_after(std::size_t k) {
-  // A convolution with a PAD folded in also reads the PAD's input.
+  // A convolution with a PAD or RESIZE_BILINEAR folded in also reads its input.
   std::vector<int32_t> reads = model_.operators[k].inputs;
-  if (pad_of_[k] >= 0) {
-    const std::vector<int32_t>& pad_inputs = model_.operators[std::size_t(pad_of_[k])].inputs;
-    reads.insert(reads.end(), pad_inputs.begin(), pad_inputs.end());
-  }
+  for (const int folded : {pad_of_[k], resize_of_[k]})
+    if (folded >= 0) {
+      const std::vector<int32_t>& folded_inputs = model_.operators[std::size_t(folded)].inputs;
+      reads.insert(reads.end(), folded_inputs.begin(), folded_inputs.end());
+    }
   for (int32_t t : reads) {
     if (t < 0 || last_use_[std::size_t(t)] != int(k)) continue;
     // (flags cleared: an operator may read one tensor twice, x + x)
@@ -447,6 +491,11 @@ const fmt::Operator* OperatorRecorder::fused_add() const {
 
 const fmt::Operator* OperatorRecorder::fused_pad() const {
   const int j = net_.pad_of_[index_];
+  return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
+}
+
+const fmt::Operator* OperatorRecorder::fused_resize() const {
+  const int j = net_.resize_of_[index_];
   return j >= 0 ? &model.operators[std::size_t(j)] : nullptr;
 }
 

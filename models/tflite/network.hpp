@@ -132,9 +132,13 @@ class Network {
   // takes the ADD's other operand as its GEMM's residual (add_of_[conv] = the
   // ADD), and one whose output (or whose ADD's) only a per-channel PRELU reads
   // takes PReLU (prelu_of_[conv]); the fused operators are skipped.
-  // A PAD of height and width whose output only a convolution reads is
-  // folded into that convolution's padding (pad_of_[conv] = the PAD).
-  std::vector<int> add_of_, prelu_of_, pad_of_;
+  // A PAD of height and width whose output only convolutions read is folded
+  // into their padding (pad_of_[conv] = the PAD). A RESIZE_BILINEAR whose
+  // output only a 1x1 CONV_2D reads runs after it instead, on the
+  // convolution's output (resize_of_[conv] = the RESIZE_BILINEAR): both are
+  // linear, so the order does not change the result, and the convolution
+  // then works on the smaller image; the resize takes its epilogue.
+  std::vector<int> add_of_, prelu_of_, pad_of_, resize_of_;
   std::vector<bool> fused_away_;
   std::vector<bool> outputs_wanted_;            // per graph output
   std::vector<bool> is_output_;                 // per model tensor: a needed graph output

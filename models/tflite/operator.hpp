@@ -75,9 +75,10 @@ class OperatorRecorder {
   // A constant that does not depend on the batch, shared the same way.
   const Tensor& shared_constant(const std::function<std::vector<float>()>& values);
 
-  // Operators fused into this one (see Network::find_fusions): the PAD before
-  // a convolution, and CONV_2D epilogues.
+  // Operators fused into this one (see Network::find_fusions): the PAD or
+  // the RESIZE_BILINEAR before a convolution, and CONV_2D epilogues.
   const fmt::Operator* fused_pad() const;
+  const fmt::Operator* fused_resize() const;
   const fmt::Operator* fused_add() const;
   const fmt::Operator* fused_prelu() const;
 

@@ -5,6 +5,7 @@
 #include "compute/conv_depthwise_c4.hpp"
 #include "compute/device.hpp"
 #include "compute/gemm.hpp"
+#include "compute/layout_ops.hpp"
 #include "models/tflite/layout.hpp"
 #include "models/tflite/operator.hpp"
 
@@ -20,9 +21,14 @@ void op_convolution(OperatorRecorder& r) {
   // With a PAD folded in, the convolution reads the PAD's input and pads it
   // by the PAD's amounts (NHWC: [n][h][w][c] x (before, after)) more.
   const fmt::Operator* pad = r.fused_pad();
-  const int32_t input = pad ? pad->inputs[0] : op.inputs[0];
+  // With a RESIZE_BILINEAR folded in (a 1x1 convolution), the convolution
+  // reads the resize's input and writes `os` at that size; the resize then
+  // makes the output from it, with the epilogue.
+  const fmt::Operator* resize = r.fused_resize();
+  const int32_t input = pad ? pad->inputs[0] : resize ? resize->inputs[0] : op.inputs[0];
   const std::vector<int32_t> extra = pad ? r.model.tensor(pad->inputs[1]).integers : std::vector<int32_t>(8, 0);
-  const Chw is = r.need_chw(r.model.tensor(input)), os = r.need_chw(r.out_info());
+  const Chw is = r.need_chw(r.model.tensor(input)), final_os = r.need_chw(r.out_info());
+  const Chw os = resize ? Chw{final_os.c, is.h, is.w, is.n} : final_os;
   const uint32_t padded_h = is.h + uint32_t(extra[2] + extra[3]), padded_w = is.w + uint32_t(extra[4] + extra[5]);
   const TensorInfo& filter = r.in_info(1);
   if (filter.shape.size() != 4) r.unsupported("filter is not rank 4");
@@ -63,6 +69,42 @@ void op_convolution(OperatorRecorder& r) {
   if (prelu) act = Activation::prelu, slopes = r.model.tensor(prelu->inputs[1]).values;
   r.macs += double(cout) * os.pixels() * cin_per_group * kh * kw;
   const int32_t residual_input = add ? (add->inputs[0] == op.outputs[0] ? add->inputs[1] : add->inputs[0]) : -1;
+  if (resize) {
+    // conv(x) at x's size into a temporary, then resize + residual + act.
+    const Conv2dShape quads = [&] {
+      Conv2dShape q = s;
+      q.cout = (cout + 3) / 4 * 4;
+      return q;
+    }();
+    const bool align = resize->options.align_corners, half = resize->options.half_pixel_centers;
+    if (r.may_define_quads(output)) {
+      std::vector<float> padded_bias = bias;
+      padded_bias.resize(quads.cout, 0.f);
+      ConvC4Tile tile = ConvC4Tile::for_device(r.ctx.device().info());
+      tile.p = tile.channel_lane_pixels(uint64_t(os.h) * os.w, quads.cout);
+      const Conv2dC4& conv = r.conv_c4([&] {
+        std::vector<float> w = engine_weights();
+        w.resize(std::size_t(quads.cout) * cin_per_group, 0.f);
+        return std::make_unique<Conv2dC4>(r.ctx, quads, w, padded_bias, Activation::none, tile);
+      });
+      const Tensor& small = r.pool.acquire(os.quad_floats());
+      conv.record(r.seq, r.quads(input), small, is.n, is.h, is.w);
+      record_resize_bilinear_c4(r.ctx, r.seq, small, os, r.define_quads(output), final_os.h, final_os.w, align, half, act,
+                                add ? &r.quads(residual_input) : nullptr);
+      r.pool.release(small);
+      return;
+    }
+    const Conv2d& conv = r.conv([&] { return std::make_unique<Conv2d>(r.ctx, r.gemm, s, engine_weights(), bias, Activation::none); });
+    const Tensor& small = r.pool.acquire(os.size());
+    const std::size_t scratch_floats = conv.scratch_floats(is.n, is.h, is.w);
+    const Tensor* scratch = scratch_floats ? &r.pool.acquire(scratch_floats) : nullptr;
+    conv.record(r.seq, r.value(input), small, is.n, is.h, is.w, scratch);
+    if (scratch) r.pool.release(*scratch);
+    record_resize_bilinear(r.ctx, r.seq, small, os, r.define(output), final_os.h, final_os.w, align, half, act,
+                           add ? &r.value(residual_input) : nullptr);
+    r.pool.release(small);
+    return;
+  }
   // On channel quads (network.hpp): the implicit-GEMM convolution for whole
   // quads of outputs, the depthwise kernel for one filter per channel.
   const bool c4_depthwise = depthwise && cout == is.c && kw <= 9 && s.sw <= 4 && s.dw <= 4;

@@ -702,8 +702,9 @@ TEST_F(TfliteEngine, ConvolutionsTakeTheAddAndPreluThatFollowThem) {
 
 // x -> PAD (height and width, uneven) -> VALID convolution: the convolution
 // pads instead, for a strided depthwise one and a 3x3 CONV_2D, and both match
-// a CPU reference on NHWC. A PAD whose output has a second reader (the graph's
-// output too), or that pads channels, stays an operator of its own.
+// a CPU reference on NHWC, as do two convolutions that read one PAD. A PAD
+// whose output has another reader (the graph's output too), or that pads
+// channels, stays an operator of its own.
 TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
   constexpr int32_t kConv = 3, kDepthwise = 4, kPad = 34;
   const int32_t H = 7, W = 9, C = 5, D = 4;
@@ -757,6 +758,17 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
       for (int32_t x_ = 0; x_ < Wp; ++x_)
         for (int32_t c = 0; c < C; ++c) ASSERT_EQ(got[1][(std::size_t(y) * Wp + x_) * C + c], padded(y, x_, c));
     EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the PAD and the convolution";
+    // One PAD read by two convolutions (the pose detector's heads): both pad.
+    std::vector<GraphTensor> td2 = td;
+    td2.push_back({{1, Hd, Wd, C}});
+    const GraphOp depthwise2{kDepthwise, {2, 3, 4}, {6}, depthwise.options};
+    got = run(td2, {pad, depthwise, depthwise2}, {5, 6}, dispatches);
+    ASSERT_EQ(got.size(), 2u);
+    for (const std::vector<float>& y : got) {
+      ASSERT_EQ(y.size(), want_d.size());
+      for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(y[i], want_d[i], 1e-5) << i;
+    }
+    EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the two convolutions (C4: and their outputs' conversions), no PAD";
     // CONV_2D 3x3, stride 1, VALID, C -> D channels.
     const std::vector<float> wc = test::random_floats(std::size_t(D) * 9 * C, 74), bc = test::random_floats(D, 75);
     const int32_t Hc = Hp - 2, Wc = Wp - 2;
@@ -812,6 +824,95 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
     got = run(tb, {pad, depthwise1}, {5}, dispatches);
     want_p = depthwise_reference(tb, 2);
     for (std::size_t i = 0; i < want_p.size(); ++i) ASSERT_NEAR(got[0][i], want_p[i], 1e-5) << i;
+  }
+}
+
+// x -> RESIZE_BILINEAR -> 1x1 CONV_2D [-> ADD s, ReLU6]: the convolution runs
+// on x (before the resize: both are linear and the sampling weights sum to 1)
+// and the resize takes its epilogue, which shows in the MACs counted. Channels
+// that are not whole quads (6 -> 5), an upsampling that is not a whole factor
+// (3x5 -> 7x9), half-pixel and corner-aligned sampling, both layouts, against
+// a CPU reference on NHWC. A resize whose output is also read elsewhere (a
+// graph output) runs where it is.
+TEST_F(TfliteEngine, ResizesBeforeOneByOneConvolutionsRunAfterThem) {
+  constexpr int32_t kAdd = 0, kConv = 3, kResize = 23;
+  const int32_t H = 3, W = 5, Ho = 7, Wo = 9, C = 6, D = 5;
+  const std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 81);
+  const std::vector<float> res = test::random_floats(std::size_t(Ho) * Wo * D, 82);
+  const std::vector<float> w = test::random_floats(std::size_t(D) * C, 83), b = test::random_floats(D, 84);
+  auto resize_ref = [&](bool align, bool half) {
+    auto source = [&](int32_t j, int32_t in, int32_t out, int32_t& lo, int32_t& hi, float& t) {
+      const float scale = align && out > 1 ? float(in - 1) / float(out - 1) : float(in) / float(out);
+      const float pos = half ? (float(j) + 0.5f) * scale - 0.5f : float(j) * scale;
+      lo = std::max(int32_t(std::floor(pos)), 0), hi = std::min(int32_t(std::ceil(pos)), in - 1);
+      t = pos - float(lo);
+    };
+    std::vector<float> u(std::size_t(Ho) * Wo * C);
+    for (int32_t oy = 0; oy < Ho; ++oy)
+      for (int32_t ox = 0; ox < Wo; ++ox) {
+        int32_t y0, y1, x0, x1;
+        float ty, tx;
+        source(oy, H, Ho, y0, y1, ty), source(ox, W, Wo, x0, x1, tx);
+        for (int32_t c = 0; c < C; ++c) {
+          auto at = [&](int32_t yy, int32_t xx) { return double(x[(std::size_t(yy) * W + xx) * C + c]); };
+          const double top = at(y0, x0) * (1 - tx) + at(y0, x1) * tx, bottom = at(y1, x0) * (1 - tx) + at(y1, x1) * tx;
+          u[(std::size_t(oy) * Wo + ox) * C + c] = float(top * (1 - ty) + bottom * ty);
+        }
+      }
+    return u;
+  };
+  auto conv_ref = [&](const std::vector<float>& u) {
+    std::vector<float> v(std::size_t(Ho) * Wo * D);
+    for (int32_t p = 0; p < Ho * Wo; ++p)
+      for (int32_t o = 0; o < D; ++o) {
+        double acc = b[o];
+        for (int32_t c = 0; c < C; ++c) acc += double(w[o * C + c]) * u[std::size_t(p) * C + c];
+        v[std::size_t(p) * D + o] = float(acc);
+      }
+    return v;
+  };
+  // Tensors: 0 x, 1 size, 2 u = resize(x), 3-4 filter/bias, 5 conv(u), 6 s (an input), 7 y.
+  const std::vector<GraphTensor> t = {{{1, H, W, C}},  {{2}, {}, {Ho, Wo}}, {{1, Ho, Wo, C}}, {{D, 1, 1, C}, w},
+                                      {{D}, b},         {{1, Ho, Wo, D}},    {{1, Ho, Wo, D}}, {{1, Ho, Wo, D}}};
+  const double folded_macs = double(D) * C * H * W, unfolded_macs = double(D) * C * Ho * Wo;
+  Gemm gemm(ctx());
+  for (const tflite::Network::Layout layout : test_layouts(ctx())) {
+    SCOPED_TRACE(layout_name(layout));
+    for (const bool align : {false, true}) {
+      SCOPED_TRACE(align ? "align_corners" : "half-pixel centres");
+      const GraphOp resize{kResize, {0, 1}, {2}, {{2, align ? 1 : 0, true}, {3, align ? 0 : 1, true}}};
+      const std::vector<float> v = conv_ref(resize_ref(align, !align));
+      // conv -> ADD s with ReLU6 (TFLite's activation 3).
+      {
+        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 0, true}}}, {kAdd, {5, 6}, {7}, {{0, 3, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0, 6}, {7}), "resize.tflite"),
+                            {}, layout);
+        const std::vector<float> got = net.run({x, res})[0];
+        ASSERT_EQ(got.size(), v.size());
+        for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[i], std::clamp(v[i] + res[i], 0.f, 6.f), 1e-5) << i;
+        EXPECT_EQ(net.macs(), folded_macs) << "the convolution on the 3x5 input";
+      }
+      // conv with its own ReLU, the result the graph's output.
+      {
+        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {5}), "resize.tflite"), {},
+                            layout);
+        const std::vector<float> got = net.run({x})[0];
+        for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[i], std::max(v[i], 0.f), 1e-5) << i;
+        EXPECT_EQ(net.macs(), folded_macs);
+      }
+      // The resized image is an output too: the resize runs first, as written.
+      {
+        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {5, 2}), "resize.tflite"),
+                            {}, layout);
+        const std::vector<std::vector<float>> got = net.run({x});
+        for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[0][i], std::max(v[i], 0.f), 1e-5) << i;
+        const std::vector<float> u = resize_ref(align, !align);
+        for (std::size_t i = 0; i < u.size(); ++i) ASSERT_NEAR(got[1][i], u[i], 1e-5) << i;
+        EXPECT_EQ(net.macs(), unfolded_macs);
+      }
+    }
   }
 }
 
