@@ -34,3 +34,8 @@ add_executable(bench_face bench_face.cpp)
 target_compile_definitions(bench_face PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_face PRIVATE vkmocap_host benchmark::benchmark)
 set_target_properties(bench_face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_core_latency bench_core_latency.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(bench_core_latency PRIVATE Threads::Threads)
+set_target_properties(bench_core_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
