@@ -1,5 +1,5 @@
 // conv_c4 alone on the convolution shapes of ResNet-50 at batch 1 (224 x 224
-// input), each with random weights, to compare kernel variants shape by shape
+// input) and the pose detector's expanding 1x1 layers, each with random weights, to compare kernel variants shape by shape
 // (bench/README.md). The tile is the device's default; VKMOCAP_CONV_C4=S:R:TN
 // overrides it. One Sequence records the convolution `repeat` times.
 #include <benchmark/benchmark.h>

@@ -253,13 +253,16 @@ int still_person(const std::string& image, int frames) {
       double y0 = body[0].y, y1 = y0;
       for (const auto& l : body) y0 = std::min(y0, l.y), y1 = std::max(y1, l.y);
       height = y1 - y0;
-      const std::vector<host::detect::Landmark>& hand = people[0].right_hand.points;
+      // (a hand or face counts only between two frames that both found it)
+      const std::vector<host::detect::Landmark> hand =
+          people[0].right_hand.found ? people[0].right_hand.points : std::vector<host::detect::Landmark>{};
       if (f >= 5 && last.size() == body.size())  // after the filters' first frames
         for (std::size_t k = 0; k < body.size(); ++k) motion.push_back(std::hypot(body[k].x - last[k].x, body[k].y - last[k].y));
       if (f >= 5 && !hand.empty() && last_hand.size() == hand.size())
         for (std::size_t k = 0; k < hand.size(); ++k)
           hand_motion.push_back(std::hypot(hand[k].x - last_hand[k].x, hand[k].y - last_hand[k].y));
-      const std::vector<host::detect::Landmark>& face = people[0].face.points;
+      const std::vector<host::detect::Landmark> face =
+          people[0].face.found ? people[0].face.points : std::vector<host::detect::Landmark>{};
       if (f >= 5 && !face.empty() && last_face.size() == face.size())
         for (std::size_t k = 0; k < face.size(); ++k)
           face_motion.push_back(std::hypot(face[k].x - last_face[k].x, face[k].y - last_face[k].y));

@@ -97,8 +97,8 @@ Command add_detect_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
-                "video: each frame's pose landmarks as the model gives them (default: smoothed over time as "
-                "MediaPipe's pose tracking does)");
+                "video: each frame's landmarks (pose, world, hands, face) as the models give them (default: "
+                "smoothed over time as MediaPipe's video graphs do)");
   sub->add_option("--face-model", a->detector.face_model,
                   "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
       ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))

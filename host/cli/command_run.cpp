@@ -212,7 +212,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     result.image = frame->image;
     if (detector) {
       host::ScopedStage s(timer, "detect");
-      result.detections = host::detect::person_detections(detector->detect(frame->image, source.is_video(), frame->seconds));
+      result.detections = host::detect::person_detections(detector->detect(frame->image, source.is_video() && !a.independent_frames, frame->seconds));
     } else if (auto j = json_for(a.keypoints, frame->name, "_keypoints.json")) {
       result.detections = host::io::read_openpose_json(*j);
     } else if (auto b = json_for(a.boxes, frame->name, "_bbox.json")) {
@@ -297,8 +297,8 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
-                "video: each frame's pose landmarks as the model gives them (default: smoothed over time as "
-                "MediaPipe's pose tracking does)");
+                "video: each frame's landmarks (pose, world, hands, face) as the models give them (default: "
+                "smoothed over time as MediaPipe's video graphs do)");
   sub->add_option("--face-model", a->detector.face_model,
                   "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
       ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
@@ -333,7 +333,7 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
                   "the camera's focal length in pixels, for `transl` (default: a 60-degree horizontal field of view)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--independent-frames", a->independent_frames,
-                "each frame on its own: no tracking (person_id -1), no warm starts, no smoothing (unrelated photos)");
+                "each frame on its own: no tracking (person_id -1, and the detector does not follow crops), no warm starts, no smoothing (unrelated photos)");
   sub->add_option("--smooth-cutoff", a->options.smooth_cutoff,
                   "the One-Euro filter's cut-off when still, Hz (lower: smoother, more lag; default: the level's)")
       ->check(CLI::PositiveNumber);

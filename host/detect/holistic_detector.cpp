@@ -31,7 +31,7 @@ bool same_person(const Roi& a, const Roi& b) {
 }
 
 // Half the sum of the width and height of the points' bounding box: the
-// object scale MediaPipe's landmark filters measure speed in.
+// object scale MediaPipe's face landmarker measures its points' speed in.
 double object_scale(const Landmark* points, std::size_t n) {
   double x0 = points[0].x, y0 = points[0].y, x1 = x0, y1 = y0;
   for (std::size_t k = 1; k < n; ++k)
@@ -528,10 +528,16 @@ std::vector<PersonLandmarks> HolisticDetector::detect(const cv::Mat& bgr, bool v
     p.detection_score = scores[i];
     if (video && options_.smooth_landmarks) {
       // The 33 landmarks, and the two points that place the next crop (33,
-      // 34), on the scale of the landmarks' box.
-      const double scale = object_scale(p.body.data(), 33);
+      // 34), on the scale of the crop those two raw points give (MediaPipe's
+      // OBJECT_SCALE_ROI: twice their distance, about the body's height);
+      // the world landmarks in metres, unscaled.
+      const double scale = 2 * std::hypot(p.body[34].x - p.body[33].x, p.body[34].y - p.body[33].y);
       smooth(candidates[i].landmarks, p.body.data(), 33, scale, seconds_);
       smooth(candidates[i].crop_points, p.body.data() + 33, 2, scale, seconds_);
+      std::vector<double> world;
+      for (const cv::Point3d& w : p.world) world.insert(world.end(), {w.x, w.y, w.z});
+      candidates[i].world.apply(seconds_, 1.0, world);
+      for (std::size_t k = 0; k < p.world.size(); ++k) p.world[k] = {world[k * 3], world[k * 3 + 1], world[k * 3 + 2]};
     }
     // Two tracks that converged on one person: keep the first.
     const Roi next = pose_roi(xy(p.body[33]), xy(p.body[34]));

@@ -81,13 +81,17 @@ struct DetectorOptions {
   bool tiles = true;        // second-scale tiles for small people
   double tile_fraction = 0.4;  // tile side, as a fraction of the frame's short side (at least the detector's input)
   int redetect_every = 10;  // video: frames between detector runs while tracking
-  // Video: each tracked person's landmarks and next crop smoothed over time
-  // as MediaPipe's pose graph does (landmark_smoothing.hpp); false: each
-  // frame's landmarks as the model gave them.
+  // Video: each tracked person's landmarks, world landmarks, hands, face
+  // mesh and next crop smoothed over time as MediaPipe's video graphs do
+  // (landmark_smoothing.hpp); false: each frame's as the model gave them.
+  // (MediaPipe also low-passes the visibilities; here they stay each
+  // frame's, so that a limb that goes out of sight stops weighing in the fit
+  // at once.)
   bool smooth_landmarks = true;
-  OneEuroParameters landmark_filter{0.05, 80, 1};
-  OneEuroParameters crop_filter{0.01, 10, 1};
-  OneEuroParameters part_filter{0.05, 80, 1};  // hands and faces
+  OneEuroParameters landmark_filter{0.05, 80, 1};  // the 33 points, speed in crop sizes per second
+  OneEuroParameters crop_filter{0.01, 10, 1};      // the two points that place the next crop
+  OneEuroParameters world_filter{0.1, 40, 1};      // world landmarks, speed in metres per second
+  OneEuroParameters part_filter{0.05, 80, 1};      // hands and face mesh, speed in their boxes' sizes
   double fps = 30;  // video frames' times when detect() is not given them
   int max_people = 16;
   double min_part_px = 24;  // hands / faces with crops smaller than this are not refined
@@ -172,11 +176,15 @@ class HolisticDetector {
   // filters of their landmarks and of the crop's two points.
   struct PoseTrack {
     Roi roi;
-    LandmarkSmoother landmarks, crop_points, left_hand, right_hand, face;
+    LandmarkSmoother landmarks, crop_points, world, left_hand, right_hand, face;
   };
   PoseTrack new_track(const Roi& roi) const {
-    return {roi, LandmarkSmoother(options_.landmark_filter), LandmarkSmoother(options_.crop_filter),
-            LandmarkSmoother(options_.part_filter), LandmarkSmoother(options_.part_filter),
+    return {roi,
+            LandmarkSmoother(options_.landmark_filter),
+            LandmarkSmoother(options_.crop_filter),
+            LandmarkSmoother(options_.world_filter),
+            LandmarkSmoother(options_.part_filter),
+            LandmarkSmoother(options_.part_filter),
             LandmarkSmoother(options_.part_filter)};
   }
   // The hands' and the face's points through the track's filters (video).

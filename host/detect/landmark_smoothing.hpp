@@ -2,19 +2,20 @@
 // Video-mode smoothing of a tracked person's landmarks, as MediaPipe's pose
 // graph does it (its LandmarksSmoothingCalculator with One-Euro filters, in
 // pose_landmark_filtering): each coordinate has a One-Euro filter whose
-// cut-off rises with the point's speed measured in object scales per second,
-// so a still person's points hold still and a moving one's follow with
-// little lag. The object scale is the mean of the points' bounding box's
-// width and height, which makes the filter the same for a person near the
-// camera and one far away.
+// cut-off rises with the point's speed measured in object sizes per second,
+// so a still person's points hold still and a moving one's follow, with a
+// lag of about 1 / (2 pi beta) of the object's size once the speed is known.
+// The object scale makes the filter the same for a person near the camera
+// and one far away.
 //   speed  = (x_t - x_raw_{t-1}) / object_scale / dt          (raw, as MediaPipe)
 //   speed^ = lowpass(speed, alpha(derivate_cutoff))
 //   x^_t   = lowpass(x_t, alpha(min_cutoff + beta |speed^|)),  alpha(fc) = 1 / (1 + 1 / (2 pi fc dt))
-// MediaPipe's settings: the 33 landmarks min_cutoff 0.05 Hz, beta 80; the two
-// auxiliary points that place the next frame's crop min_cutoff 0.01 Hz,
-// beta 10 (a steadier crop gives steadier landmarks); the hands' 21 points
-// and the face mesh as MediaPipe's hand and face landmarkers do in video
-// mode, min_cutoff 0.05 Hz, beta 80.
+// MediaPipe's pose settings: the 33 landmarks min_cutoff 0.05 Hz, beta 80,
+// and the two auxiliary points that place the next frame's crop 0.01 Hz,
+// beta 10 (a steadier crop gives steadier landmarks), both on the scale of
+// that crop; the world landmarks 0.1 Hz, beta 40, in metres. Its face
+// landmarker's video mode smooths the mesh as the landmarks (0.05 Hz, beta
+// 80, on the mesh's box); the detector does the same for the hands.
 #include <vector>
 
 namespace vkm::host::detect {

@@ -37,6 +37,7 @@ FrameSource::FrameSource(const std::string& input, int start_frame, int end_fram
     }
     if (!capture_.open(device)) throw std::runtime_error(input + ": cannot open the webcam");
     stem_ = "webcam" + std::to_string(device);
+    webcam_ = true;
   } else if (fs::is_directory(input)) {
     for (const auto& e : fs::directory_iterator(input))
       if (e.is_regular_file() && is_image(e.path())) images_.push_back(e.path());
@@ -85,7 +86,15 @@ std::optional<Frame> FrameSource::next() {
       char name[32];
       std::snprintf(name, sizeof name, "_%06d", f.index);
       f.name = stem_ + name;
-      f.seconds = f.index / fps();
+      // A webcam's frames come when they come (and are read when the run is
+      // ready for one): their time is the clock's.
+      if (webcam_) {
+        const auto now = std::chrono::steady_clock::now();
+        if (!first_frame_) first_frame_ = now;
+        f.seconds = std::chrono::duration<double>(now - *first_frame_).count();
+      } else {
+        f.seconds = f.index / fps();
+      }
     } else {
       if (std::size_t(f.index) >= images_.size()) return std::nullopt;
       // OpenCV's decoders throw on some damaged files (a BMP header with an

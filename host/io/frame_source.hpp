@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -26,7 +27,7 @@ struct Frame {
   int index = 0;       // frame number in the source
   std::string name;    // output file stem: image stem, or "<video stem>_<index>"
   cv::Mat image;       // BGR, 8-bit
-  double seconds = -1; // videos: the frame's time, index / fps; images: -1
+  double seconds = -1; // videos: the frame's time, index / fps (a webcam: since its first frame); images: -1
 };
 
 class FrameSource {
@@ -53,6 +54,8 @@ class FrameSource {
   cv::VideoCapture capture_;
   std::string input_, stem_;
   int next_ = 0, start_ = 0, end_ = -1, skipped_ = 0;
+  bool webcam_ = false;
+  std::optional<std::chrono::steady_clock::time_point> first_frame_;  // a webcam's
 };
 
 }  // namespace vkm::host::io

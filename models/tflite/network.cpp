@@ -516,7 +516,12 @@ std::size_t Network::largest_layer_bytes() const {
   for (std::size_t k = 0; k < model_.operators.size(); ++k) {
     if (!needed_[k] || fused_away_[k]) continue;  // (a folded PAD's output is never made)
     std::size_t layer = 0;
-    for (int32_t t : model_.operators[k].inputs) layer += bytes(t);
+    std::vector<int32_t> inputs = model_.operators[k].inputs;
+    // A convolution with a PAD or resize folded in reads the folded operator's
+    // input; the tensor between them is never made.
+    for (const int folded : {pad_of_[k], resize_of_[k]})
+      if (folded >= 0 && !inputs.empty()) inputs[0] = model_.operators[std::size_t(folded)].inputs[0];
+    for (int32_t t : inputs) layer += bytes(t);
     for (int32_t t : model_.operators[k].outputs) layer += bytes(t);
     largest = std::max(largest, layer);
   }

@@ -759,16 +759,30 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
         for (int32_t c = 0; c < C; ++c) ASSERT_EQ(got[1][(std::size_t(y) * Wp + x_) * C + c], padded(y, x_, c));
     EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the PAD and the convolution";
     // One PAD read by two convolutions (the pose detector's heads): both pad.
-    std::vector<GraphTensor> td2 = td;
-    td2.push_back({{1, Hd, Wd, C}});
-    const GraphOp depthwise2{kDepthwise, {2, 3, 4}, {6}, depthwise.options};
-    got = run(td2, {pad, depthwise, depthwise2}, {5, 6}, dispatches);
-    ASSERT_EQ(got.size(), 2u);
-    for (const std::vector<float>& y : got) {
-      ASSERT_EQ(y.size(), want_d.size());
-      for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(y[i], want_d[i], 1e-5) << i;
+    // The PAD's input is made by an ADD (x = x0 + x0), so that it comes from
+    // the pool and would be overwritten if it were handed back before the
+    // second convolution read it.
+    {
+      std::vector<GraphTensor> td2 = td;
+      td2.push_back({{1, Hd, Wd, C}});  // 6: the second convolution's output
+      td2.push_back({{1, H, W, C}});    // 7: x0
+      const GraphOp make_x{0, {7, 7}, {0}, {{0, 0, true}}};  // ADD
+      const GraphOp depthwise2{kDepthwise, {2, 3, 4}, {6}, depthwise.options};
+      tflite::Network net(ctx(), gemm,
+                          formats::tflite::parse_tflite(graph_model(td2, {make_x, pad, depthwise, depthwise2}, {7}, {5, 6}),
+                                                        "pad.tflite"),
+                          {}, layout);
+      std::vector<float> half_x(x.size());
+      for (std::size_t i = 0; i < x.size(); ++i) half_x[i] = x[i] / 2;
+      got = net.run({half_x});
+      ASSERT_EQ(got.size(), 2u);
+      for (const std::vector<float>& y : got) {
+        ASSERT_EQ(y.size(), want_d.size());
+        for (std::size_t i = 0; i < want_d.size(); ++i) ASSERT_NEAR(y[i], want_d[i], 1e-5) << i;
+      }
+      EXPECT_EQ(net.sequence().dispatch_count(), c4 ? 5u : 3u)
+          << "the ADD and the two convolutions (C4: and their outputs' conversions), no PAD";
     }
-    EXPECT_EQ(dispatches, c4 ? 4u : 2u) << "the two convolutions (C4: and their outputs' conversions), no PAD";
     // CONV_2D 3x3, stride 1, VALID, C -> D channels.
     const std::vector<float> wc = test::random_floats(std::size_t(D) * 9 * C, 74), bc = test::random_floats(D, 75);
     const int32_t Hc = Hp - 2, Wc = Wp - 2;
@@ -833,10 +847,10 @@ TEST_F(TfliteEngine, ConvolutionsTakeThePadBeforeThem) {
 // that are not whole quads (6 -> 5), an upsampling that is not a whole factor
 // (3x5 -> 7x9), half-pixel and corner-aligned sampling, both layouts, against
 // a CPU reference on NHWC. A resize whose output is also read elsewhere (a
-// graph output) runs where it is.
+// graph output), or whose convolution ends in a PReLU, runs where it is.
 TEST_F(TfliteEngine, ResizesBeforeOneByOneConvolutionsRunAfterThem) {
   constexpr int32_t kAdd = 0, kConv = 3, kResize = 23;
-  const int32_t H = 3, W = 5, Ho = 7, Wo = 9, C = 6, D = 5;
+  const int32_t H = 3, W = 5, Ho = 7, Wo = 9, C = 18, D = 17;
   const std::vector<float> x = test::random_floats(std::size_t(H) * W * C, 81);
   const std::vector<float> res = test::random_floats(std::size_t(Ho) * Wo * D, 82);
   const std::vector<float> w = test::random_floats(std::size_t(D) * C, 83), b = test::random_floats(D, 84);
@@ -871,9 +885,16 @@ TEST_F(TfliteEngine, ResizesBeforeOneByOneConvolutionsRunAfterThem) {
       }
     return v;
   };
-  // Tensors: 0 x, 1 size, 2 u = resize(x), 3-4 filter/bias, 5 conv(u), 6 s (an input), 7 y.
-  const std::vector<GraphTensor> t = {{{1, H, W, C}},  {{2}, {}, {Ho, Wo}}, {{1, Ho, Wo, C}}, {{D, 1, 1, C}, w},
-                                      {{D}, b},         {{1, Ho, Wo, D}},    {{1, Ho, Wo, D}}, {{1, Ho, Wo, D}}};
+  // Tensors: 0 x, 1 size, 2 u = resize(x), 3-4 filter/bias, 5 conv(u), 6 s, 7 y, 8 x0 (the input), 9 s0 (the
+  // other input). x = x0 + x0 and s = s0 + s0 are made by ADDs, so that their storage comes from the pool and
+  // is handed back after their last use: a resize input released too early would be overwritten.
+  const std::vector<GraphTensor> t = {{{1, H, W, C}},    {{2}, {}, {Ho, Wo}}, {{1, Ho, Wo, C}}, {{D, 1, 1, C}, w},
+                                      {{D}, b},           {{1, Ho, Wo, D}},    {{1, Ho, Wo, D}}, {{1, Ho, Wo, D}},
+                                      {{1, H, W, C}},    {{1, Ho, Wo, D}}};
+  std::vector<float> half_x(x.size()), half_res(res.size());
+  for (std::size_t i = 0; i < x.size(); ++i) half_x[i] = x[i] / 2;
+  for (std::size_t i = 0; i < res.size(); ++i) half_res[i] = res[i] / 2;
+  const GraphOp make_x{kAdd, {8, 8}, {0}, {{0, 0, true}}}, make_s{kAdd, {9, 9}, {6}, {{0, 0, true}}};
   const double folded_macs = double(D) * C * H * W, unfolded_macs = double(D) * C * Ho * Wo;
   Gemm gemm(ctx());
   for (const tflite::Network::Layout layout : test_layouts(ctx())) {
@@ -884,32 +905,47 @@ TEST_F(TfliteEngine, ResizesBeforeOneByOneConvolutionsRunAfterThem) {
       const std::vector<float> v = conv_ref(resize_ref(align, !align));
       // conv -> ADD s with ReLU6 (TFLite's activation 3).
       {
-        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 0, true}}}, {kAdd, {5, 6}, {7}, {{0, 3, true}}}};
-        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0, 6}, {7}), "resize.tflite"),
+        const std::vector<GraphOp> ops = {make_x, make_s, resize, {kConv, {2, 3, 4}, {5}, {{3, 0, true}}},
+                                          {kAdd, {5, 6}, {7}, {{0, 3, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {8, 9}, {7}), "resize.tflite"),
                             {}, layout);
-        const std::vector<float> got = net.run({x, res})[0];
+        const std::vector<float> got = net.run({half_x, half_res})[0];
         ASSERT_EQ(got.size(), v.size());
         for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[i], std::clamp(v[i] + res[i], 0.f, 6.f), 1e-5) << i;
         EXPECT_EQ(net.macs(), folded_macs) << "the convolution on the 3x5 input";
       }
       // conv with its own ReLU, the result the graph's output.
       {
-        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
-        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {5}), "resize.tflite"), {},
+        const std::vector<GraphOp> ops = {make_x, resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {8}, {5}), "resize.tflite"), {},
                             layout);
-        const std::vector<float> got = net.run({x})[0];
+        const std::vector<float> got = net.run({half_x})[0];
         for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[i], std::max(v[i], 0.f), 1e-5) << i;
         EXPECT_EQ(net.macs(), folded_macs);
       }
       // The resized image is an output too: the resize runs first, as written.
       {
-        const std::vector<GraphOp> ops = {resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
-        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {0}, {5, 2}), "resize.tflite"),
+        const std::vector<GraphOp> ops = {make_x, resize, {kConv, {2, 3, 4}, {5}, {{3, 1, true}}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(t, ops, {8}, {5, 2}), "resize.tflite"),
                             {}, layout);
-        const std::vector<std::vector<float>> got = net.run({x});
+        const std::vector<std::vector<float>> got = net.run({half_x});
         for (std::size_t i = 0; i < v.size(); ++i) ASSERT_NEAR(got[0][i], std::max(v[i], 0.f), 1e-5) << i;
         const std::vector<float> u = resize_ref(align, !align);
         for (std::size_t i = 0; i < u.size(); ++i) ASSERT_NEAR(got[1][i], u[i], 1e-5) << i;
+        EXPECT_EQ(net.macs(), unfolded_macs);
+      }
+      // A PReLU after the convolution (the palm detector's pyramid): the resize's epilogue cannot take it.
+      {
+        std::vector<GraphTensor> tp = t;
+        const std::vector<float> alpha = test::random_floats(D, 85);
+        tp.push_back({{1, 1, D}, alpha});  // 10
+        tp.push_back({{1, Ho, Wo, D}});    // 11
+        const std::vector<GraphOp> ops = {make_x, resize, {kConv, {2, 3, 4}, {5}, {{3, 0, true}}}, {54, {5, 10}, {11}}};
+        tflite::Network net(ctx(), gemm, formats::tflite::parse_tflite(graph_model(tp, ops, {8}, {11}), "resize.tflite"),
+                            {}, layout);
+        const std::vector<float> got = net.run({half_x})[0];
+        for (std::size_t i = 0; i < v.size(); ++i)
+          ASSERT_NEAR(got[i], v[i] >= 0 ? v[i] : v[i] * alpha[i % D], 1e-5) << i;
         EXPECT_EQ(net.macs(), unfolded_macs);
       }
     }

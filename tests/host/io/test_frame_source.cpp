@@ -1,6 +1,7 @@
 // FrameSource on damaged inputs (a libFuzzer find kept as a file): OpenCV's
 // BMP decoder throws on this header instead of returning an empty image; the
-// image is skipped and told, not an exception out of the run.
+// image is skipped and told, not an exception out of the run. And the times
+// video frames carry.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -39,6 +40,25 @@ TEST(FrameSource, AVideoContainerThatIsNotOneIsAnErrorNamingTheFile) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(fake.string()), std::string::npos) << e.what();
   }
+}
+
+// A video's frames carry their time in it (the detector's smoothing runs on
+// it): index / fps, from the first frame asked for; images carry none.
+TEST(FrameSource, VideoFramesCarryTheirTime) {
+  FrameSource video("/usr/share/doc/opencv-doc/examples/data/vtest.avi", 3, 5);
+  const double fps = video.fps();
+  ASSERT_GT(fps, 0);
+  for (int index = 3; index <= 5; ++index) {
+    const std::optional<Frame> f = video.next();
+    ASSERT_TRUE(f.has_value());
+    EXPECT_EQ(f->index, index);
+    EXPECT_DOUBLE_EQ(f->seconds, index / fps);
+  }
+  EXPECT_FALSE(video.next().has_value());
+  FrameSource photo("/usr/share/doc/opencv-doc/examples/data/messi5.jpg");
+  const std::optional<Frame> f = photo.next();
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->seconds, -1);
 }
 
 }  // namespace
