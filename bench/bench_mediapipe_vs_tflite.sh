@@ -30,6 +30,10 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 echo "$("$build/vkmocap" devices | sed -n 's/^\* //p'); TFLite WASM: 1 thread, SIMD; $(node --version)"
+# How far apart the two cores are decides how well lavapipe's threads share
+# a layer's data (bench/README.md): printed before and after the rounds.
+latency() { [ -x "$build/bench/bench_core_latency" ] && "$build/bench/bench_core_latency" || true; }
+latency
 printf "%-28s %12s %12s %8s\n" model "vkmocap ms" "TFLite ms" ratio
 # pose_landmark_full@0,1,4: vkmocap computing only the outputs built-in
 # detection reads (landmarks, presence, world landmarks: `infer --outputs`),
@@ -77,3 +81,4 @@ EOF
   ratio=$(awk -v a="$bv" -v b="$bt" 'BEGIN { if (b + 0 > 0) printf "%.1fx", a / b; else print "n/a" }')
   printf "%-28s %12s %12s %8s   (rounds: vkmocap %s; TFLite %s)\n" "$entry" "$bv" "$bt" "$ratio" "${vk[*]}" "${tf[*]}"
 done
+latency
