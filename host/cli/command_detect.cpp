@@ -11,6 +11,7 @@
 #include "compute/context.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/detector_options.hpp"
 #include "host/cli/profiles.hpp"
 #include "host/cli/interrupt.hpp"
 #include "host/io/frame_source.hpp"
@@ -91,18 +92,7 @@ Command add_detect_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files")->default_val("data/mediapipe");
   sub->add_option("--pose-model", a->detector.pose_model, "pose_landmark_lite, pose_landmark_full or pose_landmark_heavy")
       ->check(CLI::IsMember({"pose_landmark_lite", "pose_landmark_full", "pose_landmark_heavy"}));
-  sub->add_option("--max-batch", a->detector.max_batch,
-                  "crops per detector network call at most (1: one by one; batches are faster in videos and take "
-                  "memory: about 1 GB resident for a video's detection against 0.4 GB)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
-                "video: each frame's landmarks (pose, world, hands, face) as the models give them (default: "
-                "smoothed over time as MediaPipe's video graphs do)");
-  sub->add_option("--face-model", a->detector.face_model,
-                  "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
-      ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
-      ->capture_default_str();
+  add_detection_options(sub, a->detector);
   sub->add_option("--start-frame", a->start_frame, "first frame (videos, folders)");
   sub->add_option("--end-frame", a->end_frame, "last frame, inclusive");
   sub->add_option("--tile-size", a->detector.tile_fraction, "tile side for small people, fraction of the short side")

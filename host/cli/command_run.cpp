@@ -17,6 +17,7 @@
 #include "host/animation/exporter.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/detector_options.hpp"
 #include "host/cli/profiles.hpp"
 #include "host/cli/interrupt.hpp"
 #include "host/detect/holistic_detector.hpp"
@@ -291,18 +292,7 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember(names));
   sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files (built-in detection)")
       ->default_val("data/mediapipe");
-  sub->add_option("--max-batch", a->detector.max_batch,
-                  "crops per detector network call at most (1: one by one; batches are faster in videos and take "
-                  "memory: about 1 GB resident for a video's detection against 0.4 GB)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  sub->add_flag("--raw-landmarks", [d = &a->detector](std::int64_t) { d->smooth_landmarks = false; },
-                "video: each frame's landmarks (pose, world, hands, face) as the models give them (default: "
-                "smoothed over time as MediaPipe's video graphs do)");
-  sub->add_option("--face-model", a->detector.face_model,
-                  "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
-      ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
-      ->capture_default_str();
+  add_detection_options(sub, a->detector);
   sub->add_option("--wrist-weights", a->options.integration_options.wrist_weights,
                   "wrist network weights (--integration wrist; `vkmocap wrist train` makes them)")
       ->default_val("data/wrist_default.npz");

@@ -12,6 +12,7 @@
 #include "compute/gemm.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/detector_options.hpp"
 #include "host/detect/holistic_detector.hpp"
 
 namespace vkm::cli {
@@ -22,10 +23,7 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--models", options->model_dir, "folder of the MediaPipe .tflite files")->capture_default_str();
   sub->add_option("--pose-model", options->pose_model, "pose landmark model: pose_landmark_lite|full|heavy")
       ->capture_default_str();
-  sub->add_option("--face-model", options->face_model,
-                  "face_landmark_with_attention (the mesh and irises: eye poses) or face_landmark (the mesh, ~20 ms a face less)")
-      ->check(CLI::IsMember({"face_landmark_with_attention", "face_landmark"}))
-      ->capture_default_str();
+  add_face_model_option(sub, *options);
   return {sub, [&global, options]() {
     const auto start = std::chrono::steady_clock::now();
     Context ctx(context_options(global));
