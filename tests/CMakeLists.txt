@@ -62,7 +62,7 @@ foreach(width 128 256 512)
 endforeach()
 
 add_executable(vkmocap_pipeline_tests host/regress/test_crops.cpp host/regress/test_weak_perspective.cpp host/regress/test_hand_wrist.cpp host/integrate/test_integration.cpp host/integrate/test_wrist.cpp host/render/test_renderer.cpp
-  host/detect/test_detection.cpp host/detect/test_landmark_smoothing.cpp host/fit/test_fitting.cpp host/face/test_face.cpp host/face/test_face_mesh.cpp host/face/test_eyes.cpp host/io/test_frame_source.cpp
+  host/detect/test_detection.cpp host/detect/test_landmark_smoothing.cpp host/fit/test_fitting.cpp host/face/test_face.cpp host/face/test_face_mesh.cpp host/face/test_eyes.cpp host/io/test_frame_source.cpp host/io/test_detections_json.cpp
   host/track/test_tracker.cpp host/track/test_track_memory.cpp host/smooth/test_smoothing.cpp host/animation/test_animation.cpp host/io/test_overlay_video.cpp host/batch/test_batch.cpp vulkan_test.cpp)
 target_include_directories(vkmocap_pipeline_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vkmocap_pipeline_tests PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

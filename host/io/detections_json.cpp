@@ -45,11 +45,15 @@ void append_points(const nlohmann::json& person, const char* key, std::size_t co
 }  // namespace
 
 std::vector<PersonDetection> read_bbox_json(const std::string& path) {
-  nlohmann::json j = read_json(path);
+  const nlohmann::json j = read_json(path);
   std::vector<PersonDetection> people;
-  if (!j.contains("body_bbox_list")) throw std::runtime_error(path + ": no 'body_bbox_list'");
+  if (!j.is_object() || !j.contains("body_bbox_list")) throw std::runtime_error(path + ": no 'body_bbox_list'");
+  // nlohmann's size() and operator[] accept any type (a number has size 1, and
+  // indexing it throws a type_error), so the lists' types are checked first.
   const auto& bodies = j["body_bbox_list"];
-  const nlohmann::json hands = j.value("hand_bbox_list", nlohmann::json::array());
+  if (!bodies.is_array()) throw std::runtime_error(path + ": 'body_bbox_list' must be a list of boxes");
+  const nlohmann::json hands = j.contains("hand_bbox_list") ? j["hand_bbox_list"] : nlohmann::json::array();
+  if (!hands.is_array()) throw std::runtime_error(path + ": 'hand_bbox_list' must be a list");
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     std::optional<Box> body = box_from(bodies[i], path, "a body box");
     if (!body) continue;
