@@ -4,10 +4,10 @@ with built-in detection and the optimiser, under the Khronos validation layer
 (required: its object tracker reports every Vulkan object still alive when the
 device is destroyed, and any message fails the run). While it runs, the
 process's resident memory and open file descriptors are sampled every 100
-frames. Checks: exit 0; every frame written; the MP4's index holds 795 frames;
-resident memory after the warm-up (frame 300) grows by under 2% and its
-slope over the samples after it stays under 60 KiB per frame; no file
-descriptor leak.
+frames (every 10 frames; the floor of each 100-frame block is judged).
+Checks: exit 0; every frame written; the MP4's index holds 795 frames;
+resident memory's floor after the warm-up (frame 300) grows by under 2% and
+its slope stays under 30 KiB per frame; no file descriptor leak.
 Prints the samples (they go into the README).
 Usage: soak.py VKMOCAP MODEL WORKDIR [FRAMES]"""
 import os
@@ -60,9 +60,9 @@ def watch_progress():
             m = re.search(r"\] (\d+)/(\d+)", text)
             if m:
                 n = int(m.group(1))
-                # Every 100 frames while the run is steady (after the last
+                # Every 10 frames while the run is steady (after the last
                 # frame the writers close: that is not steady state).
-                if n > seen and n % 100 == 0 and n < frames:
+                if n > seen and n % 10 == 0 and n < frames:
                     try:
                         samples.append((n, rss_kib(proc.pid), open_fds(proc.pid), time.time() - start))
                     except (OSError, RuntimeError):
@@ -81,10 +81,17 @@ log = "\n".join(tail)
 assert proc.returncode == 0, (proc.returncode, log[-2000:])
 elapsed = time.time() - start
 
-print("frame  resident MiB  open fds  seconds")
+# A block is the samples of frames (b-100, b]; its floor is the least of them.
+blocks = {}
 for n, rss, fds, t in samples:
-    print("%5d  %12.1f  %8d  %7.0f" % (n, rss / 1024, fds, t))
-assert samples and samples[0][0] == 100 and samples[-1][0] >= frames - 1 - (frames - 1) % 100, samples
+    blocks.setdefault((n + 99) // 100 * 100, []).append((n, rss, fds, t))
+print("frames    resident MiB: floor  peak  open fds  seconds")
+for b in sorted(blocks):
+    block = blocks[b]
+    print("%3d-%3d  %8.1f %8.1f  %8d  %7.0f" % (b - 99, b, min(r for _, r, _, _ in block) / 1024,
+                                                 max(r for _, r, _, _ in block) / 1024, min(f for _, _, f, _ in block),
+                                                 block[-1][3]))
+assert samples and samples[0][0] == 10 and samples[-1][0] >= frames - 1 - (frames - 1) % 10, samples
 
 # Every frame's parameters written, and nothing half-written left.
 written = [n for n in os.listdir(out) if n.endswith(".json") and not n.endswith("_keypoints.json")]
@@ -95,33 +102,33 @@ assert not partial, partial
 # Memory. The first few hundred frames are warm-up, not a leak: vtest.avi's
 # crowd grows from 2 to 6 people, and every new person count grows the
 # per-person buffers and adds pipeline variants (CI saw 651 MiB at frame 100,
-# 686 MiB at 300, then 686-689 MiB to the end). A leak is growth that keeps
-# going: measured from frame 300, the peak must stay within 2% and the
-# least-squares slope under 60 KiB per frame (a leak of one 60 KiB buffer
-# per frame would be 23 MiB over the samples). Resident memory also rises in
-# steps that stop: two late in vtest.avi, between frames 300 and 400 (+10-13
-# MiB) and 500 and 600 (+5-6 MiB), flat before and after them, in two runs
-# one after the other (where more people and parts first come; the cause is
-# not pinned down). Over five samples those steps read as 38-47 KiB/frame,
-# which the earlier limit of 30 failed on.
-warm = [s for s in samples if s[0] >= 300] or samples
-base = warm[0][1]
-peak = max(rss for _, rss, _, _ in warm)
+# 686 MiB at 300, then 686-689 MiB to the end). Within the warm run resident
+# memory swings by 10-15 MiB from frame to frame (VmData with it: a large
+# buffer mapped and unmapped as a frame's people and parts come and go); one
+# sample every 100 frames caught those swings as "steps" and read them as a
+# slope of 38-47 KiB/frame. So memory is sampled every 10 frames and judged by
+# each 100-frame block's floor, which a leak raises and a transient buffer
+# does not. From the block ending at frame 400 (the warm-up is over by frame
+# 300) the floor must stay within 2% and its least-squares slope under 30
+# KiB per frame (a leak of one 30 KiB buffer per frame would be 12 MiB over
+# the blocks).
+floors = [(b, min(r for _, r, _, _ in blocks[b])) for b in sorted(blocks) if b > 300 and len(blocks[b]) >= 5]
+assert len(floors) >= 2, sorted(blocks)
+base = floors[0][1]
+peak = max(rss for _, rss in floors)
 growth = (peak - base) / base
-xs = [n for n, _, _, _ in warm]
-ys = [rss for _, rss, _, _ in warm]
-if len(warm) > 1:
-    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-else:
-    slope = 0.0
-print("resident memory at frame %d: %.1f MiB, peak later %.1f MiB, growth %.2f%% (limit 2%%), "
-      "slope %.1f KiB/frame (limit 60)" % (warm[0][0], base / 1024, peak / 1024, 100 * growth, slope))
+xs = [b for b, _ in floors]
+ys = [rss for _, rss in floors]
+mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+print("resident memory's floor in frames %d-%d: %.1f MiB, highest floor later %.1f MiB, growth %.2f%% (limit 2%%), "
+      "slope %.1f KiB/frame (limit 30)" % (floors[0][0] - 99, floors[0][0], base / 1024, peak / 1024, 100 * growth, slope))
 assert growth < 0.02, growth
-assert slope < 60.0, slope
-# File descriptors: the same number open at every sample.
-fds = sorted({f for _, _, f, _ in samples})
-assert len(fds) == 1, ("file descriptors changed", samples)
+assert slope < 30.0, slope
+# File descriptors: the same floor in every block (a sample can catch a
+# frame's output file while it is being written; a leak raises the floor).
+fds = sorted({min(f for _, _, f, _ in blocks[b]) for b in blocks})
+assert len(fds) == 1, ("file descriptors changed", [(b, [f for _, _, f, _ in blocks[b]]) for b in sorted(blocks)])
 
 # The MP4 is complete: its index says `frames` frames (reading it back past the
 # last one is refused with that count, the last one is served).
