@@ -6,9 +6,13 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <exception>
 #include <filesystem>
 #include <functional>
+#include <future>
 #include <map>
+#include <thread>
 #include <utility>
 
 #include "compute/context.hpp"
@@ -174,13 +178,47 @@ struct HolisticDetector::Net {
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
   // One pool of intermediate tensors for all the detector's networks: they run one after another.
   const auto pool = std::make_shared<TensorPool>(ctx);
+  // The six models are read and parsed on a thread of their own, in the order
+  // they are built below, while this thread records each network (and creates
+  // its pipelines) as soon as its model is there: reading is host work that
+  // needs no Vulkan, and it was a third of the detector's start-up.
+  const std::vector<std::string> names = {"pose_detection",      options_.pose_model,          "palm_detection_full",
+                                          "hand_landmark_full",  "face_detection_short_range", options_.face_model};
+  std::vector<std::promise<formats::tflite::Model>> read(names.size());
+  std::vector<std::future<formats::tflite::Model>> models;
+  for (auto& r : read) models.push_back(r.get_future());
+  std::atomic<bool> abandoned = false;
+  std::thread reader([&] {
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (abandoned) {  // the constructor threw: nobody waits for the rest
+        read[k].set_exception(std::make_exception_ptr(Error("not read")));
+        continue;
+      }
+      try {
+        const std::string path = (std::filesystem::path(options_.model_dir) / (names[k] + ".tflite")).string();
+        if (!std::filesystem::exists(path))
+          throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");
+        read[k].set_value(formats::tflite::read_tflite(path));
+      } catch (...) {
+        read[k].set_exception(std::current_exception());
+      }
+    }
+  });
+  struct JoinReader {  // on every way out of the constructor, the thread ends first
+    std::thread& thread;
+    std::atomic<bool>& abandoned;
+    ~JoinReader() {
+      abandoned = true;
+      thread.join();
+    }
+  } join_reader{reader, abandoned};
+  std::size_t next_model = 0;
   // outputs: the graph outputs this detector reads (empty: all).
   auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect,
                   const std::vector<std::size_t>& outputs = {}, const std::vector<std::size_t>& output_sizes = {}) {
-    const std::string path = (std::filesystem::path(options_.model_dir) / (name + ".tflite")).string();
-    if (!std::filesystem::exists(path))
-      throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");
-    formats::tflite::Model model = formats::tflite::read_tflite(path);
+    if (next_model >= names.size() || names[next_model] != name) throw Error("HolisticDetector: models built out of order");
+    formats::tflite::Model model = models[next_model++].get();
+    const std::string& path = model.path;
     if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
       throw Error(path + ": expected one image input");
     // The outputs read, and how many values each must hold (0: any).

@@ -442,6 +442,12 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
   }
 
   // Fold DENSIFY and DEQUANTIZE of constants: the result becomes a constant.
+  // A DEQUANTIZE input that nothing else reads hands its values over (the
+  // float16 weights of MediaPipe's models would otherwise be held twice).
+  std::vector<int> readers(tensor_count, 0);
+  for (const Operator& op : m.operators)
+    for (int32_t i : op.inputs)
+      if (i >= 0) ++readers[std::size_t(i)];
   std::vector<Operator> computing;
   for (Operator& op : m.operators) {
     const std::string op_where = where + ": " + op_name(int32_t(op.code));
@@ -456,7 +462,10 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
         out.values = densify(*sp, in.shape, in.values, where + ": tensor '" + in.name + "'");
       } else {
         if (sparsity[std::size_t(op.inputs[0])]) fail(op_where, "of a sparse tensor needs DENSIFY first");
-        out.values = in.values;
+        if (readers[std::size_t(op.inputs[0])] == 1 && &in != &out)
+          out.values = std::move(in.values), in.values.clear();
+        else
+          out.values = in.values;
       }
       if (out.values.size() != out.elements()) fail(op_where, "output '" + out.name + "' does not match its shape");
       out.constant = true;
@@ -477,11 +486,17 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
 }
 
 Model read_tflite(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
+  std::ifstream file(path, std::ios::binary | std::ios::ate);
   if (!file) throw formats::FormatError(path + ": cannot open");
-  std::ostringstream content;
-  content << file.rdbuf();
-  return parse_tflite(content.str(), path);
+  // One allocation of the file's size and one read: a stringstream grows by
+  // doubling and its str() copies again, which for 6 MB models was a third
+  // of a detector's start-up (every fresh page is a page fault).
+  const std::streamoff size = file.tellg();
+  if (size < 0) throw formats::FormatError(path + ": cannot tell its size");
+  std::string bytes(std::size_t(size), '\0');
+  file.seekg(0);
+  if (!file.read(bytes.data(), size)) throw formats::FormatError(path + ": cannot read");
+  return parse_tflite(bytes, path);
 }
 
 }  // namespace vkm::formats::tflite
