@@ -72,6 +72,7 @@ BENCHMARK(conv_c4)
     ->Args({4, 256, 1, 1, 56, 1})
     ->Args({16, 64, 1, 1, 112, 0})   // the pose detector (BlazePose) expanding 1x1 layers
     ->Args({24, 144, 1, 1, 56, 0})
+    ->Args({4, 4, 1, 1, 2, 0})  // next to no work: what a dispatch costs by itself (its barrier, the threads' hand-offs)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
