@@ -28,7 +28,7 @@ target_include_directories(vkmocap_host PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_IN
 target_link_libraries(vkmocap_host PUBLIC ${OpenCV_LIBS} vkmocap_models vkmocap_smplx PRIVATE nlohmann_json::nlohmann_json Ceres::ceres)
 
 add_executable(vkmocap cli/main.cpp cli/command_devices.cpp cli/command_selfcheck.cpp cli/command_smplx.cpp
-  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_export.cpp cli/command_wrist.cpp cli/command_batch.cpp cli/command_warmup.cpp
+  cli/command_regress.cpp cli/command_infer.cpp cli/command_detect.cpp cli/command_run.cpp cli/command_export.cpp cli/command_wrist.cpp cli/command_batch.cpp cli/command_warmup.cpp cli/driver_shader_cache.cpp
   cli/interrupt.cpp)
 target_link_libraries(vkmocap PRIVATE vkmocap_host vkmocap_compute vkmocap_smplx vkmocap_models CLI11::CLI11 ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(vkmocap PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -10,6 +10,7 @@
 #include "compute/instance.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
+#include "host/cli/driver_shader_cache.hpp"
 
 namespace vkm::cli {
 namespace {
@@ -48,27 +49,6 @@ void print_device(const DeviceInfo& d, bool chosen) {
             << "\n";
 }
 
-// Where the driver keeps compiled shaders between processes, for the drivers
-// whose rule is known: Mesa's (lavapipe, RADV, ANV) and NVIDIA's.
-std::string driver_shader_cache(const DeviceInfo& d) {
-  auto env = [](const char* name) -> std::string {
-    const char* v = std::getenv(name);
-    return v && *v ? v : "";
-  };
-  const std::string home = env("HOME"), xdg = env("XDG_CACHE_HOME");
-  const std::string cache = !xdg.empty() ? xdg : home.empty() ? "" : home + "/.cache";
-  if (d.driver_name.find("NVIDIA") != std::string::npos) {
-    if (const std::string dir = env("__GL_SHADER_DISK_CACHE_PATH"); !dir.empty()) return dir;
-    return cache.empty() ? "" : cache + "/nvidia/GLCache (__GL_SHADER_DISK_CACHE_PATH moves it)";
-  }
-  const bool mesa = d.driver_name.find("llvmpipe") != std::string::npos || d.driver_name.find("radv") != std::string::npos ||
-                    d.driver_name.find("Intel") != std::string::npos || d.driver_info.find("Mesa") != std::string::npos;
-  if (!mesa) return "";
-  if (env("MESA_SHADER_CACHE_DISABLE") == "true" || env("MESA_SHADER_CACHE_DISABLE") == "1") return "disabled (MESA_SHADER_CACHE_DISABLE)";
-  if (const std::string dir = env("MESA_SHADER_CACHE_DIR"); !dir.empty()) return dir;
-  return cache.empty() ? "" : cache + "/mesa_shader_cache (MESA_SHADER_CACHE_DIR moves it)";
-}
-
 }  // namespace
 
 Command add_devices_command(CLI::App& app, const GlobalOptions& global) {
@@ -86,7 +66,7 @@ Command add_devices_command(CLI::App& app, const GlobalOptions& global) {
       std::cout << why << (granted ? "" : "; so the best-ranked device") << "\n";
     std::cout << "pipeline cache: " << pipeline_cache_directory().string()
               << " (VKMOCAP_CACHE_DIR moves it; vkmocap warmup fills it)\n";
-    if (const std::string driver_cache = driver_shader_cache(devices[chosen]); !driver_cache.empty())
+    if (const std::string driver_cache = driver_shader_cache(devices[chosen]).description; !driver_cache.empty())
       std::cout << "driver shader cache: " << driver_cache << "\n";
     return int(kOk);
   }};

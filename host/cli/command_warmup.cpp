@@ -4,40 +4,125 @@
 // Vulkan pipeline cache (`vkmocap devices` says where) and the driver's own
 // shader cache (lavapipe's compiled machine code). Setup runs it; run it
 // again wherever the caches are moved to (a container image, a node's scratch).
+//
+// Rounds: Mesa 22.3's llvmpipe (lavapipe) keys a compiled compute variant on
+// its whole variant key, and for a shader with several texel buffers part of
+// that key is never written (make_variant_key zeroes only the first sampler
+// entry; the sampler states of the others are stack bytes). So some variants
+// get a new key in every process, and each process adds entries to the
+// driver's cache until the stray bytes have shown all the values they take
+// at that point. A warm run on a cache that one warmup filled still compiled
+// about 16 of its 122 variants (2.7-3.1 s instead of 1.45 s). `warmup`
+// therefore repeats itself in fresh processes until a round adds nothing to
+// the driver's cache, at most --rounds (3 by default: measured, the first
+// `detect` after it took 3.4 s against 4.0 s after one round and 2.7 s after
+// twelve, which never stopped adding; the stray bytes also differ between
+// workloads, so no number of warmups covers a real run's).
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <fcntl.h>
 #include <iomanip>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "compute/context.hpp"
 #include "compute/gemm.hpp"
 #include "host/cli/commands.hpp"
 #include "host/cli/context_options.hpp"
 #include "host/cli/detector_options.hpp"
+#include "host/cli/driver_shader_cache.hpp"
 #include "host/detect/holistic_detector.hpp"
 
+extern char** environ;
+
 namespace vkm::cli {
+namespace {
+
+struct WarmupArgs {
+  host::detect::DetectorOptions detector;
+  int rounds = 3;
+};
+
+// One more round in a fresh process (this executable, one round, output
+// discarded); false when it could not run or failed.
+bool run_round_in_new_process(const GlobalOptions& global, const WarmupArgs& a) {
+  std::vector<std::string> args = {"/proc/self/exe"};
+  if (global.device) args.insert(args.end(), {"--device", std::to_string(*global.device)});
+  if (global.validation) args.push_back("--validation");
+  args.insert(args.end(), {"warmup", "--models", a.detector.model_dir, "--pose-model", a.detector.pose_model,
+                           "--face-model", a.detector.face_model, "--rounds", "1"});
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, "/proc/self/exe", &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (spawned != 0) return false;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+}  // namespace
 
 Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand("warmup", "build every pipeline the default run uses, filling the caches");
-  auto options = std::make_shared<host::detect::DetectorOptions>();
-  sub->add_option("--models", options->model_dir, "folder of the MediaPipe .tflite files")->capture_default_str();
-  sub->add_option("--pose-model", options->pose_model, "pose landmark model: pose_landmark_lite|full|heavy")
+  auto a = std::make_shared<WarmupArgs>();
+  sub->add_option("--models", a->detector.model_dir, "folder of the MediaPipe .tflite files")->capture_default_str();
+  sub->add_option("--pose-model", a->detector.pose_model, "pose landmark model: pose_landmark_lite|full|heavy")
       ->capture_default_str();
-  add_face_model_option(sub, *options);
-  return {sub, [&global, options]() {
+  add_face_model_option(sub, a->detector);
+  sub->add_option("--rounds", a->rounds,
+                  "at most this many rounds, each a fresh process, until one adds nothing to the driver's shader "
+                  "cache (Mesa's; one round elsewhere)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  return {sub, [&global, a]() {
     const auto start = std::chrono::steady_clock::now();
-    Context ctx(context_options(global));
-    Gemm gemm(ctx);
-    host::detect::HolisticDetector detector(ctx, gemm, *options);
-    detector.warm_up();
-    ctx.device().save_pipeline_cache();
-    const Device::PipelineStats stats = ctx.device().pipeline_stats();
+    DriverShaderCache driver_cache;
+    Device::PipelineStats stats;
+    std::string device_name, pipeline_cache;
+    {
+      Context ctx(context_options(global));
+      Gemm gemm(ctx);
+      host::detect::HolisticDetector detector(ctx, gemm, a->detector);
+      detector.warm_up();
+      ctx.device().save_pipeline_cache();
+      stats = ctx.device().pipeline_stats();
+      driver_cache = driver_shader_cache(ctx.device().info());
+      device_name = ctx.device().info().name;
+      pipeline_cache = ctx.device().pipeline_cache_file().string();
+    }  // the driver writes its cache out when the device and instance go
+    int rounds = 1;
+    std::size_t entries = driver_cache.mesa_folder ? files_under(*driver_cache.mesa_folder) : 0;
+    while (driver_cache.mesa_folder && rounds < a->rounds) {
+      if (!run_round_in_new_process(global, *a)) {
+        std::cerr << "vkmocap: warmup: round " << rounds + 1 << " in a new process failed\n";
+        return int(kRuntimeError);
+      }
+      ++rounds;
+      const std::size_t now = files_under(*driver_cache.mesa_folder);
+      const bool grew = now > entries;
+      entries = now;
+      if (!grew) break;
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // On lavapipe the pipelines are compiled at their first dispatch, so the
     // time that counts is the whole run's, not vkCreateComputePipelines'.
     std::cout << std::fixed << std::setprecision(1) << "warmup: " << stats.created << " compute pipelines built and run once in "
-              << seconds << " s on " << ctx.device().info().name << "; pipeline cache "
-              << ctx.device().pipeline_cache_file().string() << "\n";
+              << seconds << " s on " << device_name << "; pipeline cache " << pipeline_cache;
+    if (driver_cache.mesa_folder)
+      std::cout << "; driver shader cache " << driver_cache.mesa_folder->string() << ": " << entries << " files after "
+                << rounds << " round(s)";
+    std::cout << "\n";
     return int(kOk);
   }};
 }

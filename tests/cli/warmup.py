@@ -50,6 +50,12 @@ assert any(f.startswith("pipelines-") for f in os.listdir(project_cache)), os.li
 if mesa:
     entries = sum(len(files) for _, _, files in os.walk(driver_cache))
     assert entries > len(built), f"driver cache holds {entries} files for {len(built)} pipelines"
+    # Rounds in fresh processes (Mesa 22.3 keys some variants on stray bytes):
+    # at most the default 3, and the count it prints is the folder's.
+    m = re.search(r"driver shader cache (.*): (\d+) files after (\d) round\(s\)", r.stdout)
+    assert m and m.group(1) == driver_cache and int(m.group(2)) == entries and 1 <= int(m.group(3)) <= 3, r.stdout
+# --rounds must be 1 or more.
+vk("warmup", "--rounds", "0", expect=2)
 
 r = vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
        "--profile", "--out", os.path.join(work, "run"), log="run.log")

@@ -1,0 +1,24 @@
+#pragma once
+// Where the driver keeps compiled shaders between processes, for the drivers
+// whose rule is known: Mesa's (lavapipe, RADV, ANV) and NVIDIA's.
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "compute/device.hpp"
+
+namespace vkm::cli {
+
+struct DriverShaderCache {
+  std::string description;                        // for `vkmocap devices`; empty: unknown
+  std::optional<std::filesystem::path> mesa_folder;  // Mesa's folder, when Mesa caches on disk
+};
+
+DriverShaderCache driver_shader_cache(const DeviceInfo& device);
+
+// Files under `folder` (0 when it does not exist): how `vkmocap warmup` sees
+// the driver's cache grow.
+std::size_t files_under(const std::filesystem::path& folder);
+
+}  // namespace vkm::cli
