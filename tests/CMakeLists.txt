@@ -200,7 +200,7 @@ set_tests_properties(cli_slurm_batch PROPERTIES ENVIRONMENT "${VKMOCAP_TEST_ENV}
 # The soak: all 795 frames of vtest.avi with built-in detection and the
 # optimiser under the validation layer (its object tracker fails the run on
 # any Vulkan object left alive), resident memory and file descriptors sampled
-# every 100 frames (tests/soak/soak.py; about 7-9 minutes here). It may run
+# at every frame, judged by each 100-frame block's floor (tests/soak/soak.py; about 5-9 minutes here). It may run
 # beside the fuzz run (one libFuzzer process at a time) and lighter tests.
 add_test(NAME soak_vtest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py
   $<TARGET_FILE:vkmocap> ${PROJECT_SOURCE_DIR}/data/smplx_default.npz ${CMAKE_CURRENT_BINARY_DIR}/soak)

@@ -13,19 +13,22 @@
 // driver's cache until the stray bytes have shown all the values they take
 // at that point. A warm run on a cache that one warmup filled still compiled
 // about 16 of its 122 variants (2.7-3.1 s instead of 1.45 s). `warmup`
-// therefore repeats itself in fresh processes until a round adds nothing to
-// the driver's cache, at most --rounds (3 by default: measured, the first
-// `detect` after it took 3.4 s against 4.0 s after one round and 2.7 s after
+// therefore repeats itself in fresh processes (on llvmpipe only) until a
+// round adds nothing to the driver's cache (its bytes), at most --rounds (3 by default: measured, the first
+// `detect` after it took 3.4 s against 3.9-4.0 s after one round and 2.7 s after
 // twelve, which never stopped adding; the stray bytes also differ between
 // workloads, so no number of warmups covers a real run's).
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <fcntl.h>
+
+#include <cerrno>
+#include <chrono>
 #include <iomanip>
 #include <iostream>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -48,8 +51,8 @@ struct WarmupArgs {
 };
 
 // One more round in a fresh process (this executable, one round, output
-// discarded); false when it could not run or failed.
-bool run_round_in_new_process(const GlobalOptions& global, const WarmupArgs& a) {
+// discarded); "" when it ran and succeeded, else what went wrong.
+std::string run_round_in_new_process(const GlobalOptions& global, const WarmupArgs& a) {
   std::vector<std::string> args = {"/proc/self/exe"};
   if (global.device) args.insert(args.end(), {"--device", std::to_string(*global.device)});
   if (global.validation) args.push_back("--validation");
@@ -59,16 +62,18 @@ bool run_round_in_new_process(const GlobalOptions& global, const WarmupArgs& a) 
   for (std::string& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  if (posix_spawn_file_actions_init(&files) != 0) return "cannot prepare a process";
+  int spawned = posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, "/proc/self/exe", &files, nullptr, argv.data(), environ);
+  if (spawned == 0) spawned = posix_spawn(&pid, "/proc/self/exe", &files, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&files);
-  if (spawned != 0) return false;
+  if (spawned != 0) return std::string("cannot start /proc/self/exe: ") + std::strerror(spawned);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (errno != EINTR) return std::string("cannot wait for it: ") + std::strerror(errno);
+  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) return "exit code " + std::to_string(WEXITSTATUS(status));
+  return "";
 }
 
 }  // namespace
@@ -101,17 +106,23 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
       device_name = ctx.device().info().name;
       pipeline_cache = ctx.device().pipeline_cache_file().string();
     }  // the driver writes its cache out when the device and instance go
+    // Only llvmpipe has the stray key bytes; other drivers' caches are full
+    // after one round.
+    const bool repeat = driver_cache.mesa_folder && device_name.find("llvmpipe") != std::string::npos;
     int rounds = 1;
-    std::size_t entries = driver_cache.mesa_folder ? files_under(*driver_cache.mesa_folder) : 0;
-    while (driver_cache.mesa_folder && rounds < a->rounds) {
-      if (!run_round_in_new_process(global, *a)) {
-        std::cerr << "vkmocap: warmup: round " << rounds + 1 << " in a new process failed\n";
-        return int(kRuntimeError);
+    CacheSize size = driver_cache.mesa_folder ? cache_size(*driver_cache.mesa_folder) : CacheSize{};
+    while (repeat && rounds < a->rounds) {
+      // The first round filled both caches: a later round that cannot run
+      // (no /proc, a wrapper as /proc/self/exe) only leaves them less full.
+      if (const std::string failed = run_round_in_new_process(global, *a); !failed.empty()) {
+        std::cerr << "vkmocap: warmup: round " << rounds + 1 << " in a new process: " << failed
+                  << "; the caches keep what the earlier rounds put there\n";
+        break;
       }
       ++rounds;
-      const std::size_t now = files_under(*driver_cache.mesa_folder);
-      const bool grew = now > entries;
-      entries = now;
+      const CacheSize now = cache_size(*driver_cache.mesa_folder);
+      const bool grew = now.bytes != size.bytes || now.files != size.files;
+      size = now;
       if (!grew) break;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -120,7 +131,7 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
     std::cout << std::fixed << std::setprecision(1) << "warmup: " << stats.created << " compute pipelines built and run once in "
               << seconds << " s on " << device_name << "; pipeline cache " << pipeline_cache;
     if (driver_cache.mesa_folder)
-      std::cout << "; driver shader cache " << driver_cache.mesa_folder->string() << ": " << entries << " files after "
+      std::cout << "; driver shader cache " << driver_cache.mesa_folder->string() << ": " << size.files << " files after "
                 << rounds << " round(s)";
     std::cout << "\n";
     return int(kOk);

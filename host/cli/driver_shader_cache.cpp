@@ -27,13 +27,18 @@ DriverShaderCache driver_shader_cache(const DeviceInfo& d) {
           std::filesystem::path(cache) / "mesa_shader_cache"};
 }
 
-std::size_t files_under(const std::filesystem::path& folder) {
+CacheSize cache_size(const std::filesystem::path& folder) {
   std::error_code ec;
-  std::size_t files = 0;
+  CacheSize size;
   for (auto it = std::filesystem::recursive_directory_iterator(folder, ec);
        !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
-    if (it->is_regular_file(ec)) ++files;
-  return files;
+    if (it->is_regular_file(ec)) {
+      ++size.files;
+      const std::uintmax_t bytes = it->file_size(ec);
+      if (!ec) size.bytes += bytes;
+      ec.clear();
+    }
+  return size;
 }
 
 }  // namespace vkm::cli

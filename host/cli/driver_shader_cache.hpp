@@ -2,6 +2,7 @@
 // Where the driver keeps compiled shaders between processes, for the drivers
 // whose rule is known: Mesa's (lavapipe, RADV, ANV) and NVIDIA's.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,8 +18,13 @@ struct DriverShaderCache {
 
 DriverShaderCache driver_shader_cache(const DeviceInfo& device);
 
-// Files under `folder` (0 when it does not exist): how `vkmocap warmup` sees
-// the driver's cache grow.
-std::size_t files_under(const std::filesystem::path& folder);
+// The files under `folder` and their bytes (0 when it does not exist): how
+// `vkmocap warmup` sees the driver's cache grow (bytes, for Mesa's
+// single-file cache; files, for a cache that evicts as it adds).
+struct CacheSize {
+  std::size_t files = 0;
+  std::uintmax_t bytes = 0;
+};
+CacheSize cache_size(const std::filesystem::path& folder);
 
 }  // namespace vkm::cli

@@ -190,11 +190,8 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
   std::atomic<bool> abandoned = false;
   std::thread reader([&] {
     for (std::size_t k = 0; k < names.size(); ++k) {
-      if (abandoned) {  // the constructor threw: nobody waits for the rest
-        read[k].set_exception(std::make_exception_ptr(Error("not read")));
-        continue;
-      }
       try {
+        if (abandoned) throw Error("not read");  // the constructor threw: nobody waits for the rest
         const std::string path = (std::filesystem::path(options_.model_dir) / (names[k] + ".tflite")).string();
         if (!std::filesystem::exists(path))
           throw Error(path + ": MediaPipe model missing (scripts/fetch_mediapipe.sh fetches it; setup runs it)");

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
-#include <sstream>
 
 #include "models/formats/mediapipe_operators.hpp"
 #include "models/formats/npz.hpp"
@@ -486,16 +487,23 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
 }
 
 Model read_tflite(const std::string& path) {
-  std::ifstream file(path, std::ios::binary | std::ios::ate);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw formats::FormatError(path + ": is a folder, not a .tflite file");
+  std::ifstream file(path, std::ios::binary);
   if (!file) throw formats::FormatError(path + ": cannot open");
-  // One allocation of the file's size and one read: a stringstream grows by
-  // doubling and its str() copies again, which for 6 MB models was a third
-  // of a detector's start-up (every fresh page is a page fault).
-  const std::streamoff size = file.tellg();
-  if (size < 0) throw formats::FormatError(path + ": cannot tell its size");
-  std::string bytes(std::size_t(size), '\0');
-  file.seekg(0);
-  if (!file.read(bytes.data(), size)) throw formats::FormatError(path + ": cannot read");
+  std::string bytes;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    // One allocation of the file's size and one read: a stringstream grows by
+    // doubling and its str() copies again, which for 6 MB models was a third
+    // of a detector's start-up (every fresh page is a page fault).
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec || size > (std::uintmax_t(1) << 31)) throw formats::FormatError(path + ": cannot tell its size, or over 2 GiB");
+    bytes.resize(std::size_t(size));
+    if (!file.read(bytes.data(), std::streamsize(size))) throw formats::FormatError(path + ": cannot read");
+  } else {  // a pipe or a device: read to its end
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    if (file.bad()) throw formats::FormatError(path + ": cannot read");
+  }
   return parse_tflite(bytes, path);
 }
 

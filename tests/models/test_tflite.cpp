@@ -3,6 +3,8 @@
 // reader's behaviour on corrupted, truncated and unsupported files.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <optional>
 #include <flatbuffers/flatbuffers.h>
 #include <flatbuffers/flexbuffers.h>
@@ -194,6 +196,27 @@ TEST(TfliteReader, TruncatedFilesGiveClearErrors) {
       EXPECT_NE(std::string(e.what()).find("cut.tflite"), std::string::npos) << e.what();
     }
   }
+}
+
+// read_tflite sizes its buffer from the file: a folder (whose size the
+// system reports as huge) is a named error, and a pipe is read to its end.
+TEST(TfliteReader, FoldersAreNamedErrorsAndPipesAreRead) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path();
+  try {
+    formats::tflite::read_tflite(folder.string());
+    ADD_FAILURE() << "a folder was read as a model";
+  } catch (const formats::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+  const std::filesystem::path model = model_dir() / "face_detection_short_range.tflite";
+  FILE* pipe = ::popen(("cat '" + model.string() + "'").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  const std::string through = "/dev/fd/" + std::to_string(::fileno(pipe));
+  const formats::tflite::Model piped = formats::tflite::read_tflite(through);
+  ::pclose(pipe);
+  const formats::tflite::Model direct = formats::tflite::read_tflite(model.string());
+  EXPECT_EQ(piped.operators.size(), direct.operators.size());
+  EXPECT_EQ(piped.tensors.size(), direct.tensors.size());
 }
 
 TEST(TfliteReader, CorruptedBytesNeverCrash) {

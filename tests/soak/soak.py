@@ -3,13 +3,13 @@
 with built-in detection and the optimiser, under the Khronos validation layer
 (required: its object tracker reports every Vulkan object still alive when the
 device is destroyed, and any message fails the run). While it runs, the
-process's resident memory and open file descriptors are sampled every 100
-frames (every 10 frames; the floor of each 100-frame block is judged).
+process's resident memory and open file descriptors are sampled at every
+frame, and the floor (least sample) of each 100-frame block is judged.
 Checks: exit 0; every frame written; the MP4's index holds 795 frames;
 resident memory's floor after the warm-up (frame 300) grows by under 2% and
 its slope stays under 30 KiB per frame; no file descriptor leak.
 Prints the samples (they go into the README).
-Usage: soak.py VKMOCAP MODEL WORKDIR [FRAMES]"""
+Usage: soak.py VKMOCAP MODEL WORKDIR [FRAMES]   (FRAMES: 500 or more, default 795)"""
 import os
 import re
 import shutil
@@ -60,9 +60,11 @@ def watch_progress():
             m = re.search(r"\] (\d+)/(\d+)", text)
             if m:
                 n = int(m.group(1))
-                # Every 10 frames while the run is steady (after the last
-                # frame the writers close: that is not steady state).
-                if n > seen and n % 10 == 0 and n < frames:
+                # Every frame while the run is steady (after the last frame
+                # the writers close: that is not steady state). Every frame,
+                # not every 10th: a swing with a period of 2 or 5 frames
+                # would alias with a sparser sampling.
+                if n > seen and n < frames:
                     try:
                         samples.append((n, rss_kib(proc.pid), open_fds(proc.pid), time.time() - start))
                     except (OSError, RuntimeError):
@@ -91,7 +93,7 @@ for b in sorted(blocks):
     print("%3d-%3d  %8.1f %8.1f  %8d  %7.0f" % (b - 99, b, min(r for _, r, _, _ in block) / 1024,
                                                  max(r for _, r, _, _ in block) / 1024, min(f for _, _, f, _ in block),
                                                  block[-1][3]))
-assert samples and samples[0][0] == 10 and samples[-1][0] >= frames - 1 - (frames - 1) % 10, samples
+assert samples and samples[0][0] <= 10 and samples[-1][0] >= frames - 10, (samples[:3], samples[-3:])
 
 # Every frame's parameters written, and nothing half-written left.
 written = [n for n in os.listdir(out) if n.endswith(".json") and not n.endswith("_keypoints.json")]
@@ -106,14 +108,14 @@ assert not partial, partial
 # memory swings by 10-15 MiB from frame to frame (VmData with it: a large
 # buffer mapped and unmapped as a frame's people and parts come and go); one
 # sample every 100 frames caught those swings as "steps" and read them as a
-# slope of 38-47 KiB/frame. So memory is sampled every 10 frames and judged by
+# slope of 38-47 KiB/frame. So memory is sampled at every frame and judged by
 # each 100-frame block's floor, which a leak raises and a transient buffer
 # does not. From the block ending at frame 400 (the warm-up is over by frame
 # 300) the floor must stay within 2% and its least-squares slope under 30
 # KiB per frame (a leak of one 30 KiB buffer per frame would be 12 MiB over
 # the blocks).
-floors = [(b, min(r for _, r, _, _ in blocks[b])) for b in sorted(blocks) if b > 300 and len(blocks[b]) >= 5]
-assert len(floors) >= 2, sorted(blocks)
+floors = [(b, min(r for _, r, _, _ in blocks[b])) for b in sorted(blocks) if b > 300 and len(blocks[b]) >= 50]
+assert len(floors) >= 2, ("FRAMES must be 500 or more: two blocks after the warm-up", sorted(blocks))
 base = floors[0][1]
 peak = max(rss for _, rss in floors)
 growth = (peak - base) / base

@@ -7,13 +7,17 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "host/io/detections_json.hpp"
 
 namespace vkm::host::io {
 namespace {
 
 std::string write_json(const std::string& name, const std::string& text) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("vkmocap_detections_json_" + name + ".json");
+  // The process id keeps two build trees testing at once apart.
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("vkmocap_detections_json_" + std::to_string(::getpid()) + "_" + name + ".json");
   std::ofstream(p) << text;
   return p.string();
 }
@@ -59,6 +63,7 @@ TEST(DetectionsJson, ListsOfTheWrongTypeAreErrorsNamingTheFile) {
             std::string::npos);
   EXPECT_NE(bbox_error("{\"body_bbox_list\": [").find("not valid JSON"), std::string::npos);
   EXPECT_EQ(bbox_error(R"({"body_bbox_list": []})"), "");
+  EXPECT_EQ(bbox_error(R"({"body_bbox_list": null, "hand_bbox_list": null})"), "");  // null: an empty list
 }
 
 TEST(DetectionsJson, OpenPoseFilesOfTheWrongShapeAreErrorsNamingTheFile) {
