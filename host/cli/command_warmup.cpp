@@ -18,17 +18,16 @@
 // `detect` after it took 3.4 s against 3.9-4.0 s after one round and 2.7 s after
 // twelve, which never stopped adding; the stray bytes also differ between
 // workloads, so no number of warmups covers a real run's).
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fcntl.h>
-
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -108,7 +107,7 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
     }  // the driver writes its cache out when the device and instance go
     // Only llvmpipe has the stray key bytes; other drivers' caches are full
     // after one round.
-    const bool repeat = driver_cache.mesa_folder && device_name.find("llvmpipe") != std::string::npos;
+    const bool repeat = driver_cache.mesa_folder && driver_cache.keys_vary_between_processes;
     int rounds = 1;
     CacheSize size = driver_cache.mesa_folder ? cache_size(*driver_cache.mesa_folder) : CacheSize{};
     while (repeat && rounds < a->rounds) {

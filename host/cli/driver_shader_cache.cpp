@@ -16,15 +16,16 @@ DriverShaderCache driver_shader_cache(const DeviceInfo& d) {
     if (const std::string dir = env("__GL_SHADER_DISK_CACHE_PATH"); !dir.empty()) return {dir, std::nullopt};
     return {cache.empty() ? "" : cache + "/nvidia/GLCache (__GL_SHADER_DISK_CACHE_PATH moves it)", std::nullopt};
   }
-  const bool mesa = d.driver_name.find("llvmpipe") != std::string::npos || d.driver_name.find("radv") != std::string::npos ||
+  const bool llvmpipe = d.driver_name.find("llvmpipe") != std::string::npos;
+  const bool mesa = llvmpipe || d.driver_name.find("radv") != std::string::npos ||
                     d.driver_name.find("Intel") != std::string::npos || d.driver_info.find("Mesa") != std::string::npos;
   if (!mesa) return {};
   if (env("MESA_SHADER_CACHE_DISABLE") == "true" || env("MESA_SHADER_CACHE_DISABLE") == "1")
     return {"disabled (MESA_SHADER_CACHE_DISABLE)", std::nullopt};
-  if (const std::string dir = env("MESA_SHADER_CACHE_DIR"); !dir.empty()) return {dir, std::filesystem::path(dir)};
+  if (const std::string dir = env("MESA_SHADER_CACHE_DIR"); !dir.empty()) return {dir, std::filesystem::path(dir), llvmpipe};
   if (cache.empty()) return {};
   return {cache + "/mesa_shader_cache (MESA_SHADER_CACHE_DIR moves it)",
-          std::filesystem::path(cache) / "mesa_shader_cache"};
+          std::filesystem::path(cache) / "mesa_shader_cache", llvmpipe};
 }
 
 CacheSize cache_size(const std::filesystem::path& folder) {

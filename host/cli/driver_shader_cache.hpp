@@ -14,6 +14,10 @@ namespace vkm::cli {
 struct DriverShaderCache {
   std::string description;                        // for `vkmocap devices`; empty: unknown
   std::optional<std::filesystem::path> mesa_folder;  // Mesa's folder, when Mesa caches on disk
+  // llvmpipe (Mesa 22.3) keys some compute variants on bytes it never
+  // writes, so a fresh process misses some of what the last one cached
+  // (host/cli/command_warmup.cpp repeats for it).
+  bool keys_vary_between_processes = false;
 };
 
 DriverShaderCache driver_shader_cache(const DeviceInfo& device);

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <atomic>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -178,8 +178,8 @@ struct HolisticDetector::Net {
 HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptions o) : options_(std::move(o)) {
   // One pool of intermediate tensors for all the detector's networks: they run one after another.
   const auto pool = std::make_shared<TensorPool>(ctx);
-  // The six models are read and parsed on a thread of their own, in the order
-  // they are built below, while this thread records each network (and creates
+  // The six models are read and parsed on a thread of their own, in this
+  // order (the order they are built below), while this thread records each network (and creates
   // its pipelines) as soon as its model is there: reading is host work that
   // needs no Vulkan, and it was a third of the detector's start-up.
   const std::vector<std::string> names = {"pose_detection",      options_.pose_model,          "palm_detection_full",
@@ -209,12 +209,10 @@ HolisticDetector::HolisticDetector(Context& ctx, const Gemm& gemm, DetectorOptio
       thread.join();
     }
   } join_reader{reader, abandoned};
-  std::size_t next_model = 0;
   // outputs: the graph outputs this detector reads (empty: all).
   auto load = [&](const std::string& name, float lo, Border border, bool keep_aspect,
                   const std::vector<std::size_t>& outputs = {}, const std::vector<std::size_t>& output_sizes = {}) {
-    if (next_model >= names.size() || names[next_model] != name) throw Error("HolisticDetector: models built out of order");
-    formats::tflite::Model model = models[next_model++].get();
+    formats::tflite::Model model = models.at(std::size_t(std::find(names.begin(), names.end(), name) - names.begin())).get();
     const std::string& path = model.path;
     if (model.inputs.size() != 1 || model.tensor(model.inputs[0]).shape.size() != 4)
       throw Error(path + ": expected one image input");

@@ -50,12 +50,12 @@ std::vector<PersonDetection> read_bbox_json(const std::string& path) {
   if (!j.is_object() || !j.contains("body_bbox_list")) throw std::runtime_error(path + ": no 'body_bbox_list'");
   // nlohmann's size() and operator[] accept any type (a number has size 1, and
   // indexing it throws a type_error), so the lists' types are checked first.
-  // null stands for an empty list (no people, no hands), as before.
-  const nlohmann::json& body_list = j["body_bbox_list"];
-  const nlohmann::json bodies = body_list.is_null() ? nlohmann::json::array() : body_list;
+  // null (or no hand list) stands for an empty list, as before.
+  static const nlohmann::json kNone = nlohmann::json::array();
+  const nlohmann::json& bodies = j["body_bbox_list"].is_null() ? kNone : j["body_bbox_list"];
   if (!bodies.is_array()) throw std::runtime_error(path + ": 'body_bbox_list' must be a list of boxes");
-  const nlohmann::json hands =
-      j.contains("hand_bbox_list") && !j["hand_bbox_list"].is_null() ? j["hand_bbox_list"] : nlohmann::json::array();
+  const nlohmann::json& hands =
+      j.contains("hand_bbox_list") && !j["hand_bbox_list"].is_null() ? j["hand_bbox_list"] : kNone;
   if (!hands.is_array()) throw std::runtime_error(path + ": 'hand_bbox_list' must be a list");
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     std::optional<Box> body = box_from(bodies[i], path, "a body box");

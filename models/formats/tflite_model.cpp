@@ -463,10 +463,12 @@ Model parse_tflite(const std::string& bytes, const std::string& where) {
         out.values = densify(*sp, in.shape, in.values, where + ": tensor '" + in.name + "'");
       } else {
         if (sparsity[std::size_t(op.inputs[0])]) fail(op_where, "of a sparse tensor needs DENSIFY first");
-        if (readers[std::size_t(op.inputs[0])] == 1 && &in != &out)
-          out.values = std::move(in.values), in.values.clear();
-        else
+        if (readers[std::size_t(op.inputs[0])] == 1 && &in != &out) {
+          out.values = std::move(in.values);
+          in.values.clear();  // moved-from: left empty, not unspecified
+        } else {
           out.values = in.values;
+        }
       }
       if (out.values.size() != out.elements()) fail(op_where, "output '" + out.name + "' does not match its shape");
       out.constant = true;
