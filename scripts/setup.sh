@@ -52,5 +52,9 @@ fi
 # Every compute pipeline the default run uses, built once now into the
 # driver's shader cache and vkmocap's pipeline cache (`vkmocap devices` says
 # where), so that the first run starts warm: on lavapipe the first detection
-# otherwise spends about 20 s compiling shaders.
-./build/vkmocap warmup
+# otherwise spends about 20 s compiling shaders. Each round also runs
+# built-in detection on two of OpenCV's samples (a photo, three frames of a
+# video), as a real run does: lavapipe keys some compiled shaders on what ran
+# before them (README, "Cold start").
+SAMPLES=/usr/share/doc/opencv-doc/examples/data
+./build/vkmocap warmup --input "$SAMPLES/basketball1.png" --input "$SAMPLES/vtest.avi"

@@ -8,16 +8,23 @@
 // Rounds: Mesa 22.3's llvmpipe (lavapipe) keys a compiled compute variant on
 // its whole variant key, and for a shader with several texel buffers part of
 // that key is never written (make_variant_key zeroes only the first sampler
-// entry; the sampler states of the others are stack bytes). So some variants
-// get a new key in every process, and each process adds entries to the
-// driver's cache until the stray bytes have shown all the values they take
-// at that point. A warm run on a cache that one warmup filled still compiled
-// about 16 of its 122 variants (2.7-3.1 s instead of 1.45 s). `warmup`
-// therefore repeats itself in fresh processes (on llvmpipe only) until a
-// round adds nothing to the driver's cache (its bytes), at most --rounds (3 by default: measured, the first
-// `detect` after it took 3.4 s against 3.9-4.0 s after one round and 2.7 s after
-// twelve, which never stopped adding; the stray bytes also differ between
-// workloads, so no number of warmups covers a real run's).
+// entry; the sampler states of the others are stack bytes). What those bytes
+// hold depends on what ran before on the driver's thread (the same in every
+// process for the same work: with address randomisation off the cache grew
+// file for file as with it on), and in particular on which earlier variants
+// came from the cache and which were compiled. So a process whose earlier
+// dispatches all hit the cache gives some later variants keys that the
+// process which compiled them did not, and each process adds entries until
+// the work's history stops changing.
+//
+// So a round is the work a real run does: every network once on blank
+// crops (every pipeline, every batch size), then built-in detection on the
+// frames of --input (sample photos and videos: setup passes OpenCV's), and
+// rounds repeat in fresh processes (on llvmpipe only) until one adds nothing
+// to the driver's cache, at most --rounds. Measured (bench/README.md, "Cold
+// start"): with blank crops alone the first `detect messi5.jpg` after
+// warmup took 3.2-3.4 s against 1.5 s on a long-lived cache; after rounds
+// that also detected on other photos, about 1.7 s.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -28,6 +35,7 @@
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +46,7 @@
 #include "host/cli/detector_options.hpp"
 #include "host/cli/driver_shader_cache.hpp"
 #include "host/detect/holistic_detector.hpp"
+#include "host/io/frame_source.hpp"
 
 extern char** environ;
 
@@ -46,8 +55,28 @@ namespace {
 
 struct WarmupArgs {
   host::detect::DetectorOptions detector;
-  int rounds = 3;
+  std::vector<std::string> inputs;  // detected on in every round
+  int frames = 3;                   // of each video or folder
+  int rounds = 8;
+  bool detection_only = false;      // a later round with inputs: no blank crops
 };
+
+// Built-in detection on the first `frames` frames of each input, as
+// `vkmocap detect` runs it (tiles, tracking across a video's frames); the
+// results are dropped: the point is the dispatches.
+int detect_inputs(host::detect::HolisticDetector& detector, const WarmupArgs& a) {
+  int frames = 0;
+  for (const std::string& input : a.inputs) {
+    host::io::FrameSource source(input);
+    for (int f = 0; f < a.frames; ++f) {
+      std::optional<host::io::Frame> frame = source.next();
+      if (!frame) break;
+      detector.detect(frame->image, source.is_video(), frame->seconds);
+      ++frames;
+    }
+  }
+  return frames;
+}
 
 // One more round in a fresh process (this executable, one round, output
 // discarded); "" when it ran and succeeded, else what went wrong.
@@ -56,7 +85,9 @@ std::string run_round_in_new_process(const GlobalOptions& global, const WarmupAr
   if (global.device) args.insert(args.end(), {"--device", std::to_string(*global.device)});
   if (global.validation) args.push_back("--validation");
   args.insert(args.end(), {"warmup", "--models", a.detector.model_dir, "--pose-model", a.detector.pose_model,
-                           "--face-model", a.detector.face_model, "--rounds", "1"});
+                           "--face-model", a.detector.face_model, "--rounds", "1", "--frames", std::to_string(a.frames)});
+  for (const std::string& input : a.inputs) args.insert(args.end(), {"--input", input});
+  if (!a.inputs.empty()) args.push_back("--detection-only");
   std::vector<char*> argv;
   for (std::string& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -84,21 +115,34 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--pose-model", a->detector.pose_model, "pose landmark model: pose_landmark_lite|full|heavy")
       ->capture_default_str();
   add_face_model_option(sub, a->detector);
+  sub->add_option("--input", a->inputs,
+                  "image, folder or video to run built-in detection on in every round, as a real run does "
+                  "(repeatable; setup passes OpenCV's sample photos)");
+  sub->add_option("--frames", a->frames, "frames of each video or folder given as --input")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   sub->add_option("--rounds", a->rounds,
                   "at most this many rounds, each a fresh process, until one adds nothing to the driver's shader "
                   "cache (Mesa's; one round elsewhere)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
+  // The rounds after the first, with inputs: the dispatches a real run makes
+  // and nothing else (the first round built every pipeline already).
+  sub->add_flag("--detection-only", a->detection_only)->group("");
   return {sub, [&global, a]() {
     const auto start = std::chrono::steady_clock::now();
+    // An input that cannot be read fails now, not after the first round's work.
+    for (const std::string& input : a->inputs) host::io::FrameSource probe(input);
     DriverShaderCache driver_cache;
     Device::PipelineStats stats;
     std::string device_name, pipeline_cache;
+    int frames = 0;
     {
       Context ctx(context_options(global));
       Gemm gemm(ctx);
       host::detect::HolisticDetector detector(ctx, gemm, a->detector);
-      detector.warm_up();
+      if (!a->detection_only || a->inputs.empty()) detector.warm_up();
+      frames = detect_inputs(detector, *a);
       ctx.device().save_pipeline_cache();
       stats = ctx.device().pipeline_stats();
       driver_cache = driver_shader_cache(ctx.device().info());
@@ -127,8 +171,9 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // On lavapipe the pipelines are compiled at their first dispatch, so the
     // time that counts is the whole run's, not vkCreateComputePipelines'.
-    std::cout << std::fixed << std::setprecision(1) << "warmup: " << stats.created << " compute pipelines built and run once in "
-              << seconds << " s on " << device_name << "; pipeline cache " << pipeline_cache;
+    std::cout << std::fixed << std::setprecision(1) << "warmup: " << stats.created << " compute pipelines built and run once";
+    if (!a->inputs.empty()) std::cout << ", detection on " << frames << " frame(s) of " << a->inputs.size() << " input(s)";
+    std::cout << " in " << seconds << " s on " << device_name << "; pipeline cache " << pipeline_cache;
     if (driver_cache.mesa_folder)
       std::cout << "; driver shader cache " << driver_cache.mesa_folder->string() << ": " << size.files << " files after "
                 << rounds << " round(s)";

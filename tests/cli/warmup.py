@@ -4,7 +4,9 @@ on fresh caches (the driver's in a folder whose parents do not exist yet, as
 on a cluster node's scratch), the pipelines `vkmocap run` (FM-OPT, built-in
 detection) and `vkmocap detect` on a video create afterwards are all among
 those warmup built (VKMOCAP_PIPELINE_LOG lists them); both caches are on
-disk where `vkmocap devices` says; a missing model folder is a named error.
+disk where `vkmocap devices` says; with --input it also runs detection on
+that photo in every round; a missing model folder or input is a named error,
+found before any work.
 Usage: warmup.py VKMOCAP MODEL WORKDIR"""
 import os
 import re
@@ -42,8 +44,8 @@ mesa = "llvmpipe" in devices or "Mesa" in devices
 if mesa:
     assert "driver shader cache: " + driver_cache in devices, devices
 
-r = vk("warmup", log="warmup.log")
-assert "compute pipelines built and run once" in r.stdout, r.stdout
+r = vk("warmup", "--input", f"{DATA}/basketball1.png", "--rounds", "3", log="warmup.log")
+assert "compute pipelines built and run once, detection on 1 frame(s) of 1 input(s)" in r.stdout, r.stdout
 built = pipelines("warmup.log")
 assert len(built) >= 10, built  # six networks' kernels
 assert any(f.startswith("pipelines-") for f in os.listdir(project_cache)), os.listdir(project_cache)
@@ -51,11 +53,15 @@ if mesa:
     entries = sum(len(files) for _, _, files in os.walk(driver_cache))
     assert entries > len(built), f"driver cache holds {entries} files for {len(built)} pipelines"
     # Rounds in fresh processes (Mesa 22.3 keys some variants on stray bytes):
-    # at most the default 3, and the count it prints is the folder's.
+    # at most the 3 asked for, and the count it prints is the folder's.
     m = re.search(r"driver shader cache (.*): (\d+) files after (\d) round\(s\)", r.stdout)
     assert m and m.group(1) == driver_cache and int(m.group(2)) == entries and 1 <= int(m.group(3)) <= 3, r.stdout
-# --rounds must be 1 or more.
+# --rounds and --frames must be 1 or more.
 vk("warmup", "--rounds", "0", expect=2)
+vk("warmup", "--frames", "0", expect=2)
+# An input that cannot be read stops warmup before it builds anything.
+r = vk("warmup", "--input", os.path.join(work, "no-such-photo.png"), expect=1)
+assert "no-such-photo.png" in r.stderr, r.stderr
 
 r = vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
        "--profile", "--out", os.path.join(work, "run"), log="run.log")
