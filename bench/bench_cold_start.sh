@@ -20,7 +20,7 @@ fresh_caches() {
 # Wall seconds of one command, its output discarded.
 seconds() {
   local start=$EPOCHREALTIME
-  "$@" > /dev/null 2>&1
+  "$@" > /dev/null 2>&1 || { echo "bench_cold_start: $* failed" >&2; return 1; }
   awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }'
 }
 detect() { seconds "$build/vkmocap" detect --input "$image" --out "$work/out"; }

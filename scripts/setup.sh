@@ -55,6 +55,11 @@ fi
 # otherwise spends about 20 s compiling shaders. Each round also runs
 # built-in detection on two of OpenCV's samples (a photo, three frames of a
 # video), as a real run does: lavapipe keys some compiled shaders on what ran
-# before them (README, "Cold start").
+# before them (README, "Cold start"). Images that leave out /usr/share/doc
+# have no samples: then the blank-crop rounds alone.
 SAMPLES=/usr/share/doc/opencv-doc/examples/data
-./build/vkmocap warmup --input "$SAMPLES/basketball1.png" --input "$SAMPLES/vtest.avi"
+warmup_inputs=()
+for sample in basketball1.png vtest.avi; do
+  if [ -f "$SAMPLES/$sample" ]; then warmup_inputs+=(--input "$SAMPLES/$sample"); fi
+done
+./build/vkmocap warmup ${warmup_inputs[@]+"${warmup_inputs[@]}"}

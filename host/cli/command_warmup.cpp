@@ -22,9 +22,9 @@
 // frames of --input (sample photos and videos: setup passes OpenCV's), and
 // rounds repeat in fresh processes (on llvmpipe only) until one adds nothing
 // to the driver's cache, at most --rounds. Measured (bench/README.md, "Cold
-// start"): with blank crops alone the first `detect messi5.jpg` after
-// warmup took 3.2-3.4 s against 1.5 s on a long-lived cache; after rounds
-// that also detected on other photos, about 1.7 s.
+// start", latest session): with blank crops alone the first `detect
+// messi5.jpg` after warmup took 3.2 s against 1.3-1.4 s warm; after rounds
+// that also detect on a photo and a video (what setup passes), 1.5-1.6 s.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -33,6 +33,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -47,6 +48,7 @@
 #include "host/cli/driver_shader_cache.hpp"
 #include "host/detect/holistic_detector.hpp"
 #include "host/io/frame_source.hpp"
+#include "host/io/usage_error.hpp"
 
 extern char** environ;
 
@@ -62,12 +64,14 @@ struct WarmupArgs {
 };
 
 // Built-in detection on the first `frames` frames of each input, as
-// `vkmocap detect` runs it (tiles, tracking across a video's frames); the
-// results are dropped: the point is the dispatches.
+// `vkmocap detect` runs it (tiles, tracking across a video's frames, each
+// input starting untracked as its own run would); the results are dropped:
+// the point is the dispatches.
 int detect_inputs(host::detect::HolisticDetector& detector, const WarmupArgs& a) {
   int frames = 0;
   for (const std::string& input : a.inputs) {
     host::io::FrameSource source(input);
+    detector.reset_tracking();
     for (int f = 0; f < a.frames; ++f) {
       std::optional<host::io::Frame> frame = source.next();
       if (!frame) break;
@@ -116,8 +120,8 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   add_face_model_option(sub, a->detector);
   sub->add_option("--input", a->inputs,
-                  "image, folder or video to run built-in detection on in every round, as a real run does "
-                  "(repeatable; setup passes OpenCV's sample photos)");
+                  "image, folder or video file to run built-in detection on in every round, as a real run "
+                  "does (repeatable; setup passes a photo and a video of OpenCV's samples)");
   sub->add_option("--frames", a->frames, "frames of each video or folder given as --input")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
@@ -127,12 +131,22 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   // The rounds after the first, with inputs: the dispatches a real run makes
-  // and nothing else (the first round built every pipeline already).
+  // and nothing else (the first round built every pipeline already). Only
+  // the first round passes it on, to single rounds that have inputs.
   sub->add_flag("--detection-only", a->detection_only)->group("");
   return {sub, [&global, a]() {
     const auto start = std::chrono::steady_clock::now();
-    // An input that cannot be read fails now, not after the first round's work.
-    for (const std::string& input : a->inputs) host::io::FrameSource probe(input);
+    if (a->detection_only && (a->rounds != 1 || a->inputs.empty()))
+      throw host::io::UsageError("--detection-only is for warmup's own later rounds (one round, with --input)");
+    // An input that cannot be used fails now, not after the first round's
+    // work: a webcam (its frames differ from round to round, so the rounds
+    // would never settle), or one without a frame that decodes.
+    for (const std::string& input : a->inputs) {
+      if (input.rfind("webcam", 0) == 0 && !std::filesystem::exists(input))
+        throw host::io::UsageError(input + ": warmup takes images, folders and video files, not a webcam");
+      host::io::FrameSource probe(input);
+      if (!probe.next()) throw std::runtime_error(input + ": no frame of it could be decoded");
+    }
     DriverShaderCache driver_cache;
     Device::PipelineStats stats;
     std::string device_name, pipeline_cache;

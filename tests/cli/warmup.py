@@ -54,14 +54,25 @@ if mesa:
     assert entries > len(built), f"driver cache holds {entries} files for {len(built)} pipelines"
     # Rounds in fresh processes (Mesa 22.3 keys some variants on stray bytes):
     # at most the 3 asked for, and the count it prints is the folder's.
+    # The later rounds ran (a round that cannot start is only a warning).
     m = re.search(r"driver shader cache (.*): (\d+) files after (\d) round\(s\)", r.stdout)
-    assert m and m.group(1) == driver_cache and int(m.group(2)) == entries and 1 <= int(m.group(3)) <= 3, r.stdout
+    assert m and m.group(1) == driver_cache and int(m.group(2)) == entries and 2 <= int(m.group(3)) <= 3, r.stdout
+    assert "in a new process" not in r.stderr, r.stderr
 # --rounds and --frames must be 1 or more.
 vk("warmup", "--rounds", "0", expect=2)
 vk("warmup", "--frames", "0", expect=2)
-# An input that cannot be read stops warmup before it builds anything.
-r = vk("warmup", "--input", os.path.join(work, "no-such-photo.png"), expect=1)
-assert "no-such-photo.png" in r.stderr, r.stderr
+# An input that cannot be used stops warmup before it builds anything (no
+# pipeline logged): a missing file, an image that does not decode, a webcam.
+r = vk("warmup", "--input", os.path.join(work, "no-such-photo.png"), log="missing.log", expect=1)
+assert "no-such-photo.png" in r.stderr and not os.path.exists(os.path.join(work, "missing.log")), r.stderr
+with open(os.path.join(work, "broken.png"), "wb") as f:
+    f.write(b"not a png")
+r = vk("warmup", "--input", os.path.join(work, "broken.png"), log="broken.log", expect=1)
+assert "broken.png" in r.stderr and not os.path.exists(os.path.join(work, "broken.log")), r.stderr
+r = vk("warmup", "--input", "webcam:0", expect=2)
+assert "webcam" in r.stderr, r.stderr
+# The later rounds' flag is warmup's own.
+vk("warmup", "--detection-only", "--input", f"{DATA}/basketball1.png", expect=2)
 
 r = vk("run", "--input", f"{DATA}/messi5.jpg", "--smplx", model, "--integration", "optimize", "--no-overlay",
        "--profile", "--out", os.path.join(work, "run"), log="run.log")
