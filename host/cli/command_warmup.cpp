@@ -33,7 +33,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -142,7 +141,7 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
     // work: a webcam (its frames differ from round to round, so the rounds
     // would never settle), or one without a frame that decodes.
     for (const std::string& input : a->inputs) {
-      if (input.rfind("webcam", 0) == 0 && !std::filesystem::exists(input))
+      if (host::io::FrameSource::names_webcam(input))
         throw host::io::UsageError(input + ": warmup takes images, folders and video files, not a webcam");
       host::io::FrameSource probe(input);
       if (!probe.next()) throw std::runtime_error(input + ": no frame of it could be decoded");
@@ -155,7 +154,7 @@ Command add_warmup_command(CLI::App& app, const GlobalOptions& global) {
       Context ctx(context_options(global));
       Gemm gemm(ctx);
       host::detect::HolisticDetector detector(ctx, gemm, a->detector);
-      if (!a->detection_only || a->inputs.empty()) detector.warm_up();
+      if (!a->detection_only) detector.warm_up();
       frames = detect_inputs(detector, *a);
       ctx.device().save_pipeline_cache();
       stats = ctx.device().pipeline_stats();

@@ -27,7 +27,7 @@ FrameSource::FrameSource(const std::string& input, int start_frame, int end_fram
   if (end_frame >= 0 && end_frame < start_frame)
     throw FrameRangeError(input + ": the range " + std::to_string(start_frame) + ".." + std::to_string(end_frame) +
                           " is empty (--end-frame is before --start-frame)");
-  if (input.rfind("webcam", 0) == 0) {
+  if (names_webcam(input)) {
     int device = 0;
     if (input.size() > 6) {
       const std::string n = input.substr(6);
@@ -62,7 +62,7 @@ FrameSource::FrameSource(const std::string& input, int start_frame, int end_fram
   }
   // Past the end: the input's frame count in the message (a video's as its header states it).
   const int available = capture_.isOpened() ? int(capture_.get(cv::CAP_PROP_FRAME_COUNT)) : int(images_.size());
-  const bool counted = !capture_.isOpened() || (input.rfind("webcam", 0) != 0 && available > 0);
+  const bool counted = !capture_.isOpened() || (!names_webcam(input) && available > 0);
   if (counted && start_ >= available)
     throw FrameRangeError(input + ": --start-frame " + std::to_string(start_) + " is past the end: it has " +
                           std::to_string(available) + " frame(s), 0.." + std::to_string(available - 1));
@@ -117,7 +117,7 @@ std::optional<Frame> FrameSource::next() {
 
 std::string FrameSource::ended_early(int frames_read) const {
   const int wanted = frame_count();
-  if (input_.rfind("webcam", 0) == 0 || wanted < 0) return "";
+  if (names_webcam(input_) || wanted < 0) return "";
   const int got = frames_read + skipped_;
   if (got >= wanted) return "";
   return input_ + ": the input ended after " + std::to_string(got) + " of the " + std::to_string(wanted) +

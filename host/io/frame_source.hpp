@@ -37,6 +37,9 @@ class FrameSource {
   // a range of its frames.
   FrameSource(const std::string& input, int start_frame = 0, int end_frame = -1);
 
+  // Whether `input` names a webcam (webcam or webcam:N) rather than a path.
+  static bool names_webcam(const std::string& input) { return input.rfind("webcam", 0) == 0; }
+
   // The next decodable frame, or nothing at the end.
   std::optional<Frame> next();
   bool is_video() const { return capture_.isOpened(); }
