@@ -13,12 +13,16 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$build/vkmocap" detect --input "$video" --end-frame $((frames - 1)) --out "$work/detect" > /dev/null 2>&1
 printf "%-22s %s\n" variant "figures"
-for variant in "--independent-frames" "--smooth none" "--smooth light" "--smooth strong" "--smooth offline"; do
+# --smooth none first: its tracks name the --independent-frames run's people
+# (motion_quality.py --ids-from), so that run's jitter is per person too.
+for variant in "--smooth none" "--independent-frames" "--smooth light" "--smooth strong" "--smooth offline"; do
+  ids=()
+  [ "$variant" = "--independent-frames" ] && ids=(--ids-from "$work/tracked")
   # shellcheck disable=SC2086
   optimisation=$("$build/vkmocap" run --input "$video" --end-frame $((frames - 1)) --keypoints "$work/detect" \
       --integration optimize --no-overlay --profile $variant --out "$work/run" 2>&1 |
       sed -n 's/.*mean over.* optimisation \([0-9.]*\) ms.*/\1/p')
   printf "%-22s %s; optimisation %s ms/frame\n" "$variant" \
-      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
-  rm -rf "$work/run"
+      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" "${ids[@]}" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
+  if [ "$variant" = "--smooth none" ]; then mv "$work/run" "$work/tracked"; else rm -rf "$work/run"; fi
 done

@@ -22,7 +22,11 @@ while it stays near the detections:
   smooth_fit_kp_error_floor - s * sqrt(pi / 2): the mean 2D distance from the
                 detections of a fit that follows the motion but none of the
                 noise (the noise's Rayleigh mean)
-Usage: motion_quality.py OUT_DIR [--json]"""
+With --ids-from RUN_DIR, people without a person_id (an --independent-frames
+run) take the id of the tracked person of RUN_DIR's same frame whose body box
+centre is nearest (greedy, within half the box's height): the per-frame fits'
+jitter per person, which position in the frame alone cannot give.
+Usage: motion_quality.py OUT_DIR [--ids-from RUN_DIR] [--json]"""
 import glob
 import json
 import math
@@ -31,14 +35,50 @@ import re
 import sys
 
 out = sys.argv[1]
-files = [f for f in glob.glob(os.path.join(out, "*.json")) if not f.endswith("_keypoints.json")]
 frame_of = lambda f: int(re.search(r"_(\d+)\.json$", f).group(1))
-files.sort(key=frame_of)
+
+
+def frame_files(folder):
+    found = [f for f in glob.glob(os.path.join(folder, "*.json")) if not f.endswith("_keypoints.json")]
+    return sorted(found, key=frame_of)
+
+
+def centre(p):
+    x, y, w, h = p["body_box"]
+    return x + w / 2, y + h / 2
+
+
+files = frame_files(out)
+reference = {}
+if "--ids-from" in sys.argv:
+    for f in frame_files(sys.argv[sys.argv.index("--ids-from") + 1]):
+        reference[frame_of(f)] = [p for p in json.load(open(f))["people"] if p.get("person_id", -1) >= 0]
+
+
+def borrow_ids(n, people):
+    """Gives untracked people of frame n the nearest reference person's id."""
+    pairs = []
+    for i, p in enumerate(people):
+        if p.get("person_id", -1) >= 0:
+            continue
+        for r in reference.get(n, []):
+            d = math.dist(centre(p), centre(r))
+            if d < 0.5 * r["body_box"][3]:
+                pairs.append((d, i, r["person_id"]))
+    taken_people, taken_ids = set(), set()
+    for d, i, rid in sorted(pairs):
+        if i not in taken_people and rid not in taken_ids:
+            people[i]["person_id"] = rid
+            taken_people.add(i)
+            taken_ids.add(rid)
+
 tracks = {}
 order_changes, pairs, previous_ids = 0, 0, None
 for f in files:
     j = json.load(open(f))
     n = frame_of(f)
+    if reference:
+        borrow_ids(n, j["people"])
     ids = [p.get("person_id", -1) for p in j["people"]]
     if previous_ids is not None:
         common = [i for i in ids if i in previous_ids]
