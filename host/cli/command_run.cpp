@@ -172,7 +172,7 @@ int run(const GlobalOptions& global, const RunArgs& a) {
         a.out, source.stem(), fps, [&pipeline](const std::vector<host::BodyParams>& p) { return pipeline.openpose_joints(p); }));
   std::unique_ptr<host::smooth::WindowSmoother> window;
   if (sequence && options.smooth == host::smooth::SmoothLevel::offline)
-    window = std::make_unique<host::smooth::WindowSmoother>(std::max(2, int(std::lround(0.1 * fps))));
+    window = std::make_unique<host::smooth::WindowSmoother>(host::smooth::WindowSmoother::for_fps(fps));
   // A finished frame: posed (unless process() did), rendered, written.
   auto emit = [&](host::FrameResult& result, bool posed) {
     if (!posed) pipeline.pose(result.people, result.image.size(), timer);

@@ -1,22 +1,34 @@
 #include "host/smooth/window_smoother.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "host/smooth/motion_vector.hpp"
 
 namespace vkm::host::smooth {
 
-Eigen::VectorXd WindowSmoother::center_weights(const std::vector<int>& offsets) {
+WindowSmoother WindowSmoother::for_fps(double fps) {
+  const double frames_per_tenth = fps / 10;
+  return WindowSmoother(std::max(4, int(std::lround(0.4 * fps))), 0.35 * std::pow(frames_per_tenth, 4));
+}
+
+Eigen::VectorXd WindowSmoother::centre_weights(const std::vector<int>& offsets, double lambda) {
   const int n = int(offsets.size());
-  const int columns = std::min(3, n);
-  Eigen::MatrixXd X(n, columns);
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < columns; ++c) X(i, c) = std::pow(double(offsets[std::size_t(i)]), c);
-  // w = X (X^T X)^-1 e1: the fitted polynomial's constant term is w . y.
-  const Eigen::MatrixXd XtX = X.transpose() * X;
-  Eigen::VectorXd e1 = Eigen::VectorXd::Zero(columns);
-  e1[0] = 1;
-  return X * XtX.ldlt().solve(e1);
+  // A = I + lambda D^T D, one row of D per interior sample: the second divided
+  // difference 2 [x_{i-1} / (h1 (h1 + h2)) - x_i / (h1 h2) + x_{i+1} / (h2 (h1 + h2))],
+  // h1 and h2 the gaps before and after it (both 1 without gaps: x_{i-1} - 2 x_i + x_{i+1}).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n);
+  for (int i = 1; i + 1 < n; ++i) {
+    const double h1 = offsets[std::size_t(i)] - offsets[std::size_t(i - 1)];
+    const double h2 = offsets[std::size_t(i + 1)] - offsets[std::size_t(i)];
+    const Eigen::Vector3d d(2 / (h1 * (h1 + h2)), -2 / (h1 * h2), 2 / (h2 * (h1 + h2)));
+    A.block<3, 3>(i - 1, i - 1) += lambda * d * d.transpose();
+  }
+  // x = A^-1 y, A symmetric: x_centre = (A^-1 e_centre) . y.
+  const auto centre = std::find(offsets.begin(), offsets.end(), 0);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+  e[centre - offsets.begin()] = 1;
+  return A.ldlt().solve(e);
 }
 
 void WindowSmoother::push(FrameResult frame) {
@@ -66,7 +78,7 @@ void WindowSmoother::smooth(Entry& entry, std::size_t index) {
       offsets.push_back(i - int(index));
       samples.push_back(&s->second);
     }
-    const Eigen::VectorXd w = center_weights(offsets);
+    const Eigen::VectorXd w = centre_weights(offsets, lambda_);
     Eigen::VectorXd q = Eigen::VectorXd::Zero(4 * kRotations), x = Eigen::VectorXd::Zero(centre->second.expression.size());
     for (std::size_t k = 0; k < samples.size(); ++k) {
       Eigen::VectorXd aligned = samples[k]->rotations;
@@ -84,7 +96,7 @@ void WindowSmoother::smooth(Entry& entry, std::size_t index) {
     for (std::size_t k = 0; k < samples.size(); ++k)
       if (samples[k]->camera) camera_offsets.push_back(offsets[k]), cameras.push_back(*samples[k]->camera);
     if (centre->second.camera && !cameras.empty()) {
-      const Eigen::VectorXd wc = center_weights(camera_offsets);
+      const Eigen::VectorXd wc = centre_weights(camera_offsets, lambda_);
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (std::size_t k = 0; k < cameras.size(); ++k) c += wc[Eigen::Index(k)] * cameras[k];
       set_camera(person, c, track->scale_ref);

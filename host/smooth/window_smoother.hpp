@@ -5,13 +5,18 @@
 // whole video is never held).
 //
 // Each quantity (rotations as quaternions aligned to the centre frame's,
-// expression, the camera in motion_vector.hpp's coordinates) is replaced by a
-// local quadratic fitted by least squares to the track's raw values in the
-// window (Savitzky-Golay): noise falls as with a moving average, but a
-// quadratic passes through a swing's turning point without flattening it.
-// Near a track's ends or gaps, the fit uses the frames there are (a line for
-// two, the value itself for one). Betas: the mean of every raw value of the
-// track pushed so far, the window's future included.
+// expression, the camera in motion_vector.hpp's coordinates) is replaced by
+// the centre value of a Whittaker smoother over the track's raw values in the
+// window: the sequence x that minimises
+//     sum_i (x_i - y_i)^2 + lambda sum_i (x_{i-1} - 2 x_i + x_{i+1})^2,
+// closeness to the per-frame fits against their acceleration, which is what
+// jitter is (bench/README.md: at the same closeness it leaves a quarter less
+// jitter than the local quadratic, Savitzky-Golay, this replaced). Lines are
+// kept exactly; frequencies above about lambda^(-1/4) rad per frame fall
+// away. Near a track's ends or gaps it uses the frames there are (second
+// divided differences over the gaps; one frame alone is kept). Betas: the
+// mean of every raw value of the track pushed so far, the window's future
+// included.
 #include <deque>
 #include <map>
 #include <optional>
@@ -24,7 +29,15 @@ namespace vkm::host::smooth {
 
 class WindowSmoother {
  public:
-  explicit WindowSmoother(int half_window) : half_window_(half_window) {}
+  // lambda in frames^4 (the penalty is on accelerations per frame^2).
+  WindowSmoother(int half_window, double lambda) : half_window_(half_window), lambda_(lambda) {}
+  // --offline's setting for a video of `fps` frames per second: lambda 0.35
+  // at 10 frames/s (bench/README.md), scaled as fps^4 so that the response,
+  // 1 / (1 + lambda (2 - 2 cos w)^2) at w rad per frame, stays about the same
+  // in Hz well below the frame rate (at 10 frames/s 1 Hz keeps 95%, 2.25 Hz
+  // half, 5 Hz 15%), and a window of 0.4 s each side
+  // (at least 4 frames): on vtest.avi a wider one changed nothing.
+  static WindowSmoother for_fps(double fps);
 
   // The next frame of the sequence, its parameters as integration left them.
   void push(FrameResult frame);
@@ -32,9 +45,10 @@ class WindowSmoother {
   // frames have been pushed; with `flushing` (the sequence ended), whatever remains.
   std::optional<FrameResult> pop(bool flushing = false);
 
-  // The weights that give a local polynomial's value at offset 0 from values
-  // at `offsets` (least squares, degree min(2, count - 1)); public for tests.
-  static Eigen::VectorXd center_weights(const std::vector<int>& offsets);
+  // The weights that give the smoothed value at offset 0 from the values at
+  // `offsets` (increasing, 0 among them): the centre's row of
+  // (I + lambda D^T D)^-1, D the second divided differences; public for tests.
+  static Eigen::VectorXd centre_weights(const std::vector<int>& offsets, double lambda);
 
  private:
   struct Sample {
@@ -55,6 +69,7 @@ class WindowSmoother {
   // never less than the window reaches (the state is read half a window late).
   static constexpr int kTrackerPatience = 15;
   int half_window_;
+  double lambda_;
   std::deque<Entry> entries_;  // up to half_window_ returned ones kept for their raw values
   long pushed_ = 0;            // frames pushed so far
   track::TrackMemory<TrackState> tracks_{double(kTrackerPatience + half_window_)};

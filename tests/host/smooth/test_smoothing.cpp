@@ -123,22 +123,80 @@ TEST(MotionSmoother, OneShapePerTrackAndLessCameraNoise) {
   EXPECT_LT(std::sqrt(out_sq / raw_sq), 0.7);
 }
 
-TEST(WindowSmoother, WeightsAreSavitzkyGolayAndKeepAQuadratic) {
-  // +-3 frames, quadratic: (-2, 3, 6, 7, 6, 3, -2) / 21.
-  const Eigen::VectorXd w = WindowSmoother::center_weights({-3, -2, -1, 0, 1, 2, 3});
-  const double expected[] = {-2, 3, 6, 7, 6, 3, -2};
-  for (int i = 0; i < 7; ++i) EXPECT_NEAR(w[i], expected[i] / 21, 1e-12);
-  // At a track's end (no future frames) the fit still passes through a quadratic.
-  const std::vector<int> end = {-3, -2, -1, 0};
-  const Eigen::VectorXd we = WindowSmoother::center_weights(end);
-  double value = 0;
-  for (std::size_t i = 0; i < end.size(); ++i) value += we[Eigen::Index(i)] * (1 + 2 * end[i] + 0.5 * end[i] * end[i]);
-  EXPECT_NEAR(value, 1.0, 1e-9);
-  EXPECT_NEAR(WindowSmoother::center_weights({0})[0], 1.0, 1e-12);
+// The Whittaker smoother's defining property, checked from outside: its output
+// x = A^-1 y, A = I + lambda D^T D, is the minimiser of |x - y|^2 +
+// lambda |D x|^2, so the gradient x - y + lambda D^T D x is zero at it.
+Eigen::VectorXd smoothed(const std::vector<int>& offsets, const Eigen::VectorXd& y, double lambda) {
+  // Every sample's smoothed value: the weights with that sample as the centre.
+  Eigen::VectorXd x(y.size());
+  for (std::size_t c = 0; c < offsets.size(); ++c) {
+    std::vector<int> shifted;
+    for (int o : offsets) shifted.push_back(o - offsets[c]);
+    x[Eigen::Index(c)] = WindowSmoother::centre_weights(shifted, lambda).dot(y);
+  }
+  return x;
+}
+
+TEST(WindowSmoother, WeightsMinimiseClosenessPlusAcceleration) {
+  const std::vector<int> offsets = {-4, -3, -2, -1, 0, 1, 2, 3, 4};
+  const double lambda = 0.35;
+  const Eigen::VectorXd w = WindowSmoother::centre_weights(offsets, lambda);
+  EXPECT_NEAR(w.sum(), 1.0, 1e-12) << "a constant is kept";
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(w[i], w[8 - i], 1e-12) << "zero phase: symmetric weights";
+  Eigen::VectorXd y(9);
+  for (int i = 0; i < 9; ++i) y[i] = std::sin(1.3 * i) + 0.2 * i * i;
+  const Eigen::VectorXd x = smoothed(offsets, y, lambda);
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(7, 9);
+  for (int i = 0; i < 7; ++i) D(i, i) = 1, D(i, i + 1) = -2, D(i, i + 2) = 1;
+  const Eigen::VectorXd gradient = x - y + lambda * D.transpose() * (D * x);
+  EXPECT_LT(gradient.norm(), 1e-9);
+  EXPECT_LT((D * x).norm(), 0.8 * (D * y).norm()) << "the acceleration falls (to 0.64 here)";
+  // With gaps (a track unseen for a frame) and at a track's end (no future
+  // frames), a line is kept exactly: its divided differences are zero.
+  for (const std::vector<int>& o : {std::vector<int>{-4, -3, -1, 0, 2}, std::vector<int>{-3, -2, -1, 0}}) {
+    const Eigen::VectorXd wo = WindowSmoother::centre_weights(o, 10.0);
+    double value = 0;
+    for (std::size_t i = 0; i < o.size(); ++i) value += wo[Eigen::Index(i)] * (1 + 2 * o[i]);
+    EXPECT_NEAR(value, 1.0, 1e-9);
+  }
+  EXPECT_NEAR(WindowSmoother::centre_weights({0}, lambda)[0], 1.0, 1e-12);
+  EXPECT_NEAR(WindowSmoother::centre_weights({-1, 0}, lambda)[1], 1.0, 1e-12) << "two frames: nothing to penalise";
+  // The alternating sequence, all noise at the highest frequency: the
+  // response 1 / (1 + 16 lambda) in the middle of a long window.
+  std::vector<int> long_window;
+  for (int o = -12; o <= 12; ++o) long_window.push_back(o);
+  const Eigen::VectorXd wl = WindowSmoother::centre_weights(long_window, lambda);
+  double alternating = 0;
+  for (int i = 0; i < 25; ++i) alternating += wl[i] * ((i % 2) ? -1.0 : 1.0);
+  EXPECT_NEAR(alternating, 1 / (1 + 16 * lambda), 1e-5);  // the window's ends: 2e-6
+}
+
+TEST(WindowSmoother, KeepsItsResponseInHertzAcrossFrameRates) {
+  // A 1 Hz swing sampled at 10 and at 30 frames/s comes out with the same
+  // amplitude (95%); a 3 Hz wobble is cut to under a third at both (0.29 and
+  // 0.20: the fps^4 scaling is exact only well below the frame rate).
+  for (double hz : {1.0, 3.0}) {
+    std::vector<double> gains;
+    for (double fps : {10.0, 30.0}) {
+      const int half = int(std::lround(0.4 * fps)) + 10;
+      std::vector<int> offsets;
+      for (int o = -half; o <= half; ++o) offsets.push_back(o);
+      const Eigen::VectorXd w = WindowSmoother::centre_weights(offsets, 0.35 * std::pow(fps / 10, 4));
+      double gain = 0;
+      for (int i = 0; i < int(offsets.size()); ++i) gain += w[i] * std::cos(2 * std::numbers::pi * hz * offsets[std::size_t(i)] / fps);
+      gains.push_back(gain);
+    }
+    if (hz == 1.0) {
+      EXPECT_NEAR(gains[0], gains[1], 0.01);
+      EXPECT_GT(gains[0], 0.94);
+    } else {
+      EXPECT_LT(std::max(gains[0], gains[1]), 1.0 / 3);
+    }
+  }
 }
 
 TEST(WindowSmoother, DelaysByHalfAWindowAndReturnsEveryFrameInOrder) {
-  WindowSmoother window(2);
+  WindowSmoother window(2, 0.35);
   std::vector<int> out;
   for (int f = 0; f < 7; ++f) {
     FrameResult frame;
@@ -152,7 +210,7 @@ TEST(WindowSmoother, DelaysByHalfAWindowAndReturnsEveryFrameInOrder) {
     while (auto ready = window.pop()) {
       EXPECT_EQ(ready->index, f - 2) << "out half a window (2 frames) later";
       out.push_back(ready->index);
-      // A steady translation ramp is a quadratic: kept exactly.
+      // A steady translation ramp is a line: kept exactly.
       const Eigen::Vector3d S_T = regress::body_camera_in_image(ready->people[0].body_camera, 1.0, {0, 0});
       EXPECT_NEAR(S_T[1], 300 + ready->index, 1e-4);
       EXPECT_NEAR(ready->people[0].params.global_orient[2], 0.01f * float(ready->index), 1e-5);
@@ -244,7 +302,7 @@ TEST_F(SyntheticSequence, SmoothedFitIsCloserToTheTruthThanPerFrameFits) {
       j = j.rowwise() - j.row(8).eval();
       if (f >= 5) error += (j - truth[std::size_t(f)]).rowwise().norm().mean(), ++count;
     };
-    WindowSmoother window(3);  // --offline at 30 fps
+    WindowSmoother window = WindowSmoother::for_fps(fps);  // --offline
     for (int f = 0; f < frames; ++f) {
       FrameResult frame;
       frame.index = f;
