@@ -2,7 +2,7 @@
 # Video as motion: tracking, warm starts and smoothing on the first N frames
 # of vtest.avi (10 frames/s, 2-6 pedestrians about 100 px tall), FM-OPT on the
 # default model from the built-in detector's keypoints (detected once, then
-# every variant fits the same keypoints). Prints bench/motion_quality.py's
+# every variant fits the same keypoints, and is measured against them). Prints bench/motion_quality.py's
 # figures and the optimiser's mean time per frame for each variant.
 # Usage: bench/bench_motion.sh [BUILD_DIR] [FRAMES]
 set -euo pipefail
@@ -23,6 +23,6 @@ for variant in "--smooth none" "--independent-frames" "--smooth light" "--smooth
       --integration optimize --no-overlay --profile $variant --out "$work/run" 2>&1 |
       sed -n 's/.*mean over.* optimisation \([0-9.]*\) ms.*/\1/p')
   printf "%-22s %s; optimisation %s ms/frame\n" "$variant" \
-      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" "${ids[@]}" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
+      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" "${ids[@]}" --detections "$work/detect" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
   if [ "$variant" = "--smooth none" ]; then mv "$work/run" "$work/tracked"; else rm -rf "$work/run"; fi
 done

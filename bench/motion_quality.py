@@ -26,7 +26,13 @@ With --ids-from RUN_DIR, people without a person_id (an --independent-frames
 run) take the id of the tracked person of RUN_DIR's same frame whose body box
 centre is nearest (greedy, within half the box's height): the per-frame fits'
 jitter per person, which position in the frame alone cannot give.
-Usage: motion_quality.py OUT_DIR [--ids-from RUN_DIR] [--json]"""
+With --detections DIR (OpenPose JSON, <frame>_keypoints.json: what the run
+read with --keypoints), the keypoint error is measured against those raw
+detections (each person's the nearest detected skeleton of the frame)
+instead of the run's own keypoints_2d, which --smooth offline smooths before
+the fit (and the heights from those detections' boxes): every variant
+against the same keypoints.
+Usage: motion_quality.py OUT_DIR [--ids-from RUN_DIR] [--detections DIR] [--json]"""
 import glob
 import json
 import math
@@ -72,6 +78,34 @@ def borrow_ids(n, people):
             taken_people.add(i)
             taken_ids.add(rid)
 
+detected = {}
+if "--detections" in sys.argv:
+    folder = sys.argv[sys.argv.index("--detections") + 1]
+    for f in glob.glob(os.path.join(folder, "*_keypoints.json")):
+        n = int(re.search(r"_(\d+)_keypoints\.json$", f).group(1))
+        detected[n] = [q["pose_keypoints_2d"] for q in json.load(open(f))["people"]]
+
+
+def raw_keypoints(n, people):
+    """Replaces each person's BODY_25 keypoints_2d by frame n's nearest detected skeleton."""
+    for p in people:
+        if "keypoints_2d" not in p or not detected.get(n):
+            continue
+        mine = p["keypoints_2d"][:25]
+        def distance(flat):
+            return sum(abs(flat[3 * k] - mine[k][0]) + abs(flat[3 * k + 1] - mine[k][1]) for k in range(25))
+        best = min(detected[n], key=distance)
+        p["keypoints_2d"] = [best[3 * k:3 * k + 3] for k in range(25)] + p["keypoints_2d"][25:]
+        # And the body box the heights are measured by, as vkmocap makes it from
+        # the keypoints (person.cpp): theirs above 0.05, grown by a tenth of the long side.
+        seen = [(best[3 * k], best[3 * k + 1]) for k in range(25) if best[3 * k + 2] > 0.05]
+        if len(seen) >= 2:
+            x0, x1 = min(x for x, _ in seen), max(x for x, _ in seen)
+            y0, y1 = min(y for _, y in seen), max(y for _, y in seen)
+            g = 0.1 * max(x1 - x0, y1 - y0)
+            p["body_box"] = [x0 - g, y0 - g, x1 - x0 + 2 * g, y1 - y0 + 2 * g]
+
+
 tracks = {}
 order_changes, pairs, previous_ids = 0, 0, None
 for f in files:
@@ -79,6 +113,8 @@ for f in files:
     n = frame_of(f)
     if reference:
         borrow_ids(n, j["people"])
+    if detected:
+        raw_keypoints(n, j["people"])
     ids = [p.get("person_id", -1) for p in j["people"]]
     if previous_ids is not None:
         common = [i for i in ids if i in previous_ids]

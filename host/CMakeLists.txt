@@ -5,7 +5,7 @@ find_package(Ceres REQUIRED)
 
 add_library(vkmocap_host STATIC
   person.cpp body_params.cpp pipeline.cpp
-  track/tracker.cpp smooth/one_euro.cpp smooth/motion_vector.cpp smooth/motion_smoother.cpp smooth/window_smoother.cpp
+  track/tracker.cpp smooth/one_euro.cpp smooth/motion_vector.cpp smooth/motion_smoother.cpp smooth/window_smoother.cpp smooth/whittaker.cpp smooth/keypoint_window.cpp smooth/offline_smoother.cpp
   detect/holistic_detector.cpp detect/ssd_decoder.cpp detect/image_roi.cpp detect/landmark_rois.cpp detect/landmark_smoothing.cpp
   detect/openpose_keypoints.cpp
   regress/crops.cpp regress/device_crops.cpp regress/weak_perspective.cpp regress/regression.cpp regress/hand_wrist.cpp regress/world_translation.cpp

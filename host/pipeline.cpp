@@ -93,15 +93,28 @@ std::vector<PersonResult> Pipeline::process(const cv::Mat& image, std::vector<Pe
 
 std::vector<PersonResult> Pipeline::estimate(const cv::Mat& image, std::vector<PersonDetection> people,
                                              StageTimer& timer, std::optional<SequenceTime> time) {
-  // Stable order: larger bodies first in a lone image; in a sequence, by
-  // track (the same person in the same place from frame to frame).
+  if (time) {
+    track(people, timer);
+  } else {
+    // A lone image: larger bodies first.
+    std::stable_sort(people.begin(), people.end(),
+                     [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
+  }
+  return estimate_tracked(image, people, timer, time);
+}
+
+void Pipeline::track(std::vector<PersonDetection>& people, StageTimer& timer) {
+  // Stable order by track (the same person in the same place from frame to
+  // frame); new people, larger first, take the next ids.
   std::stable_sort(people.begin(), people.end(),
                    [](const auto& a, const auto& b) { return a.body.w * a.body.h > b.body.w * b.body.h; });
-  if (time) {
-    ScopedStage s(timer, "track");
-    tracker_.assign(people);
-    std::stable_sort(people.begin(), people.end(), [](const auto& a, const auto& b) { return a.track_id < b.track_id; });
-  }
+  ScopedStage s(timer, "track");
+  tracker_.assign(people);
+  std::stable_sort(people.begin(), people.end(), [](const auto& a, const auto& b) { return a.track_id < b.track_id; });
+}
+
+std::vector<PersonResult> Pipeline::estimate_tracked(const cv::Mat& image, const std::vector<PersonDetection>& people,
+                                                     StageTimer& timer, std::optional<SequenceTime> time) {
   std::vector<PersonResult> results;
   for (const PersonDetection& d : people) {
     PersonResult r;

@@ -72,6 +72,12 @@ class Pipeline {
   // with `time`, not smoothed), then the posed model in the image.
   std::vector<PersonResult> estimate(const cv::Mat& image, std::vector<PersonDetection> people, StageTimer& timer,
                                      std::optional<SequenceTime> time = std::nullopt);
+  // estimate() in two halves, for a stage between tracking and the crops
+  // (smooth/keypoint_window.hpp): the tracking stage (every person a
+  // track_id, in id order), then the rest on the tracked people.
+  void track(std::vector<PersonDetection>& people, StageTimer& timer);
+  std::vector<PersonResult> estimate_tracked(const cv::Mat& image, const std::vector<PersonDetection>& people,
+                                             StageTimer& timer, std::optional<SequenceTime> time);
   void pose(std::vector<PersonResult>& people, cv::Size image_size, StageTimer& timer) const;
   const smplx::ModelData<float>& model() const { return model_f_; }
   // The model's points in OpenPose order (118 x 3, model space, as joints_3d)

@@ -31,7 +31,7 @@
 #include "host/io/params_writers.hpp"
 #include "host/io/tracks_writer.hpp"
 #include "host/pipeline.hpp"
-#include "host/smooth/window_smoother.hpp"
+#include "host/smooth/offline_smoother.hpp"
 #include "models/formats/face_geometry.hpp"
 #include "host/render/mesh_renderer.hpp"
 #include "host/render/overlay.hpp"
@@ -170,9 +170,14 @@ int run(const GlobalOptions& global, const RunArgs& a) {
   if (sequence)
     writers.push_back(std::make_unique<host::io::TracksWriter>(
         a.out, source.stem(), fps, [&pipeline](const std::vector<host::BodyParams>& p) { return pipeline.openpose_joints(p); }));
-  std::unique_ptr<host::smooth::WindowSmoother> window;
+  // --smooth offline: the tracked detections, then the fitted parameters,
+  // through zero-phase windows that wait for later frames.
+  std::unique_ptr<host::smooth::OfflineSmoother> offline;
   if (sequence && options.smooth == host::smooth::SmoothLevel::offline)
-    window = std::make_unique<host::smooth::WindowSmoother>(host::smooth::WindowSmoother::for_fps(fps));
+    offline = std::make_unique<host::smooth::OfflineSmoother>(
+        fps, [&](const host::FrameResult& f, const std::vector<host::PersonDetection>& people) {
+          return pipeline.estimate_tracked(f.image, people, timer, host::SequenceTime{f.index / fps});
+        });
   // A finished frame: posed (unless process() did), rendered, written.
   auto emit = [&](host::FrameResult& result, bool posed) {
     if (!posed) pipeline.pose(result.people, result.image.size(), timer);
@@ -223,17 +228,17 @@ int run(const GlobalOptions& global, const RunArgs& a) {
     // and their motion smoothed (folders at 30 frames/s).
     std::optional<host::SequenceTime> time;
     if (sequence) time = host::SequenceTime{frame->index / fps};
-    if (window) {  // --offline: the frame comes out half a window later
-      result.people = pipeline.estimate(frame->image, result.detections, timer, time);
-      window->push(std::move(result));
-      while (auto ready = window->pop()) emit(*ready, false);
+    if (offline) {  // the frame comes out two half windows later
+      std::vector<host::PersonDetection> people = result.detections;
+      pipeline.track(people, timer);
+      for (host::FrameResult& ready : offline->push(std::move(result), std::move(people))) emit(ready, false);
     } else {
       result.people = pipeline.process(frame->image, result.detections, timer, time);
       emit(result, true);
     }
   }
-  if (window)
-    while (auto ready = window->pop(true)) emit(*ready, false);
+  if (offline)
+    for (host::FrameResult& ready : offline->finish()) emit(ready, false);
   if (overlay) overlay->finish();
   for (const auto& w : writers) w->finish();
   if (show_progress) std::cerr << "\n";
@@ -307,8 +312,9 @@ Command add_run_command(CLI::App& app, const GlobalOptions& global) {
       ->default_str("auto");
   sub->add_option("--smooth", a->options.smooth,
                   "videos and folders of frames: per-person motion smoothing (One-Euro filter on the parameters, "
-                  "one shape per track): none, light, strong, or offline (zero-phase: a local quadratic over "
-                  "+-0.1 s of frames, at least 2, around each frame; output lags by that many frames)")
+                  "one shape per track): none, light, strong, or offline (zero-phase: Whittaker smoothing of the "
+                  "detected keypoints, then of the fitted parameters, each over +-0.4 s of frames, at least 4; "
+                  "output lags by twice that many frames)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, host::smooth::SmoothLevel>{
                                               {"none", host::smooth::SmoothLevel::none},
                                               {"light", host::smooth::SmoothLevel::light},

@@ -4,31 +4,18 @@
 #include <cmath>
 
 #include "host/smooth/motion_vector.hpp"
+#include "host/smooth/whittaker.hpp"
 
 namespace vkm::host::smooth {
 
 WindowSmoother WindowSmoother::for_fps(double fps) {
   const double frames_per_tenth = fps / 10;
-  return WindowSmoother(std::max(4, int(std::lround(0.4 * fps))), 0.35 * std::pow(frames_per_tenth, 4));
+  return WindowSmoother(std::max(4, int(std::lround(0.4 * fps))), 0.065 * std::pow(frames_per_tenth, 4));
 }
 
 Eigen::VectorXd WindowSmoother::centre_weights(const std::vector<int>& offsets, double lambda) {
-  const int n = int(offsets.size());
-  // A = I + lambda D^T D, one row of D per interior sample: the second divided
-  // difference 2 [x_{i-1} / (h1 (h1 + h2)) - x_i / (h1 h2) + x_{i+1} / (h2 (h1 + h2))],
-  // h1 and h2 the gaps before and after it (both 1 without gaps: x_{i-1} - 2 x_i + x_{i+1}).
-  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n);
-  for (int i = 1; i + 1 < n; ++i) {
-    const double h1 = offsets[std::size_t(i)] - offsets[std::size_t(i - 1)];
-    const double h2 = offsets[std::size_t(i + 1)] - offsets[std::size_t(i)];
-    const Eigen::Vector3d d(2 / (h1 * (h1 + h2)), -2 / (h1 * h2), 2 / (h2 * (h1 + h2)));
-    A.block<3, 3>(i - 1, i - 1) += lambda * d * d.transpose();
-  }
-  // x = A^-1 y, A symmetric: x_centre = (A^-1 e_centre) . y.
-  const auto centre = std::find(offsets.begin(), offsets.end(), 0);
-  Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
-  e[centre - offsets.begin()] = 1;
-  return A.ldlt().solve(e);
+  // Every sample of weight 1: never nothing (one sample weighs itself).
+  return *whittaker_centre_weights(offsets, Eigen::VectorXd::Ones(Eigen::Index(offsets.size())), lambda);
 }
 
 void WindowSmoother::push(FrameResult frame) {

@@ -1,22 +1,21 @@
 #pragma once
-// The offline smoother (--offline): zero-phase smoothing of each tracked
-// person's parameters over a window of frames around each frame, so no lag,
-// at the price of `half_window` frames of delay (a fixed-lag smoother; the
-// whole video is never held).
+// The offline smoother's second half (--smooth offline): zero-phase
+// smoothing of each tracked person's fitted parameters over a window of
+// frames around each frame, so no lag, at the price of `half_window` frames
+// of delay (a fixed-lag smoother; the whole video is never held). The first
+// half (keypoint_window.hpp) smoothed the detections the fit followed; this
+// one takes some of the jitter the fit adds on its own, and gives each
+// track one shape.
 //
 // Each quantity (rotations as quaternions aligned to the centre frame's,
 // expression, the camera in motion_vector.hpp's coordinates) is replaced by
-// the centre value of a Whittaker smoother over the track's raw values in the
-// window: the sequence x that minimises
-//     sum_i (x_i - y_i)^2 + lambda sum_i (x_{i-1} - 2 x_i + x_{i+1})^2,
-// closeness to the per-frame fits against their acceleration, which is what
-// jitter is (bench/README.md: at the same closeness it leaves a quarter less
-// jitter than the local quadratic, Savitzky-Golay, this replaced). Lines are
-// kept exactly; frequencies above about lambda^(-1/4) rad per frame fall
-// away. Near a track's ends or gaps it uses the frames there are (second
-// divided differences over the gaps; one frame alone is kept). Betas: the
-// mean of every raw value of the track pushed so far, the window's future
-// included.
+// the centre value of a Whittaker smoother (whittaker.hpp) over the track's
+// raw values in the window: closeness to the per-frame fits against their
+// acceleration, which is what jitter is (bench/README.md: alone, at the same
+// closeness it leaves a quarter less jitter than the local quadratic,
+// Savitzky-Golay, this replaced). Near a track's ends or gaps it uses the
+// frames there are (one frame alone is kept). Betas: the mean of every raw
+// value of the track pushed so far, the window's future included.
 #include <deque>
 #include <map>
 #include <optional>
@@ -31,12 +30,12 @@ class WindowSmoother {
  public:
   // lambda in frames^4 (the penalty is on accelerations per frame^2).
   WindowSmoother(int half_window, double lambda) : half_window_(half_window), lambda_(lambda) {}
-  // --offline's setting for a video of `fps` frames per second: lambda 0.35
-  // at 10 frames/s (bench/README.md), scaled as fps^4 so that the response,
-  // 1 / (1 + lambda (2 - 2 cos w)^2) at w rad per frame, stays about the same
-  // in Hz well below the frame rate (at 10 frames/s 1 Hz keeps 95%, 2.25 Hz
-  // half, 5 Hz 15%), and a window of 0.4 s each side
-  // (at least 4 frames): on vtest.avi a wider one changed nothing.
+  // --offline's setting for a video of `fps` frames per second, after the
+  // keypoint window: lambda 0.065 at 10 frames/s (bench/README.md), scaled
+  // as fps^4 so that the response, 1 / (1 + lambda (2 - 2 cos w)^2) at w rad
+  // per frame, stays about the same in Hz well below the frame rate (at 10
+  // frames/s 1 Hz keeps 99%, 2 Hz 89%, 5 Hz half), and a window of 0.4 s
+  // each side (at least 4 frames).
   static WindowSmoother for_fps(double fps);
 
   // The next frame of the sequence, its parameters as integration left them.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <numeric>
 #include <random>
 
 #include "host/body_params.hpp"
@@ -13,7 +14,9 @@
 #include "host/pipeline.hpp"
 #include "host/regress/weak_perspective.hpp"
 #include "host/smooth/motion_smoother.hpp"
+#include "host/smooth/offline_smoother.hpp"
 #include "host/smooth/one_euro.hpp"
+#include "host/smooth/whittaker.hpp"
 #include "host/smooth/window_smoother.hpp"
 #include "tests/vulkan_test.hpp"
 
@@ -220,6 +223,126 @@ TEST(WindowSmoother, DelaysByHalfAWindowAndReturnsEveryFrameInOrder) {
   EXPECT_EQ(out, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
 }
 
+TEST(Whittaker, WeightlessSamplesDoNotPullAndLinesAreKept) {
+  const std::vector<int> offsets = {-2, -1, 0, 1, 2};
+  // The sample at -1 weighs nothing: a wild value there changes nothing.
+  const Eigen::VectorXd w = (Eigen::VectorXd(5) << 1, 0, 1, 1, 0.5).finished();
+  const std::optional<Eigen::VectorXd> c = whittaker_centre_weights(offsets, w, 0.3);
+  ASSERT_TRUE(c);
+  EXPECT_EQ((*c)[1], 0.0);
+  EXPECT_NEAR(c->sum(), 1.0, 1e-12);
+  double line = 0;
+  for (int i = 0; i < 5; ++i) line += (*c)[i] * (3 - 2 * offsets[std::size_t(i)]);
+  EXPECT_NEAR(line, 3.0, 1e-9) << "a line is kept whatever the weights";
+  // The centre itself unseen: filled in from its neighbours (still a line).
+  const std::optional<Eigen::VectorXd> fill = whittaker_centre_weights(offsets, (Eigen::VectorXd(5) << 1, 1, 0, 1, 1).finished(), 0.3);
+  ASSERT_TRUE(fill);
+  EXPECT_EQ((*fill)[2], 0.0);
+  // Nothing to smooth toward: one weighted sample of several, or no centre.
+  EXPECT_FALSE(whittaker_centre_weights(offsets, (Eigen::VectorXd(5) << 0, 0, 1, 0, 0).finished(), 0.3));
+  EXPECT_FALSE(whittaker_centre_weights({-1, 1}, Eigen::VectorXd::Ones(2), 0.3));
+  EXPECT_FALSE(whittaker_centre_weights(offsets, Eigen::VectorXd::Ones(4), 0.3));
+  EXPECT_TRUE(whittaker_centre_weights({0}, Eigen::VectorXd::Ones(1), 0.3));
+}
+
+// A tracked person whose keypoint 4 walks right along a line (x = 100 + 3 f)
+// with +-2 px of alternating noise, keypoint 7 unseen on odd frames, and a
+// 3D body point and the face mesh doing the same as keypoint 4.
+PersonDetection walker(int f, int track_id) {
+  PersonDetection d;
+  d.track_id = track_id;
+  d.body = {10.0 + f, 20, 50, 100};
+  d.keypoints.assign(kBodyKeypoints, Keypoint{});
+  const float noise = f % 2 ? 2.0f : -2.0f;
+  d.keypoints[4] = {100.0f + 3.0f * float(f) + noise, 50, 0.9f};
+  d.keypoints[7] = f % 2 ? Keypoint{500, 500, 0} : Keypoint{60, 70, 0.8f};
+  d.world.assign(kBodyKeypoints, Eigen::Vector3f::Zero());
+  d.world[4] = Eigen::Vector3f(0.1f * float(f) + 0.01f * noise, 0, 0);
+  d.face_mesh.assign(3, Keypoint{200.0f + noise, 40, 0.7f});
+  return d;
+}
+
+TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
+  KeypointWindow window(3, 1.0);
+  std::vector<int> out;
+  auto check = [&](KeypointWindow::Ready& r) {
+    const int f = r.frame.index;
+    out.push_back(f);
+    ASSERT_EQ(r.people.size(), 2u);
+    EXPECT_EQ(r.frame.detections.size(), 2u) << "the frame's detections stay as detected";
+    EXPECT_EQ(r.frame.detections[0].keypoints[4].x, walker(f, 1).keypoints[4].x);
+    const PersonDetection& p = r.people[0];
+    const float raw_error = 2, truth = 100.0f + 3.0f * float(f);
+    // Inside the sequence the alternating noise mostly goes (the response
+    // to it is 1 / (1 + 16 lambda) in a long window); at the ends less.
+    if (f >= 3 && f <= 6) {
+      EXPECT_LT(std::abs(p.keypoints[4].x - truth), 0.25f * raw_error) << "frame " << f;
+    }
+    EXPECT_LT(std::abs(p.keypoints[4].x - truth), raw_error) << "frame " << f;
+    EXPECT_EQ(p.keypoints[4].confidence, 0.9f);
+    if (f % 2) {
+      EXPECT_EQ(p.keypoints[7].x, 500) << "unseen in this frame: left as it was";
+      EXPECT_EQ(p.keypoints[7].confidence, 0);
+    } else {
+      EXPECT_NEAR(p.keypoints[7].x, 60, 1e-3) << "the unseen frames' (500, 500) do not pull";
+    }
+    EXPECT_NEAR(p.world[4].x(), 0.1f * float(f), 0.01f * raw_error);
+    EXPECT_LT(std::abs(p.face_mesh[2].x - 200), raw_error);
+    EXPECT_NEAR(p.body.x, 10.0 + f, 1e-9) << "a box moving steadily is kept";
+    // The untracked person passes unchanged.
+    EXPECT_EQ(r.people[1].keypoints[4].x, walker(f, -1).keypoints[4].x);
+  };
+  for (int f = 0; f < 10; ++f) {
+    FrameResult frame;
+    frame.index = f;
+    frame.detections = {walker(f, 1), walker(f, -1)};
+    std::vector<PersonDetection> people = frame.detections;
+    window.push(std::move(frame), std::move(people));
+    while (auto ready = window.pop()) {
+      EXPECT_EQ(ready->frame.index, f - 3) << "out half a window later";
+      check(*ready);
+    }
+  }
+  while (auto ready = window.pop(true)) check(*ready);
+  EXPECT_EQ(out, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+}
+
+TEST(OfflineSmoother, EstimatesEachFrameOnceFromItsSmoothedPeopleAndKeepsOrder) {
+  std::vector<int> estimated;
+  OfflineSmoother offline(10, [&](const FrameResult& f, const std::vector<PersonDetection>& people) {
+    estimated.push_back(f.index);
+    std::vector<PersonResult> results;
+    for (const PersonDetection& d : people) {
+      PersonResult r = still_person(Eigen::Vector3f(0, 0, 0.01f * float(f.index)), 300 + 2 * f.index);
+      r.detection = d;
+      results.push_back(r);
+    }
+    return results;
+  });
+  std::vector<int> out;
+  for (int f = 0; f < 12; ++f) {
+    FrameResult frame;
+    frame.index = f;
+    frame.detections = {walker(f, 1)};
+    for (FrameResult& r : offline.push(frame, frame.detections)) {
+      // At 10 frames/s both windows are 4 frames each side.
+      EXPECT_EQ(r.index, f - 8);
+      out.push_back(r.index);
+    }
+  }
+  for (FrameResult& r : offline.finish()) {
+    out.push_back(r.index);
+    ASSERT_EQ(r.people.size(), 1u);
+    EXPECT_LT(std::abs(r.people[0].detection.keypoints[4].x - (100.0f + 3.0f * float(r.index))), 2.0f);
+    // A steady ramp of the camera and the orientation: kept.
+    EXPECT_NEAR(regress::body_camera_in_image(r.people[0].body_camera, 1.0, {0, 0})[1], 300 + 2 * r.index, 1e-3);
+  }
+  std::vector<int> all(12);
+  std::iota(all.begin(), all.end(), 0);
+  EXPECT_EQ(out, all);
+  EXPECT_EQ(estimated, all) << "every frame estimated once, in order";
+}
+
 // The synthetic sequence: the default model walks in place facing the
 // camera, arms and legs swinging at 1 Hz, turning slowly, for 2 s at 30 fps.
 // As the built-in detector does, each frame gives 2D keypoints (2 px noise)
@@ -302,20 +425,26 @@ TEST_F(SyntheticSequence, SmoothedFitIsCloserToTheTruthThanPerFrameFits) {
       j = j.rowwise() - j.row(8).eval();
       if (f >= 5) error += (j - truth[std::size_t(f)]).rowwise().norm().mean(), ++count;
     };
-    WindowSmoother window = WindowSmoother::for_fps(fps);  // --offline
+    // --offline, as `vkmocap run` composes it.
+    OfflineSmoother offline(fps, [&](const FrameResult& f, const std::vector<PersonDetection>& people) {
+      return pipeline.estimate_tracked(image, people, timer, SequenceTime{f.index / fps});
+    });
+    auto finished = [&](std::vector<FrameResult> ready) {
+      for (FrameResult& r : ready) pipeline.pose(r.people, image.size(), timer), score(r);
+    };
     for (int f = 0; f < frames; ++f) {
       FrameResult frame;
       frame.index = f;
       if (level == SmoothLevel::offline) {
-        frame.people = pipeline.estimate(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
-        window.push(std::move(frame));
-        while (auto ready = window.pop()) pipeline.pose(ready->people, image.size(), timer), score(*ready);
+        std::vector<PersonDetection> people = detections[std::size_t(f)];
+        pipeline.track(people, timer);
+        finished(offline.push(std::move(frame), std::move(people)));
       } else {
         frame.people = pipeline.process(image, detections[std::size_t(f)], timer, SequenceTime{f / fps});
         score(frame);
       }
     }
-    while (auto ready = window.pop(true)) pipeline.pose(ready->people, image.size(), timer), score(*ready);
+    finished(offline.finish());
     EXPECT_EQ(count, frames - 5);
     return error / count;
   };

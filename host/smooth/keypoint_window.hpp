@@ -1,0 +1,62 @@
+#pragma once
+// The offline smoother's first half (--smooth offline): zero-phase smoothing
+// of each tracked person's detections over a window of frames around each
+// frame, before the crops, the regression and the fit see them. The fit then
+// follows the detector's motion without its frame-to-frame noise, smoothed in
+// the space the noise lives in; the parameter window (window_smoother.hpp)
+// then takes a little of what the fit adds (bench/README.md: the two
+// together leave 2.62% jitter at 2.19% keypoint error on vtest.avi, the
+// parameter window alone 2.93% at 2.22%).
+//
+// Every coordinate of the 2D keypoints (OpenPose's 137), the 3D body points,
+// the face mesh and the irises is replaced by the centre value of a Whittaker
+// smoother (whittaker.hpp) over the track's detections in the window, each
+// sample weighted by its confidence: a keypoint the detector barely saw pulls
+// little, one it did not see (confidence 0) not at all, and a keypoint the
+// centre frame did not see stays unseen. The body box is smoothed likewise
+// (weight 1). Confidences are kept. Untracked people pass unchanged.
+//
+// It waits for `half_window` later frames; the frame's own `detections` stay
+// as detected (what `<frame>_keypoints.json` records).
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "host/frame_result.hpp"
+
+namespace vkm::host::smooth {
+
+class KeypointWindow {
+ public:
+  // lambda in frames^4, as the parameter window (window_smoother.hpp).
+  KeypointWindow(int half_window, double lambda) : half_window_(half_window), lambda_(lambda) {}
+  // --smooth offline's setting for `fps` frames per second: lambda 0.2 at 10
+  // frames/s (bench/README.md), scaled as fps^4 (the same response in Hz well
+  // below the frame rate: at 10 frames/s 1 Hz keeps 97%, 2.7 Hz half), a
+  // window of 0.4 s each side, at least 4 frames.
+  static KeypointWindow for_fps(double fps);
+
+  struct Ready {
+    FrameResult frame;                   // as pushed
+    std::vector<PersonDetection> people;  // the frame's tracked people, smoothed
+  };
+  // The next frame and its tracked people (track ids set; the order kept).
+  void push(FrameResult frame, std::vector<PersonDetection> people);
+  // The oldest frame not yet returned, once `half_window` later frames were
+  // pushed; with `flushing` (the sequence ended), whatever remains.
+  std::optional<Ready> pop(bool flushing = false);
+
+ private:
+  struct Entry {
+    FrameResult frame;
+    std::vector<PersonDetection> raw;
+    bool returned = false;
+  };
+  int half_window_;
+  double lambda_;
+  std::deque<Entry> entries_;  // up to half_window_ returned ones kept for their raw values
+
+  std::vector<PersonDetection> smoothed(std::size_t index) const;
+};
+
+}  // namespace vkm::host::smooth

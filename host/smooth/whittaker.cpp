@@ -1,0 +1,30 @@
+#include "host/smooth/whittaker.hpp"
+
+#include <algorithm>
+
+namespace vkm::host::smooth {
+
+std::optional<Eigen::VectorXd> whittaker_centre_weights(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
+                                                        double lambda) {
+  const int n = int(offsets.size());
+  const auto centre = std::find(offsets.begin(), offsets.end(), 0);
+  if (centre == offsets.end() || weights.size() != n) return std::nullopt;
+  const int positive = int((weights.array() > 0).count());
+  if (positive < std::min(n, 2)) return std::nullopt;
+  // A = W + lambda D^T D, one row of D per interior sample: the second divided
+  // difference 2 [x_{i-1} / (h1 (h1 + h2)) - x_i / (h1 h2) + x_{i+1} / (h2 (h1 + h2))],
+  // h1 and h2 the gaps before and after it.
+  Eigen::MatrixXd A = weights.asDiagonal();
+  for (int i = 1; i + 1 < n; ++i) {
+    const double h1 = offsets[std::size_t(i)] - offsets[std::size_t(i - 1)];
+    const double h2 = offsets[std::size_t(i + 1)] - offsets[std::size_t(i)];
+    const Eigen::Vector3d d(2 / (h1 * (h1 + h2)), -2 / (h1 * h2), 2 / (h2 * (h1 + h2)));
+    A.block<3, 3>(i - 1, i - 1) += lambda * d * d.transpose();
+  }
+  // x_centre = e_c^T A^-1 W y = (W A^-1 e_c) . y, A symmetric.
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+  e[centre - offsets.begin()] = 1;
+  return Eigen::VectorXd(weights.asDiagonal() * A.ldlt().solve(e));
+}
+
+}  // namespace vkm::host::smooth
