@@ -23,6 +23,6 @@ for variant in "--smooth none" "--independent-frames" "--smooth light" "--smooth
       --integration optimize --no-overlay --profile $variant --out "$work/run" 2>&1 |
       sed -n 's/.*mean over.* optimisation \([0-9.]*\) ms.*/\1/p')
   printf "%-22s %s; optimisation %s ms/frame\n" "$variant" \
-      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" "${ids[@]}" --detections "$work/detect" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
+      "$(/usr/bin/python3 "$(dirname "$0")/motion_quality.py" "$work/run" ${ids[@]+"${ids[@]}"} --detections "$work/detect" | grep -E '^(all|detections):' | tr '\n' ' ')" "$optimisation"
   if [ "$variant" = "--smooth none" ]; then mv "$work/run" "$work/tracked"; else rm -rf "$work/run"; fi
 done

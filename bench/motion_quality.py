@@ -87,14 +87,22 @@ if "--detections" in sys.argv:
 
 
 def raw_keypoints(n, people):
-    """Replaces each person's BODY_25 keypoints_2d by frame n's nearest detected skeleton."""
-    for p in people:
-        if "keypoints_2d" not in p or not detected.get(n):
+    """Replaces each person's BODY_25 keypoints_2d by frame n's nearest detected
+    skeleton (pairs nearest first, each skeleton to one person)."""
+    pairs = []
+    for i, p in enumerate(people):
+        if "keypoints_2d" not in p:
             continue
         mine = p["keypoints_2d"][:25]
-        def distance(flat):
-            return sum(abs(flat[3 * k] - mine[k][0]) + abs(flat[3 * k + 1] - mine[k][1]) for k in range(25))
-        best = min(detected[n], key=distance)
+        for s, flat in enumerate(detected.get(n, [])):
+            pairs.append((sum(abs(flat[3 * k] - mine[k][0]) + abs(flat[3 * k + 1] - mine[k][1]) for k in range(25)), i, s))
+    taken_people, taken_skeletons = set(), set()
+    for _, i, s in sorted(pairs):
+        if i in taken_people or s in taken_skeletons:
+            continue
+        taken_people.add(i)
+        taken_skeletons.add(s)
+        p, best = people[i], detected[n][s]
         p["keypoints_2d"] = [best[3 * k:3 * k + 3] for k in range(25)] + p["keypoints_2d"][25:]
         # And the body box the heights are measured by, as vkmocap makes it from
         # the keypoints (person.cpp): theirs above 0.05, grown by a tenth of the long side.

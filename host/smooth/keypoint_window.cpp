@@ -71,27 +71,32 @@ void smooth_world(const Samples& samples, std::size_t centre, CentreWeights& coe
     const std::optional<Eigen::VectorXd>& c = coefficients(w);
     if (!c) continue;
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < samples.size(); ++i) v += (*c)[Eigen::Index(i)] * samples[i]->world[k].cast<double>();
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if ((*c)[Eigen::Index(i)] != 0) v += (*c)[Eigen::Index(i)] * samples[i]->world[k].cast<double>();  // weight 0: maybe no points
     out.world[k] = v.cast<float>();
   }
 }
 
-void smooth_box(const Samples& samples, CentreWeights& coefficients, PersonDetection& out) {
-  const std::optional<Eigen::VectorXd>& c = coefficients(Eigen::VectorXd::Ones(Eigen::Index(samples.size())));
+// A box (`box_of` a sample, none where it has none), each sample weighing 1
+// where it has one; kept where the centre has none.
+template <class BoxOf, class Set>
+void smooth_box(const Samples& samples, std::size_t centre, CentreWeights& coefficients, BoxOf box_of, Set set) {
+  Eigen::VectorXd w(Eigen::Index(samples.size()));
+  for (std::size_t i = 0; i < samples.size(); ++i) w[Eigen::Index(i)] = box_of(*samples[i]) ? 1.0 : 0.0;
+  if (w[Eigen::Index(centre)] <= 0) return;
+  const std::optional<Eigen::VectorXd>& c = coefficients(w);
   if (!c) return;
   Eigen::Vector4d b = Eigen::Vector4d::Zero();
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const Box& s = samples[i]->body;
-    b += (*c)[Eigen::Index(i)] * Eigen::Vector4d(s.x, s.y, s.w, s.h);
-  }
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (const std::optional<Box> s = box_of(*samples[i])) b += (*c)[Eigen::Index(i)] * Eigen::Vector4d(s->x, s->y, s->w, s->h);
   // A box keeps a positive size (the weights can overshoot at a sharp turn).
-  if (b[2] > 0 && b[3] > 0) out.body = {b[0], b[1], b[2], b[3]};
+  if (b[2] > 0 && b[3] > 0) set(Box{b[0], b[1], b[2], b[3]});
 }
 
 }  // namespace
 
 KeypointWindow KeypointWindow::for_fps(double fps) {
-  return KeypointWindow(std::max(4, int(std::lround(0.4 * fps))), 0.2 * std::pow(fps / 10, 4));
+  return KeypointWindow(offline_half_window(fps), 0.2 * std::pow(fps / 10, 4));
 }
 
 void KeypointWindow::push(FrameResult frame, std::vector<PersonDetection> people) {
@@ -118,7 +123,9 @@ std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
   const int last = std::min(int(entries_.size()) - 1, int(index) + half_window_);
   for (PersonDetection& person : people) {
     if (person.track_id < 0) continue;
-    // The track's raw detections in the window, by offset from this frame.
+    // The track's raw detections in the window, by offset from this frame
+    // (the tracker gives an id to one person of a frame; were there two,
+    // both would take the first one's).
     std::vector<int> offsets;
     Samples samples;
     std::size_t centre = 0;
@@ -135,7 +142,12 @@ std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
     smooth_keypoints(&PersonDetection::face_mesh, samples, centre, coefficients, person);
     smooth_keypoints(&PersonDetection::iris, samples, centre, coefficients, person);
     smooth_world(samples, centre, coefficients, person);
-    smooth_box(samples, coefficients, person);
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return std::optional<Box>(d.body); },
+               [&](const Box& b) { person.body = b; });
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.left_hand; },
+               [&](const Box& b) { person.left_hand = b; });
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.right_hand; },
+               [&](const Box& b) { person.right_hand = b; });
   }
   return people;
 }

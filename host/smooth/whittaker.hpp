@@ -15,11 +15,20 @@
 
 namespace vkm::host::smooth {
 
-// The coefficients c with x at offset 0 = sum_i c_i y_i. `offsets` increase
-// and hold 0; `weights` has one per offset. Nothing when the weighted samples
-// do not pin a line down (fewer than two of positive weight, or one sample
-// and it of weight 0): then there is nothing to smooth toward.
+// The coefficients c with x at offset 0 = sum_i c_i y_i (c_i = 0 where w_i
+// = 0). `offsets` increase strictly and hold 0; `weights` has one per offset,
+// finite and >= 0; lambda >= 0. Nothing when those do not hold, or when the
+// weighted samples do not pin a line down (fewer than two of positive
+// weight, or one sample and it of weight 0): then there is nothing to smooth
+// toward. Weights act relative to lambda: samples all of weight c smooth as
+// weight 1 with lambda / c.
 std::optional<Eigen::VectorXd> whittaker_centre_weights(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
                                                         double lambda);
+
+// The half width both offline windows use at `fps` frames per second: 0.4 s,
+// at least 4 frames (fewer let the window's ends show), at most 32 (a
+// bogus frame rate must not make each frame cost a huge solve; beyond 80
+// frames/s the window is then shorter than 0.4 s).
+int offline_half_window(double fps);
 
 }  // namespace vkm::host::smooth

@@ -9,8 +9,7 @@
 namespace vkm::host::smooth {
 
 WindowSmoother WindowSmoother::for_fps(double fps) {
-  const double frames_per_tenth = fps / 10;
-  return WindowSmoother(std::max(4, int(std::lround(0.4 * fps))), 0.065 * std::pow(frames_per_tenth, 4));
+  return WindowSmoother(offline_half_window(fps), 0.065 * std::pow(fps / 10, 4));
 }
 
 Eigen::VectorXd WindowSmoother::centre_weights(const std::vector<int>& offsets, double lambda) {

@@ -35,7 +35,7 @@ class WindowSmoother {
   // as fps^4 so that the response, 1 / (1 + lambda (2 - 2 cos w)^2) at w rad
   // per frame, stays about the same in Hz well below the frame rate (at 10
   // frames/s 1 Hz keeps 99%, 2 Hz 89%, 5 Hz half), and a window of 0.4 s
-  // each side (at least 4 frames).
+  // each side (at least 4 frames, at most 32: whittaker.hpp).
   static WindowSmoother for_fps(double fps);
 
   // The next frame of the sequence, its parameters as integration left them.

@@ -175,27 +175,32 @@ TEST(WindowSmoother, WeightsMinimiseClosenessPlusAcceleration) {
 }
 
 TEST(WindowSmoother, KeepsItsResponseInHertzAcrossFrameRates) {
-  // A 1 Hz swing sampled at 10 and at 30 frames/s comes out with the same
-  // amplitude (95%); a 3 Hz wobble is cut to under a third at both (0.29 and
-  // 0.20: the fps^4 scaling is exact only well below the frame rate).
+  // lambda scaled as fps^4, as both offline windows do (0.2 at 10 frames/s
+  // is the keypoint window's): a 1 Hz swing sampled at 10 and at 30
+  // frames/s comes out with the same amplitude (97%); a 3 Hz wobble is cut
+  // below half at both (0.42 and 0.30: the scaling is exact only well below
+  // the frame rate).
   for (double hz : {1.0, 3.0}) {
     std::vector<double> gains;
     for (double fps : {10.0, 30.0}) {
-      const int half = int(std::lround(0.4 * fps)) + 10;
+      const int half = offline_half_window(fps) + 10;
       std::vector<int> offsets;
       for (int o = -half; o <= half; ++o) offsets.push_back(o);
-      const Eigen::VectorXd w = WindowSmoother::centre_weights(offsets, 0.35 * std::pow(fps / 10, 4));
+      const Eigen::VectorXd w = WindowSmoother::centre_weights(offsets, 0.2 * std::pow(fps / 10, 4));
       double gain = 0;
       for (int i = 0; i < int(offsets.size()); ++i) gain += w[i] * std::cos(2 * std::numbers::pi * hz * offsets[std::size_t(i)] / fps);
       gains.push_back(gain);
     }
     if (hz == 1.0) {
       EXPECT_NEAR(gains[0], gains[1], 0.01);
-      EXPECT_GT(gains[0], 0.94);
+      EXPECT_GT(gains[0], 0.96);
     } else {
-      EXPECT_LT(std::max(gains[0], gains[1]), 1.0 / 3);
+      EXPECT_LT(std::max(gains[0], gains[1]), 0.45);
     }
   }
+  EXPECT_EQ(offline_half_window(10), 4);
+  EXPECT_EQ(offline_half_window(30), 12);
+  EXPECT_EQ(offline_half_window(1000), 32) << "a bogus frame rate does not make a huge window";
 }
 
 TEST(WindowSmoother, DelaysByHalfAWindowAndReturnsEveryFrameInOrder) {
@@ -243,42 +248,62 @@ TEST(Whittaker, WeightlessSamplesDoNotPullAndLinesAreKept) {
   EXPECT_FALSE(whittaker_centre_weights({-1, 1}, Eigen::VectorXd::Ones(2), 0.3));
   EXPECT_FALSE(whittaker_centre_weights(offsets, Eigen::VectorXd::Ones(4), 0.3));
   EXPECT_TRUE(whittaker_centre_weights({0}, Eigen::VectorXd::Ones(1), 0.3));
+  // Bad input gives nothing rather than infinities.
+  EXPECT_FALSE(whittaker_centre_weights({-1, -1, 0}, Eigen::VectorXd::Ones(3), 0.3)) << "a repeated offset";
+  EXPECT_FALSE(whittaker_centre_weights({-1, 0, 1}, (Eigen::VectorXd(3) << 1, -1, 1).finished(), 0.3));
+  EXPECT_FALSE(whittaker_centre_weights({-1, 0, 1}, (Eigen::VectorXd(3) << 1, NAN, 1).finished(), 0.3));
+  EXPECT_FALSE(whittaker_centre_weights({-1, 0, 1}, Eigen::VectorXd::Ones(3), -1));
+  const std::optional<Eigen::VectorXd> none = whittaker_centre_weights({-1, 0, 1}, Eigen::VectorXd::Ones(3), 0);
+  ASSERT_TRUE(none);
+  EXPECT_EQ(*none, Eigen::Vector3d(0, 1, 0)) << "lambda 0: the sample itself";
 }
 
 // A tracked person whose keypoint 4 walks right along a line (x = 100 + 3 f)
-// with +-2 px of alternating noise, keypoint 7 unseen on odd frames, and a
-// 3D body point and the face mesh doing the same as keypoint 4.
+// with +-2 px of alternating noise, keypoint 7 unseen on odd frames; the 3D
+// body point 4, the face mesh, the irises and the body box carry the same
+// alternating noise; 3D points only from frame 2 on (BlazePose's may be
+// missing), a left-hand box on even frames.
 PersonDetection walker(int f, int track_id) {
   PersonDetection d;
   d.track_id = track_id;
-  d.body = {10.0 + f, 20, 50, 100};
-  d.keypoints.assign(kBodyKeypoints, Keypoint{});
   const float noise = f % 2 ? 2.0f : -2.0f;
+  d.body = {10.0 + f + 0.5 * noise, 20, 50, 100};
+  d.keypoints.assign(kBodyKeypoints, Keypoint{});
   d.keypoints[4] = {100.0f + 3.0f * float(f) + noise, 50, 0.9f};
   d.keypoints[7] = f % 2 ? Keypoint{500, 500, 0} : Keypoint{60, 70, 0.8f};
-  d.world.assign(kBodyKeypoints, Eigen::Vector3f::Zero());
-  d.world[4] = Eigen::Vector3f(0.1f * float(f) + 0.01f * noise, 0, 0);
+  if (f >= 2) {
+    d.world.assign(kBodyKeypoints, Eigen::Vector3f::Zero());
+    d.world[4] = Eigen::Vector3f(0.1f * float(f) + 0.01f * noise, 0, 0);
+  }
   d.face_mesh.assign(3, Keypoint{200.0f + noise, 40, 0.7f});
+  d.iris.assign(kIrisKeypoints, Keypoint{210.0f - noise, 45, 0.7f});
+  if (f % 2 == 0) d.left_hand = Box{300.0 + f, 60, 20, 20};
   return d;
 }
 
 TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
   KeypointWindow window(3, 1.0);
   std::vector<int> out;
+  // The frames where the window reaches 3 frames each side of the track
+  // (frame 8 is empty: the track has a gap there; frames run 0..11).
+  const auto inside = [](int f) { return f >= 3 && f <= 5; };
   auto check = [&](KeypointWindow::Ready& r) {
     const int f = r.frame.index;
     out.push_back(f);
+    if (f == 8) {
+      EXPECT_TRUE(r.people.empty());
+      return;
+    }
     ASSERT_EQ(r.people.size(), 2u);
     EXPECT_EQ(r.frame.detections.size(), 2u) << "the frame's detections stay as detected";
     EXPECT_EQ(r.frame.detections[0].keypoints[4].x, walker(f, 1).keypoints[4].x);
     const PersonDetection& p = r.people[0];
-    const float raw_error = 2, truth = 100.0f + 3.0f * float(f);
+    const float noise = 2;
     // Inside the sequence the alternating noise mostly goes (the response
-    // to it is 1 / (1 + 16 lambda) in a long window); at the ends less.
-    if (f >= 3 && f <= 6) {
-      EXPECT_LT(std::abs(p.keypoints[4].x - truth), 0.25f * raw_error) << "frame " << f;
-    }
-    EXPECT_LT(std::abs(p.keypoints[4].x - truth), raw_error) << "frame " << f;
+    // to it is 1 / (1 + 16 lambda) in a long window); at the ends and next
+    // to the gap less, but it still falls.
+    const float keep = inside(f) ? 0.25f : 1.0f;
+    EXPECT_LT(std::abs(p.keypoints[4].x - (100.0f + 3.0f * float(f))), keep * noise) << "frame " << f;
     EXPECT_EQ(p.keypoints[4].confidence, 0.9f);
     if (f % 2) {
       EXPECT_EQ(p.keypoints[7].x, 500) << "unseen in this frame: left as it was";
@@ -286,16 +311,26 @@ TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
     } else {
       EXPECT_NEAR(p.keypoints[7].x, 60, 1e-3) << "the unseen frames' (500, 500) do not pull";
     }
-    EXPECT_NEAR(p.world[4].x(), 0.1f * float(f), 0.01f * raw_error);
-    EXPECT_LT(std::abs(p.face_mesh[2].x - 200), raw_error);
-    EXPECT_NEAR(p.body.x, 10.0 + f, 1e-9) << "a box moving steadily is kept";
+    if (f >= 2) {
+      ASSERT_EQ(p.world.size(), kBodyKeypoints);
+      EXPECT_LT(std::abs(p.world[4].x() - 0.1f * float(f)), keep * 0.01f * noise) << "frame " << f;
+    } else {
+      EXPECT_TRUE(p.world.empty()) << "no 3D points here: none made up";
+    }
+    EXPECT_LT(std::abs(p.face_mesh[2].x - 200), keep * noise) << "frame " << f;
+    EXPECT_LT(std::abs(p.iris[9].x - 210), keep * noise) << "frame " << f;
+    EXPECT_LT(std::abs(p.body.x - (10.0 + f)), keep * 0.5 * noise) << "frame " << f;
+    EXPECT_EQ(p.left_hand.has_value(), f % 2 == 0) << "a hand box only where the frame has one";
+    if (p.left_hand) {
+      EXPECT_NEAR(p.left_hand->x, 300.0 + f, 1e-9) << "a box moving steadily is kept";
+    }
     // The untracked person passes unchanged.
     EXPECT_EQ(r.people[1].keypoints[4].x, walker(f, -1).keypoints[4].x);
   };
-  for (int f = 0; f < 10; ++f) {
+  for (int f = 0; f < 12; ++f) {
     FrameResult frame;
     frame.index = f;
-    frame.detections = {walker(f, 1), walker(f, -1)};
+    if (f != 8) frame.detections = {walker(f, 1), walker(f, -1)};
     std::vector<PersonDetection> people = frame.detections;
     window.push(std::move(frame), std::move(people));
     while (auto ready = window.pop()) {
@@ -304,7 +339,9 @@ TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
     }
   }
   while (auto ready = window.pop(true)) check(*ready);
-  EXPECT_EQ(out, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  std::vector<int> all(12);
+  std::iota(all.begin(), all.end(), 0);
+  EXPECT_EQ(out, all);
 }
 
 TEST(OfflineSmoother, EstimatesEachFrameOnceFromItsSmoothedPeopleAndKeepsOrder) {
