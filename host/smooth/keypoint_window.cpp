@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
+#include "host/smooth/fixed_lag.hpp"
 #include "host/smooth/whittaker.hpp"
 
 namespace vkm::host::smooth {
@@ -34,63 +34,69 @@ class CentreWeights {
 
 using Samples = std::vector<const PersonDetection*>;
 
-// Points `field` of the centre sample, each over the samples weighted by its
-// confidence (0 in a sample whose list is not as long as the centre's).
-void smooth_keypoints(std::vector<Keypoint> PersonDetection::*field, const Samples& samples, std::size_t centre,
-                      CentreWeights& coefficients, PersonDetection& out) {
-  const std::size_t count = (samples[centre]->*field).size();
+// Each of `count` points of the centre sample smoothed over the samples:
+// sample s's point k weighs weight(s, k) (where the centre's is 0 the point
+// is left as it is) and is value(s, k), read only where it weighs;
+// set(k, smoothed) writes it.
+template <int D, class Weight, class Value, class Set>
+void smooth_points(std::size_t count, const Samples& samples, std::size_t centre, CentreWeights& coefficients,
+                   Weight weight, Value value, Set set) {
   Eigen::VectorXd w(Eigen::Index(samples.size()));
   for (std::size_t k = 0; k < count; ++k) {
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const std::vector<Keypoint>& points = samples[i]->*field;
-      w[Eigen::Index(i)] = points.size() == count ? std::max(0.0f, points[k].confidence) : 0.0;
-    }
+    for (std::size_t i = 0; i < samples.size(); ++i) w[Eigen::Index(i)] = weight(*samples[i], k);
     if (w[Eigen::Index(centre)] <= 0) continue;  // not seen in this frame: stays unseen
     const std::optional<Eigen::VectorXd>& c = coefficients(w);
     if (!c) continue;
-    double x = 0, y = 0;
+    Eigen::Matrix<double, D, 1> v = Eigen::Matrix<double, D, 1>::Zero();
     for (std::size_t i = 0; i < samples.size(); ++i)
-      if ((*c)[Eigen::Index(i)] != 0) {
-        const Keypoint& p = (samples[i]->*field)[k];
-        x += (*c)[Eigen::Index(i)] * p.x, y += (*c)[Eigen::Index(i)] * p.y;
-      }
-    (out.*field)[k].x = float(x), (out.*field)[k].y = float(y);
+      if ((*c)[Eigen::Index(i)] != 0) v += (*c)[Eigen::Index(i)] * value(*samples[i], k);  // weight 0: maybe no point
+    set(k, v);
   }
+}
+
+// Points `field`, each weighted by its confidence (0 in a sample whose list
+// is not as long as the centre's).
+void smooth_keypoints(std::vector<Keypoint> PersonDetection::*field, const Samples& samples, std::size_t centre,
+                      CentreWeights& coefficients, PersonDetection& out) {
+  const std::size_t count = (samples[centre]->*field).size();
+  smooth_points<2>(
+      count, samples, centre, coefficients,
+      [&](const PersonDetection& s, std::size_t k) {
+        const std::vector<Keypoint>& points = s.*field;
+        return points.size() == count ? std::max(0.0, double(points[k].confidence)) : 0.0;
+      },
+      [&](const PersonDetection& s, std::size_t k) { return Eigen::Vector2d((s.*field)[k].x, (s.*field)[k].y); },
+      [&](std::size_t k, const Eigen::Vector2d& v) { (out.*field)[k].x = float(v[0]), (out.*field)[k].y = float(v[1]); });
 }
 
 // The 3D body points, weighted by their keypoints' confidences.
 void smooth_world(const Samples& samples, std::size_t centre, CentreWeights& coefficients, PersonDetection& out) {
   const std::size_t count = samples[centre]->world.size();
-  Eigen::VectorXd w(Eigen::Index(samples.size()));
-  for (std::size_t k = 0; k < count; ++k) {
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const PersonDetection& s = *samples[i];
-      w[Eigen::Index(i)] = s.world.size() == count && k < s.keypoints.size() ? std::max(0.0f, s.keypoints[k].confidence) : 0.0;
-    }
-    if (w[Eigen::Index(centre)] <= 0) continue;
-    const std::optional<Eigen::VectorXd>& c = coefficients(w);
-    if (!c) continue;
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < samples.size(); ++i)
-      if ((*c)[Eigen::Index(i)] != 0) v += (*c)[Eigen::Index(i)] * samples[i]->world[k].cast<double>();  // weight 0: maybe no points
-    out.world[k] = v.cast<float>();
-  }
+  smooth_points<3>(
+      count, samples, centre, coefficients,
+      [&](const PersonDetection& s, std::size_t k) {
+        return s.world.size() == count && k < s.keypoints.size() ? std::max(0.0, double(s.keypoints[k].confidence)) : 0.0;
+      },
+      [](const PersonDetection& s, std::size_t k) { return s.world[k].cast<double>(); },
+      [&](std::size_t k, const Eigen::Vector3d& v) { out.world[k] = v.cast<float>(); });
 }
 
 // A box (`box_of` a sample, none where it has none), each sample weighing 1
 // where it has one; kept where the centre has none.
-template <class BoxOf, class Set>
-void smooth_box(const Samples& samples, std::size_t centre, CentreWeights& coefficients, BoxOf box_of, Set set) {
-  Eigen::VectorXd w(Eigen::Index(samples.size()));
-  for (std::size_t i = 0; i < samples.size(); ++i) w[Eigen::Index(i)] = box_of(*samples[i]) ? 1.0 : 0.0;
-  if (w[Eigen::Index(centre)] <= 0) return;
-  const std::optional<Eigen::VectorXd>& c = coefficients(w);
-  if (!c) return;
-  Eigen::Vector4d b = Eigen::Vector4d::Zero();
-  for (std::size_t i = 0; i < samples.size(); ++i)
-    if (const std::optional<Box> s = box_of(*samples[i])) b += (*c)[Eigen::Index(i)] * Eigen::Vector4d(s->x, s->y, s->w, s->h);
-  // A box keeps a positive size (the weights can overshoot at a sharp turn).
-  if (b[2] > 0 && b[3] > 0) set(Box{b[0], b[1], b[2], b[3]});
+template <class BoxOf>
+void smooth_box(const Samples& samples, std::size_t centre, CentreWeights& coefficients, BoxOf box_of,
+                std::optional<Box>& out) {
+  smooth_points<4>(
+      1, samples, centre, coefficients,
+      [&](const PersonDetection& s, std::size_t) { return box_of(s) ? 1.0 : 0.0; },
+      [&](const PersonDetection& s, std::size_t) {
+        const Box b = *box_of(s);
+        return Eigen::Vector4d(b.x, b.y, b.w, b.h);
+      },
+      [&](std::size_t, const Eigen::Vector4d& b) {
+        // A box keeps a positive size (the weights can overshoot at a sharp turn).
+        if (b[2] > 0 && b[3] > 0) out = Box{b[0], b[1], b[2], b[3]};
+      });
 }
 
 }  // namespace
@@ -104,23 +110,15 @@ void KeypointWindow::push(FrameResult frame, std::vector<PersonDetection> people
 }
 
 std::optional<KeypointWindow::Ready> KeypointWindow::pop(bool flushing) {
-  const auto next = std::find_if(entries_.begin(), entries_.end(), [](const Entry& e) { return !e.returned; });
-  if (next == entries_.end()) return std::nullopt;
-  const std::size_t index = std::size_t(next - entries_.begin());
-  if (!flushing && entries_.size() - index - 1 < std::size_t(half_window_)) return std::nullopt;
-  Ready ready{std::move(next->frame), smoothed(index)};
-  next->returned = true;
-  next->frame = FrameResult{};
-  // Returned entries are a prefix; keep the last half_window_ of them (a
-  // later window reaches back that far).
-  for (std::size_t returned = index + 1; returned > std::size_t(half_window_); --returned) entries_.pop_front();
-  return ready;
+  const std::optional<std::size_t> index = next_ready(entries_, half_window_, flushing);
+  if (!index) return std::nullopt;
+  std::vector<PersonDetection> people = smoothed(*index);
+  return Ready{hand_out(entries_, *index, half_window_), std::move(people)};
 }
 
 std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
   std::vector<PersonDetection> people = entries_[index].raw;
-  const int first = std::max(0, int(index) - half_window_);
-  const int last = std::min(int(entries_.size()) - 1, int(index) + half_window_);
+  const auto [first, last] = window_around(index, entries_.size(), half_window_);
   for (PersonDetection& person : people) {
     if (person.track_id < 0) continue;
     // The track's raw detections in the window, by offset from this frame
@@ -142,12 +140,11 @@ std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
     smooth_keypoints(&PersonDetection::face_mesh, samples, centre, coefficients, person);
     smooth_keypoints(&PersonDetection::iris, samples, centre, coefficients, person);
     smooth_world(samples, centre, coefficients, person);
-    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return std::optional<Box>(d.body); },
-               [&](const Box& b) { person.body = b; });
-    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.left_hand; },
-               [&](const Box& b) { person.left_hand = b; });
-    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.right_hand; },
-               [&](const Box& b) { person.right_hand = b; });
+    std::optional<Box> body = person.body;
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return std::optional<Box>(d.body); }, body);
+    person.body = *body;
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.left_hand; }, person.left_hand);
+    smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return d.right_hand; }, person.right_hand);
   }
   return people;
 }

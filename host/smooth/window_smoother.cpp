@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "host/smooth/fixed_lag.hpp"
 #include "host/smooth/motion_vector.hpp"
 #include "host/smooth/whittaker.hpp"
 
@@ -33,18 +34,10 @@ void WindowSmoother::push(FrameResult frame) {
 }
 
 std::optional<FrameResult> WindowSmoother::pop(bool flushing) {
-  const auto next = std::find_if(entries_.begin(), entries_.end(), [](const Entry& e) { return !e.returned; });
-  if (next == entries_.end()) return std::nullopt;
-  const std::size_t index = std::size_t(next - entries_.begin());
-  if (!flushing && entries_.size() - index - 1 < std::size_t(half_window_)) return std::nullopt;
-  smooth(*next, index);
-  next->returned = true;
-  FrameResult out = std::move(next->frame);
-  next->frame = FrameResult{};
-  // Returned entries are a prefix; keep the last half_window_ of them (a
-  // later window reaches back that far).
-  for (std::size_t returned = index + 1; returned > std::size_t(half_window_); --returned) entries_.pop_front();
-  return out;
+  const std::optional<std::size_t> index = next_ready(entries_, half_window_, flushing);
+  if (!index) return std::nullopt;
+  smooth(entries_[*index], *index);
+  return hand_out(entries_, *index, half_window_);
 }
 
 void WindowSmoother::smooth(Entry& entry, std::size_t index) {
@@ -56,8 +49,7 @@ void WindowSmoother::smooth(Entry& entry, std::size_t index) {
     // The track's raw samples in the window, by offset from this frame.
     std::vector<int> offsets;
     std::vector<const Sample*> samples;
-    const int first = std::max(0, int(index) - half_window_);
-    const int last = std::min(int(entries_.size()) - 1, int(index) + half_window_);
+    const auto [first, last] = window_around(index, entries_.size(), half_window_);
     for (int i = first; i <= last; ++i) {
       const auto s = entries_[std::size_t(i)].raw.find(id);
       if (s == entries_[std::size_t(i)].raw.end()) continue;
