@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "host/integrate/copy_paste.hpp"
+#include "host/smooth/offline_smoother.hpp"
 #include "host/regress/weak_perspective.hpp"
 
 namespace vkm::host {
@@ -19,7 +20,9 @@ Pipeline::Pipeline(Context& ctx, const PipelineFiles& f, PipelineOptions options
   model_ = smplx::load_model(f.smplx_model);
   model_f_ = model_.cast<float>();
   if (use_regression) regression_ = std::make_unique<regress::Regression>(ctx, rf);
-  integrator_ = mode.make(ctx, model_, options_.integration_options);
+  integrate::IntegrationOptions integration = options_.integration_options;
+  if (options_.smooth == smooth::SmoothLevel::offline) integration.fit.weights.warm_pose = smooth::kOfflineWarmPoseWeight;
+  integrator_ = mode.make(ctx, model_, integration);
   if (options_.face) {
     if (f.face_mesh.empty()) {
       face_ = std::make_unique<face::FaceStage>(model_);

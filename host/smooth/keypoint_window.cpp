@@ -34,10 +34,20 @@ class CentreWeights {
 
 using Samples = std::vector<const PersonDetection*>;
 
+// The robust smoother of the keypoints and 3D body points: the detector
+// misplaces a point for a frame now and then (a foot, the legs' left and
+// right swapped), and the mean distance from the detections is what the fit
+// is judged by (whittaker.hpp: robust_whittaker_centre).
+struct RobustWindow {
+  const std::vector<int>& offsets;
+  double lambda;
+};
+
 // Each of `count` points of the centre sample smoothed over the samples:
 // sample s's point k weighs weight(s, k) (where the centre's is 0 the point
 // is left as it is) and is value(s, k), read only where it weighs;
-// set(k, smoothed) writes it.
+// set(k, smoothed) writes it. By `coefficients` (linear, CentreWeights) or
+// by a RobustWindow.
 template <int D, class Weight, class Value, class Set>
 void smooth_points(std::size_t count, const Samples& samples, std::size_t centre, CentreWeights& coefficients,
                    Weight weight, Value value, Set set) {
@@ -54,13 +64,30 @@ void smooth_points(std::size_t count, const Samples& samples, std::size_t centre
   }
 }
 
+template <int D, class Weight, class Value, class Set>
+void smooth_points(std::size_t count, const Samples& samples, std::size_t centre, const RobustWindow& window,
+                   Weight weight, Value value, Set set) {
+  const Eigen::Index n = Eigen::Index(samples.size());
+  Eigen::VectorXd w(n);
+  Eigen::MatrixXd y(n, D);
+  for (std::size_t k = 0; k < count; ++k) {
+    for (std::size_t i = 0; i < samples.size(); ++i) w[Eigen::Index(i)] = weight(*samples[i], k);
+    if (w[Eigen::Index(centre)] <= 0) continue;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (w[Eigen::Index(i)] > 0) y.row(Eigen::Index(i)) = value(*samples[i], k).transpose();  // rows of weight 0 are not read
+    if (const std::optional<Eigen::VectorXd> v = robust_whittaker_centre(window.offsets, w, window.lambda, y))
+      set(k, Eigen::Matrix<double, D, 1>(*v));
+  }
+}
+
 // Points `field`, each weighted by its confidence (0 in a sample whose list
 // is not as long as the centre's).
+template <class Smoother>
 void smooth_keypoints(std::vector<Keypoint> PersonDetection::*field, const Samples& samples, std::size_t centre,
-                      CentreWeights& coefficients, PersonDetection& out) {
+                      Smoother& smoother, PersonDetection& out) {
   const std::size_t count = (samples[centre]->*field).size();
   smooth_points<2>(
-      count, samples, centre, coefficients,
+      count, samples, centre, smoother,
       [&](const PersonDetection& s, std::size_t k) {
         const std::vector<Keypoint>& points = s.*field;
         return points.size() == count ? std::max(0.0, double(points[k].confidence)) : 0.0;
@@ -70,10 +97,10 @@ void smooth_keypoints(std::vector<Keypoint> PersonDetection::*field, const Sampl
 }
 
 // The 3D body points, weighted by their keypoints' confidences.
-void smooth_world(const Samples& samples, std::size_t centre, CentreWeights& coefficients, PersonDetection& out) {
+void smooth_world(const Samples& samples, std::size_t centre, const RobustWindow& window, PersonDetection& out) {
   const std::size_t count = samples[centre]->world.size();
   smooth_points<3>(
-      count, samples, centre, coefficients,
+      count, samples, centre, window,
       [&](const PersonDetection& s, std::size_t k) {
         return s.world.size() == count && k < s.keypoints.size() ? std::max(0.0, double(s.keypoints[k].confidence)) : 0.0;
       },
@@ -102,7 +129,7 @@ void smooth_box(const Samples& samples, std::size_t centre, CentreWeights& coeff
 }  // namespace
 
 KeypointWindow KeypointWindow::for_fps(double fps) {
-  return KeypointWindow(offline_half_window(fps), 0.2 * std::pow(fps / 10, 4));
+  return KeypointWindow(offline_half_window(fps), 0.13 * std::pow(fps / 10, 4));
 }
 
 void KeypointWindow::push(FrameResult frame, std::vector<PersonDetection> people) {
@@ -135,11 +162,16 @@ std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
           samples.push_back(&d);
           break;
         }
+    // The body's and hands' keypoints and the 3D body points robustly; the
+    // face mesh and irises (468 + 10 points a face, whose noise is a tenth of
+    // the body's: bench/README.md) and the boxes linearly, by the weights
+    // their points share.
+    const RobustWindow robust{offsets, lambda_};
     CentreWeights coefficients(offsets, lambda_);
-    smooth_keypoints(&PersonDetection::keypoints, samples, centre, coefficients, person);
+    smooth_keypoints(&PersonDetection::keypoints, samples, centre, robust, person);
     smooth_keypoints(&PersonDetection::face_mesh, samples, centre, coefficients, person);
     smooth_keypoints(&PersonDetection::iris, samples, centre, coefficients, person);
-    smooth_world(samples, centre, coefficients, person);
+    smooth_world(samples, centre, robust, person);
     std::optional<Box> body = person.body;
     smooth_box(samples, centre, coefficients, [](const PersonDetection& d) { return std::optional<Box>(d.body); }, body);
     person.body = *body;

@@ -5,7 +5,7 @@
 // follows the detector's motion without its frame-to-frame noise, smoothed in
 // the space the noise lives in; the parameter window (window_smoother.hpp)
 // then takes a little of what the fit adds (bench/README.md: the two
-// together leave 2.62% jitter at 2.20% keypoint error on vtest.avi, the
+// together leave 2.20% jitter at 2.23% keypoint error on vtest.avi, the
 // parameter window alone 2.93% at 2.22%).
 //
 // Every coordinate of the 2D keypoints (OpenPose's 137), the 3D body points,
@@ -15,8 +15,14 @@
 // little, one it did not see (confidence 0) not at all, and a keypoint the
 // centre frame did not see stays unseen. (A keypoint seen with confidence c
 // throughout is smoothed as with lambda / c: the less sure, the smoother.)
-// The body and hand boxes are smoothed likewise (weight 1 where a frame has
-// the box). Confidences are kept. Untracked people pass unchanged.
+// The keypoints and 3D body points are smoothed robustly (absolute, not
+// squared, distances from the samples: robust_whittaker_centre), so a frame
+// where the detector misplaced a foot or swapped the legs hardly pulls its
+// neighbours; on vtest.avi that leaves 6% less jitter at the same keypoint
+// error than the squared distances. The face mesh and irises, whose noise
+// is a tenth of the body's, are smoothed linearly.
+// The body and hand boxes are smoothed likewise (linearly, weight 1 where a
+// frame has the box). Confidences are kept. Untracked people pass unchanged.
 //
 // It waits for `half_window` later frames; the frame's own `detections` stay
 // as detected (what `<frame>_keypoints.json` records).
@@ -32,9 +38,9 @@ class KeypointWindow {
  public:
   // lambda in frames^4, as the parameter window (window_smoother.hpp).
   KeypointWindow(int half_window, double lambda) : half_window_(half_window), lambda_(lambda) {}
-  // --smooth offline's setting for `fps` frames per second: lambda 0.2 at 10
+  // --smooth offline's setting for `fps` frames per second: lambda 0.13 at 10
   // frames/s (bench/README.md), scaled as fps^4 (the same response in Hz well
-  // below the frame rate: at 10 frames/s 1 Hz keeps 97%, 2.7 Hz half), a
+  // below the frame rate: at 10 frames/s 1 Hz keeps 98%, 3.1 Hz half), a
   // window of 0.4 s each side (at least 4 frames, at most 32: whittaker.hpp).
   static KeypointWindow for_fps(double fps);
 

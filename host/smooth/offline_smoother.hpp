@@ -13,6 +13,16 @@
 
 namespace vkm::host::smooth {
 
+// The fit's temporal term under --smooth offline (fit::FitWeights::warm_pose;
+// the pipeline sets it): the keypoints it fits are already smoothed over
+// time, and its pull toward the person's fit in the previous frame, which
+// only looks back, mostly lags. At 3 instead of 10 the fit follows the
+// smoothed keypoints closer: on vtest.avi, with the keypoint window as it
+// was then (linear, lambda 0.2), 2.65% jitter at 2.07% keypoint error
+// instead of 2.62% at 2.20% (bench/README.md); the optimisation takes 20%
+// longer.
+inline constexpr double kOfflineWarmPoseWeight = 3;
+
 class OfflineSmoother {
  public:
   // The people of `frame` (smoothed, tracked) estimated: the pipeline's

@@ -7,7 +7,8 @@
 // closeness against acceleration, which is what jitter is. The solution is
 // linear in y, x = (W + lambda D^T D)^-1 W y, so each smoothed value is a
 // weighted sum of the samples; lines are kept exactly, and a sample of
-// weight 0 does not pull at all (its neighbours fill it in).
+// weight 0 does not pull at all (its neighbours fill it in). A robust
+// variant (absolute distances from the samples) is below.
 #include <optional>
 #include <vector>
 
@@ -24,6 +25,23 @@ namespace vkm::host::smooth {
 // weight 1 with lambda / c.
 std::optional<Eigen::VectorXd> whittaker_centre_weights(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
                                                         double lambda);
+
+// The same smoothing with absolute instead of squared distances from the
+// samples, sum_i w_i |x_i - y_i| + lambda sum_i |(D x)_i|^2 over points y_i
+// (the rows of `values`, one per offset; any dimension): a sample far off
+// the others' curve (a keypoint the detector misplaced for a frame, a left
+// and right swapped) pulls with a constant force instead of one growing with
+// its distance, as the mean distance from the detections measures closeness.
+// Solved by iteratively reweighted least squares, from the squared
+// solution: each of `passes` reweighs sample i by w_i m / max(r_i,
+// kRobustFloor m), r_i its distance from the last solution and m the median
+// of those distances, so a sample at the median distance keeps its weight
+// and lambda keeps its meaning whatever the points' units. The smoothed
+// point at offset 0; nothing on the inputs whittaker_centre_weights refuses,
+// or non-finite values of positive weight. Rows of weight 0 are not read.
+inline constexpr double kRobustFloor = 0.3;  // the most one sample gains: 1 / 0.3 times its weight
+std::optional<Eigen::VectorXd> robust_whittaker_centre(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
+                                                       double lambda, const Eigen::MatrixXd& values, int passes = 4);
 
 // The half width both offline windows use at `fps` frames per second: 0.4 s,
 // at least 4 frames (fewer let the window's ends show), at most 32 (a

@@ -258,11 +258,53 @@ TEST(Whittaker, WeightlessSamplesDoNotPullAndLinesAreKept) {
   EXPECT_EQ(*none, Eigen::Vector3d(0, 1, 0)) << "lambda 0: the sample itself";
 }
 
+TEST(Whittaker, RobustSmoothingIgnoresAnOutlierAndKeepsLines) {
+  const std::vector<int> offsets = {-4, -3, -2, -1, 0, 1, 2, 3, 4};
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(9, 0.9);
+  // Points along a line in 2D, one of them misplaced by 30 px (a detector's
+  // bad frame next to the centre).
+  Eigen::MatrixXd y(9, 2);
+  for (int i = 0; i < 9; ++i) y.row(i) << 100 + 3 * offsets[std::size_t(i)], 50 - offsets[std::size_t(i)];
+  const Eigen::Vector2d on_line(100, 50);
+  const std::optional<Eigen::VectorXd> line = robust_whittaker_centre(offsets, w, 0.3, y);
+  ASSERT_TRUE(line);
+  EXPECT_NEAR(((*line) - on_line).norm(), 0, 1e-9) << "a line is kept";
+  y(5, 1) += 30;
+  const Eigen::VectorXd c = *whittaker_centre_weights(offsets, w, 0.3);
+  const Eigen::Vector2d linear = y.transpose() * c;
+  const std::optional<Eigen::VectorXd> robust = robust_whittaker_centre(offsets, w, 0.3, y);
+  ASSERT_TRUE(robust);
+  EXPECT_GT((linear - on_line).norm(), 3.0) << "the squared distances follow the outlier";
+  EXPECT_LT(((*robust) - on_line).norm(), 0.3 * (linear - on_line).norm()) << "the absolute ones much less";
+  // No reweighing passes: the linear smoother's value.
+  EXPECT_NEAR(((*robust_whittaker_centre(offsets, w, 0.3, y, 0)) - linear).norm(), 0, 1e-9);
+  // Weights act as in the linear smoother: samples of weight 0 are not read
+  // (they may hold anything) and the centre unseen is filled in.
+  Eigen::VectorXd holes = w;
+  holes[5] = 0, holes[1] = 0;
+  Eigen::MatrixXd garbage = y;
+  garbage.row(5).setConstant(NAN), garbage.row(1).setConstant(1e30);
+  const std::optional<Eigen::VectorXd> skipped = robust_whittaker_centre(offsets, holes, 0.3, garbage);
+  ASSERT_TRUE(skipped);
+  EXPECT_NEAR(((*skipped) - on_line).norm(), 0, 1e-6) << "without the outlier: the line";
+  holes[4] = 0;
+  ASSERT_TRUE(robust_whittaker_centre(offsets, holes, 0.3, garbage));
+  // Bad input: nothing.
+  EXPECT_FALSE(robust_whittaker_centre(offsets, w, 0.3, y.topRows(8)));
+  EXPECT_FALSE(robust_whittaker_centre(offsets, w, -1, y));
+  EXPECT_FALSE(robust_whittaker_centre(offsets, w, 0.3, y, -1));
+  EXPECT_FALSE(robust_whittaker_centre(offsets, w, 0.3, garbage)) << "a non-finite point that weighs";
+  EXPECT_FALSE(robust_whittaker_centre({-1, -1, 0}, Eigen::VectorXd::Ones(3), 0.3, y.topRows(3)));
+  EXPECT_EQ(*robust_whittaker_centre({-1, 0, 1}, Eigen::VectorXd::Ones(3), 0, y.topRows(3)), Eigen::VectorXd(y.row(1).transpose()))
+      << "lambda 0: the sample itself";
+}
+
 // A tracked person whose keypoint 4 walks right along a line (x = 100 + 3 f)
 // with +-2 px of alternating noise, keypoint 7 unseen on odd frames; the 3D
 // body point 4, the face mesh, the irises and the body box carry the same
 // alternating noise; 3D points only from frame 2 on (BlazePose's may be
-// missing), a left-hand box on even frames.
+// missing), a left-hand box on even frames. Keypoint 10 stands still at
+// (80, 90) but for frame 6, where the detector put it 40 px off.
 PersonDetection walker(int f, int track_id) {
   PersonDetection d;
   d.track_id = track_id;
@@ -271,6 +313,7 @@ PersonDetection walker(int f, int track_id) {
   d.keypoints.assign(kBodyKeypoints, Keypoint{});
   d.keypoints[4] = {100.0f + 3.0f * float(f) + noise, 50, 0.9f};
   d.keypoints[7] = f % 2 ? Keypoint{500, 500, 0} : Keypoint{60, 70, 0.8f};
+  d.keypoints[10] = {80, f == 6 ? 130.0f : 90.0f, 0.9f};
   if (f >= 2) {
     d.world.assign(kBodyKeypoints, Eigen::Vector3f::Zero());
     d.world[4] = Eigen::Vector3f(0.1f * float(f) + 0.01f * noise, 0, 0);
@@ -299,11 +342,17 @@ TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
     EXPECT_EQ(r.frame.detections[0].keypoints[4].x, walker(f, 1).keypoints[4].x);
     const PersonDetection& p = r.people[0];
     const float noise = 2;
-    // Inside the sequence the alternating noise mostly goes (the response
-    // to it is 1 / (1 + 16 lambda) in a long window); at the ends and next
-    // to the gap less, but it still falls.
-    const float keep = inside(f) ? 0.25f : 1.0f;
-    EXPECT_LT(std::abs(p.keypoints[4].x - (100.0f + 3.0f * float(f))), keep * noise) << "frame " << f;
+    // Inside the sequence the alternating noise mostly goes (the linear
+    // smoother's response to it is 1 / (1 + 16 lambda) in a long window; the
+    // keypoints' and 3D points' robust one keeps a little more); at the ends
+    // and next to the gap less, but it still falls.
+    const float keep = inside(f) ? 0.25f : 1.0f, keep_robust = inside(f) ? 0.4f : 1.0f;
+    EXPECT_LT(std::abs(p.keypoints[4].x - (100.0f + 3.0f * float(f))), keep_robust * noise) << "frame " << f;
+    // The misplaced frame hardly pulls its neighbours: the linear smoother
+    // would move frames 5 and 7 by 10 and 12 px of its 40.
+    if (f != 6) {
+      EXPECT_LT(std::abs(p.keypoints[10].y - 90), f == 5 || f == 7 ? 1.0f : 2.0f) << "frame " << f;
+    }
     EXPECT_EQ(p.keypoints[4].confidence, 0.9f);
     if (f % 2) {
       EXPECT_EQ(p.keypoints[7].x, 500) << "unseen in this frame: left as it was";
@@ -313,7 +362,7 @@ TEST(KeypointWindow, SmoothsEachTrackInTheWindowByConfidence) {
     }
     if (f >= 2) {
       ASSERT_EQ(p.world.size(), kBodyKeypoints);
-      EXPECT_LT(std::abs(p.world[4].x() - 0.1f * float(f)), keep * 0.01f * noise) << "frame " << f;
+      EXPECT_LT(std::abs(p.world[4].x() - 0.1f * float(f)), keep_robust * 0.01f * noise) << "frame " << f;
     } else {
       EXPECT_TRUE(p.world.empty()) << "no 3D points here: none made up";
     }
