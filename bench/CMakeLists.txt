@@ -35,6 +35,10 @@ target_compile_definitions(bench_face PRIVATE VKMOCAP_SOURCE_DIR="${PROJECT_SOUR
 target_link_libraries(bench_face PRIVATE vkmocap_host benchmark::benchmark)
 set_target_properties(bench_face PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
+add_executable(bench_smoothing bench_smoothing.cpp)
+target_link_libraries(bench_smoothing PRIVATE vkmocap_host benchmark::benchmark)
+set_target_properties(bench_smoothing PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
 add_executable(bench_core_latency bench_core_latency.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(bench_core_latency PRIVATE Threads::Threads)

@@ -3,8 +3,8 @@
 #include <algorithm>
 
 #include "host/integrate/copy_paste.hpp"
-#include "host/smooth/offline_smoother.hpp"
 #include "host/regress/weak_perspective.hpp"
+#include "host/smooth/offline_smoother.hpp"
 
 namespace vkm::host {
 

@@ -198,7 +198,8 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     problem.AddResidualBlock(DeviationCost<kBetas>::Create(Eigen::Matrix<double, kBetas, 1>::Zero(), w.shape), nullptr,
                              x.betas.data());
     problem.AddResidualBlock(
-        DeviationCost<63>::Create(Eigen::Map<const Eigen::Matrix<double, 63, 1>>(x0.body.data()), body_pose_weights(w.pose)),
+        DeviationCost<63>::Create(Eigen::Map<const Eigen::Matrix<double, 63, 1>>(x0.body.data()),
+                                  body_pose_weights(in.warm_start ? w.warm_pose : w.pose)),
         nullptr, x.body.data());
     for (auto [hand, hand0] : {std::pair{x.left.data(), x0.left.data()}, std::pair{x.right.data(), x0.right.data()}})
       problem.AddResidualBlock(DeviationCost<45>::Create(Eigen::Map<const Eigen::Matrix<double, 45, 1>>(hand0), w.hand_pose),

@@ -37,6 +37,9 @@ struct FitInput {
   // pose and a camera from the torso keypoints.
   std::optional<BodyParams> regressed;
   std::optional<Eigen::Vector3d> camera;  // (s, tx, ty): image = s * (x, y) + t
+  // `regressed` is the person's own fit in the previous frame: the body
+  // pose's deviation from it (the temporal term) weighs warm_pose, not pose.
+  bool warm_start = false;
   bool left_hand_regressed = false, right_hand_regressed = false;
   // Optional: BODY_25 points in metres relative to the mid-hip (image axes),
   // from a detector that estimates them; confidences are the keypoints'.

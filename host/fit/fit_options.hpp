@@ -16,9 +16,10 @@ struct FitWeights {
   double shape = 5;            // ||beta||
   double expression = 5;       // ||psi||^2 (unit-variance directions; 5, not 1: the default model's first direction opens the mouth like the jaw, and the face stage refines both)
   double pose = 10;            // deviation from the initial (regressed or mean) body pose, per radian
-  // The same where the initial pose is the person's own fit in the previous
-  // frame (a warm start, integrate/optimize_integrator.hpp): the temporal
-  // term. --smooth offline sets 3 (smooth/offline_smoother.hpp).
+  // The body pose's deviation where the initial pose is the person's own fit
+  // in the previous frame (FitInput::warm_start, integrate/optimize_integrator.hpp):
+  // the temporal term. --smooth offline sets 3 (smooth/offline_smoother.hpp).
+  // The jaw's pull toward rest stays `pose`.
   double warm_pose = 10;
   double hand_pose = 1;        // deviation of the fingers from the initial hand pose
   double bend_limit = 1000;     // elbows and knees bending backwards

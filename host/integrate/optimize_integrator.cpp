@@ -25,15 +25,12 @@ void OptimizeIntegrator::integrate(std::vector<PersonResult>& people, StageTimer
       in.camera = regress::body_camera_in_image(r.body_camera, ratio, tl);
       in.left_hand_regressed = r.detection.left_hand.has_value();
       in.right_hand_regressed = r.detection.right_hand.has_value();
+    } else if (const LastFit* last = last_fit_.find(r.detection.track_id)) {
+      in.regressed = last->params;  // warm start
+      in.camera = last->camera;
+      in.warm_start = true;
     }
-    fit::FitOptions options = options_;
-    if (!r.estimates)
-      if (const LastFit* last = last_fit_.find(r.detection.track_id)) {
-        in.regressed = last->params;  // warm start
-        in.camera = last->camera;
-        options.weights.pose = options.weights.warm_pose;
-      }
-    const fit::FitResult fit = fitter_.fit(in, options);
+    const fit::FitResult fit = fitter_.fit(in, options_);
     r.params = fit.params;
     r.fit_error_px = fit.stage2_error_px;
     r.body_camera = regress::body_camera_from_image(fit.camera, ratio, tl);

@@ -69,12 +69,12 @@ void smooth_points(std::size_t count, const Samples& samples, std::size_t centre
                    Weight weight, Value value, Set set) {
   const Eigen::Index n = Eigen::Index(samples.size());
   Eigen::VectorXd w(n);
-  Eigen::MatrixXd y(n, D);
+  Eigen::MatrixXd y = Eigen::MatrixXd::Zero(n, D);
   for (std::size_t k = 0; k < count; ++k) {
     for (std::size_t i = 0; i < samples.size(); ++i) w[Eigen::Index(i)] = weight(*samples[i], k);
     if (w[Eigen::Index(centre)] <= 0) continue;
     for (std::size_t i = 0; i < samples.size(); ++i)
-      if (w[Eigen::Index(i)] > 0) y.row(Eigen::Index(i)) = value(*samples[i], k).transpose();  // rows of weight 0 are not read
+      if (w[Eigen::Index(i)] > 0) y.row(Eigen::Index(i)) = value(*samples[i], k).transpose();  // rows of weight 0 are not used
     if (const std::optional<Eigen::VectorXd> v = robust_whittaker_centre(window.offsets, w, window.lambda, y))
       set(k, Eigen::Matrix<double, D, 1>(*v));
   }
@@ -129,7 +129,7 @@ void smooth_box(const Samples& samples, std::size_t centre, CentreWeights& coeff
 }  // namespace
 
 KeypointWindow KeypointWindow::for_fps(double fps) {
-  return KeypointWindow(offline_half_window(fps), 0.13 * std::pow(fps / 10, 4));
+  return KeypointWindow(offline_half_window(fps), 0.17 * std::pow(fps / 10, 4));
 }
 
 void KeypointWindow::push(FrameResult frame, std::vector<PersonDetection> people) {
@@ -162,10 +162,10 @@ std::vector<PersonDetection> KeypointWindow::smoothed(std::size_t index) const {
           samples.push_back(&d);
           break;
         }
-    // The body's and hands' keypoints and the 3D body points robustly; the
-    // face mesh and irises (468 + 10 points a face, whose noise is a tenth of
-    // the body's: bench/README.md) and the boxes linearly, by the weights
-    // their points share.
+    // The 137 keypoints (body, hands and the 70 face points) and the 3D body
+    // points robustly; the face mesh and irises (468 + 10 points a face,
+    // whose noise is a tenth of the body's: bench/README.md, a still person)
+    // and the boxes linearly, by the weights their points share.
     const RobustWindow robust{offsets, lambda_};
     CentreWeights coefficients(offsets, lambda_);
     smooth_keypoints(&PersonDetection::keypoints, samples, centre, robust, person);

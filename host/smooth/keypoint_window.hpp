@@ -4,9 +4,10 @@
 // frame, before the crops, the regression and the fit see them. The fit then
 // follows the detector's motion without its frame-to-frame noise, smoothed in
 // the space the noise lives in; the parameter window (window_smoother.hpp)
-// then takes a little of what the fit adds (bench/README.md: the two
-// together leave 2.20% jitter at 2.23% keypoint error on vtest.avi, the
-// parameter window alone 2.93% at 2.22%).
+// then takes a little of what the fit adds (bench/README.md: the two, with
+// the fit's weaker temporal term of offline_smoother.hpp, leave 2.08%
+// jitter at 2.30% keypoint error on vtest.avi; the parameter window alone,
+// with the old temporal term, 2.93% at 2.22%).
 //
 // Every coordinate of the 2D keypoints (OpenPose's 137), the 3D body points,
 // the face mesh and the irises is replaced by the centre value of a Whittaker
@@ -15,8 +16,8 @@
 // little, one it did not see (confidence 0) not at all, and a keypoint the
 // centre frame did not see stays unseen. (A keypoint seen with confidence c
 // throughout is smoothed as with lambda / c: the less sure, the smoother.)
-// The keypoints and 3D body points are smoothed robustly (absolute, not
-// squared, distances from the samples: robust_whittaker_centre), so a frame
+// The 137 keypoints and the 3D body points are smoothed robustly (absolute,
+// not squared, distances beyond a floor: robust_whittaker_centre), so a frame
 // where the detector misplaced a foot or swapped the legs hardly pulls its
 // neighbours; on vtest.avi that leaves 6% less jitter at the same keypoint
 // error than the squared distances. The face mesh and irises, whose noise
@@ -38,9 +39,11 @@ class KeypointWindow {
  public:
   // lambda in frames^4, as the parameter window (window_smoother.hpp).
   KeypointWindow(int half_window, double lambda) : half_window_(half_window), lambda_(lambda) {}
-  // --smooth offline's setting for `fps` frames per second: lambda 0.13 at 10
+  // --smooth offline's setting for `fps` frames per second: lambda 0.17 at 10
   // frames/s (bench/README.md), scaled as fps^4 (the same response in Hz well
-  // below the frame rate: at 10 frames/s 1 Hz keeps 98%, 3.1 Hz half), a
+  // below the frame rate: the linear smoother's at 10 frames/s keeps 98% of
+  // 1 Hz and half of 2.8 Hz; the robust one smooths noise within its floor
+  // less), a
   // window of 0.4 s each side (at least 4 frames, at most 32: whittaker.hpp).
   static KeypointWindow for_fps(double fps);
 

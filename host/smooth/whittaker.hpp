@@ -26,19 +26,22 @@ namespace vkm::host::smooth {
 std::optional<Eigen::VectorXd> whittaker_centre_weights(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
                                                         double lambda);
 
-// The same smoothing with absolute instead of squared distances from the
-// samples, sum_i w_i |x_i - y_i| + lambda sum_i |(D x)_i|^2 over points y_i
-// (the rows of `values`, one per offset; any dimension): a sample far off
-// the others' curve (a keypoint the detector misplaced for a frame, a left
-// and right swapped) pulls with a constant force instead of one growing with
-// its distance, as the mean distance from the detections measures closeness.
-// Solved by iteratively reweighted least squares, from the squared
-// solution: each of `passes` reweighs sample i by w_i m / max(r_i,
-// kRobustFloor m), r_i its distance from the last solution and m the median
-// of those distances, so a sample at the median distance keeps its weight
-// and lambda keeps its meaning whatever the points' units. The smoothed
-// point at offset 0; nothing on the inputs whittaker_centre_weights refuses,
-// or non-finite values of positive weight. Rows of weight 0 are not read.
+// The same smoothing made robust: squared distances from the samples up to
+// kRobustFloor times their median, absolute beyond (a Huber loss), over
+// points y_i (the rows of `values`, one per offset; any dimension). A sample
+// far off the others' curve (a keypoint the detector misplaced for a frame,
+// the legs swapped) then pulls with a constant force instead of one growing
+// with its distance, as the mean distance from the detections measures
+// closeness. Solved by iteratively reweighted least squares from the squared
+// solution, `passes` times (not to convergence): sample i weighs
+// w_i m / max(r_i, kRobustFloor m), r_i its distance from the last solution
+// and m the median of those distances, re-estimated each pass. A sample at
+// the median distance keeps its weight, so lambda keeps its meaning whatever
+// the points' units; those within the floor weigh 1 / kRobustFloor times
+// theirs, so noise below it is smoothed less than by the linear smoother.
+// The smoothed point at offset 0; nothing on the inputs
+// whittaker_centre_weights refuses, or non-finite values of positive weight.
+// Rows of weight 0 are not used.
 inline constexpr double kRobustFloor = 0.3;  // the most one sample gains: 1 / 0.3 times its weight
 std::optional<Eigen::VectorXd> robust_whittaker_centre(const std::vector<int>& offsets, const Eigen::VectorXd& weights,
                                                        double lambda, const Eigen::MatrixXd& values, int passes = 4);

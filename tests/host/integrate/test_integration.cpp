@@ -64,6 +64,7 @@ TEST(OptimizeIntegrator, WarmStartsHoldThePreviousPoseByWarmPose) {
   auto fit_both = [&](double warm_pose, BodyParams& first) {
     fit::FitOptions options;
     options.weights.warm_pose = warm_pose;
+    options.time_budget_s = 1e6;  // never cut short by the clock: the two first frames fit alike
     OptimizeIntegrator integrator(model, options);
     StageTimer timer;
     std::vector<PersonResult> frame = {person(standing)};

@@ -258,6 +258,42 @@ TEST(Whittaker, WeightlessSamplesDoNotPullAndLinesAreKept) {
   EXPECT_EQ(*none, Eigen::Vector3d(0, 1, 0)) << "lambda 0: the sample itself";
 }
 
+// The banded solve against a dense one, at awkward sizes: windows of 1 to
+// 13 samples and 49 (60 frames/s), gaps, weights of 0 (the centre's too).
+TEST(Whittaker, BandedSolveEqualsADenseOneAtAwkwardSizes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 9, 13, 49}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<int> offsets;
+      int o = 0;
+      for (int i = 0; i < n; ++i) offsets.push_back(o), o += 1 + (u(rng) < 0.2 ? 2 : 0);  // a few gaps
+      const int centre = int(u(rng) * n) % n;
+      for (int& v : offsets) v -= offsets[std::size_t(centre)];
+      Eigen::VectorXd w(n);
+      for (int i = 0; i < n; ++i) w[i] = u(rng) < 0.25 ? 0.0 : 0.1 + u(rng);
+      const double lambda = 0.05 + 3 * u(rng);
+      const std::optional<Eigen::VectorXd> c = whittaker_centre_weights(offsets, w, lambda);
+      if ((w.array() > 0).count() < std::min(n, 2)) {
+        EXPECT_FALSE(c);
+        continue;
+      }
+      ASSERT_TRUE(c) << n;
+      Eigen::MatrixXd A = w.asDiagonal();
+      for (int i = 1; i + 1 < n; ++i) {
+        const double h1 = offsets[std::size_t(i)] - offsets[std::size_t(i - 1)], h2 = offsets[std::size_t(i + 1)] - offsets[std::size_t(i)];
+        Eigen::RowVectorXd d = Eigen::RowVectorXd::Zero(n);
+        d[i - 1] = 2 / (h1 * (h1 + h2)), d[i] = -2 / (h1 * h2), d[i + 1] = 2 / (h2 * (h1 + h2));
+        A += lambda * d.transpose() * d;
+      }
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+      e[centre] = 1;
+      const Eigen::VectorXd dense = w.asDiagonal() * A.ldlt().solve(e);
+      EXPECT_LT((*c - dense).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << " trial " << trial;
+    }
+  }
+}
+
 TEST(Whittaker, RobustSmoothingIgnoresAnOutlierAndKeepsLines) {
   const std::vector<int> offsets = {-4, -3, -2, -1, 0, 1, 2, 3, 4};
   const Eigen::VectorXd w = Eigen::VectorXd::Constant(9, 0.9);
@@ -278,6 +314,15 @@ TEST(Whittaker, RobustSmoothingIgnoresAnOutlierAndKeepsLines) {
   EXPECT_LT(((*robust) - on_line).norm(), 0.3 * (linear - on_line).norm()) << "the absolute ones much less";
   // No reweighing passes: the linear smoother's value.
   EXPECT_NEAR(((*robust_whittaker_centre(offsets, w, 0.3, y, 0)) - linear).norm(), 0, 1e-9);
+  // The centre itself misplaced: smoothed back toward its neighbours' line.
+  Eigen::MatrixXd centre_off = y;
+  centre_off.row(5) = y.row(5) - Eigen::RowVector2d(0, 30);  // only the centre off the line
+  centre_off(4, 1) += 30;
+  const Eigen::Vector2d linear_centre = centre_off.transpose() * c;
+  const std::optional<Eigen::VectorXd> robust_centre = robust_whittaker_centre(offsets, w, 0.3, centre_off);
+  ASSERT_TRUE(robust_centre);
+  EXPECT_GT((linear_centre - on_line).norm(), 10.0);
+  EXPECT_LT(((*robust_centre) - on_line).norm(), 0.3 * (linear_centre - on_line).norm());
   // Weights act as in the linear smoother: samples of weight 0 are not read
   // (they may hold anything) and the centre unseen is filled in.
   Eigen::VectorXd holes = w;
@@ -288,7 +333,9 @@ TEST(Whittaker, RobustSmoothingIgnoresAnOutlierAndKeepsLines) {
   ASSERT_TRUE(skipped);
   EXPECT_NEAR(((*skipped) - on_line).norm(), 0, 1e-6) << "without the outlier: the line";
   holes[4] = 0;
-  ASSERT_TRUE(robust_whittaker_centre(offsets, holes, 0.3, garbage));
+  const std::optional<Eigen::VectorXd> filled = robust_whittaker_centre(offsets, holes, 0.3, garbage);
+  ASSERT_TRUE(filled);
+  EXPECT_NEAR(((*filled) - on_line).norm(), 0, 1e-6) << "the centre unseen: filled in from the line";
   // Bad input: nothing.
   EXPECT_FALSE(robust_whittaker_centre(offsets, w, 0.3, y.topRows(8)));
   EXPECT_FALSE(robust_whittaker_centre(offsets, w, -1, y));

@@ -1,0 +1,48 @@
+// The offline keypoint window's cost per point on this CPU: the robust
+// Whittaker smoother (four reweighting passes) and the linear one, at the
+// window of 10, 30 and 60 frames/s (9, 25 and 49 samples: +-0.4 s). A person
+// has 162 robustly smoothed points a frame (137 keypoints, 25 3D body
+// points); the face mesh's 468 share one set of linear weights.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "host/smooth/whittaker.hpp"
+
+namespace {
+
+using namespace vkm::host::smooth;
+
+struct Window {
+  std::vector<int> offsets;
+  Eigen::VectorXd weights;
+  Eigen::MatrixXd points;  // a walking keypoint with 2 px of noise
+};
+
+Window window(int samples) {
+  Window w;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0, 2);
+  for (int i = 0; i < samples; ++i) w.offsets.push_back(i - samples / 2);
+  w.weights = Eigen::VectorXd::Constant(samples, 0.9);
+  w.points.resize(samples, 2);
+  for (int i = 0; i < samples; ++i) w.points.row(i) << 100 + 3 * i + noise(rng), 50 + noise(rng);
+  return w;
+}
+
+void BM_RobustCentre(benchmark::State& state) {
+  const Window w = window(int(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(robust_whittaker_centre(w.offsets, w.weights, 0.17, w.points));
+}
+BENCHMARK(BM_RobustCentre)->Arg(9)->Arg(25)->Arg(49)->Unit(benchmark::kMicrosecond);
+
+void BM_LinearCentreWeights(benchmark::State& state) {
+  const Window w = window(int(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(whittaker_centre_weights(w.offsets, w.weights, 0.17));
+}
+BENCHMARK(BM_LinearCentreWeights)->Arg(9)->Arg(25)->Arg(49)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
