@@ -43,8 +43,8 @@ class KeypointWindow {
   // frames/s (bench/README.md), scaled as fps^4 (the same response in Hz well
   // below the frame rate: the linear smoother's at 10 frames/s keeps 98% of
   // 1 Hz and half of 2.8 Hz; the robust one smooths noise within its floor
-  // less), a
-  // window of 0.4 s each side (at least 4 frames, at most 32: whittaker.hpp).
+  // less), a window of 0.4 s each side (at least 4 frames, at most 32:
+  // whittaker.hpp).
   static KeypointWindow for_fps(double fps);
 
   struct Ready {

@@ -19,8 +19,8 @@ namespace vkm::host::smooth {
 // only looks back, mostly lags. At 3 instead of 10 the fit follows the
 // smoothed keypoints closer: on vtest.avi, with the keypoint window as it
 // was then (linear, lambda 0.2), 2.65% jitter at 2.07% keypoint error
-// instead of 2.62% at 2.20% (bench/README.md); the optimisation takes 24%
-// longer.
+// instead of 2.62% at 2.20% (bench/README.md); the optimisation takes a
+// quarter to a third longer.
 inline constexpr double kOfflineWarmPoseWeight = 3;
 
 class OfflineSmoother {

@@ -8,7 +8,7 @@
 // linear in y, x = (W + lambda D^T D)^-1 W y, so each smoothed value is a
 // weighted sum of the samples; lines are kept exactly, and a sample of
 // weight 0 does not pull at all (its neighbours fill it in). A robust
-// variant (absolute distances from the samples) is below.
+// variant (a Huber loss: absolute distances beyond a floor) is below.
 #include <optional>
 #include <vector>
 

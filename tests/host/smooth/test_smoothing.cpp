@@ -259,7 +259,10 @@ TEST(Whittaker, WeightlessSamplesDoNotPullAndLinesAreKept) {
 }
 
 // The banded solve against a dense one, at awkward sizes: windows of 1 to
-// 13 samples and 49 (60 frames/s), gaps, weights of 0 (the centre's too).
+// 13 samples and 49 (60 frames/s), gaps, weights of 0 (the centre's too),
+// lambdas up to those of 60 frames/s (0.17 * 6^4 = 220) with small weights,
+// where an unpivoted factorisation loses the most; the robust smoother's
+// several right-hand sides against the dense solution too.
 TEST(Whittaker, BandedSolveEqualsADenseOneAtAwkwardSizes) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
@@ -271,8 +274,9 @@ TEST(Whittaker, BandedSolveEqualsADenseOneAtAwkwardSizes) {
       const int centre = int(u(rng) * n) % n;
       for (int& v : offsets) v -= offsets[std::size_t(centre)];
       Eigen::VectorXd w(n);
-      for (int i = 0; i < n; ++i) w[i] = u(rng) < 0.25 ? 0.0 : 0.1 + u(rng);
-      const double lambda = 0.05 + 3 * u(rng);
+      const bool steep = trial >= 3;  // 60 frames/s: lambda 220, confidences near 0.05
+      for (int i = 0; i < n; ++i) w[i] = u(rng) < 0.25 ? 0.0 : steep ? 0.05 + 0.05 * u(rng) : 0.1 + u(rng);
+      const double lambda = steep ? 220 : 0.05 + 3 * u(rng);
       const std::optional<Eigen::VectorXd> c = whittaker_centre_weights(offsets, w, lambda);
       if ((w.array() > 0).count() < std::min(n, 2)) {
         EXPECT_FALSE(c);
@@ -289,7 +293,14 @@ TEST(Whittaker, BandedSolveEqualsADenseOneAtAwkwardSizes) {
       Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
       e[centre] = 1;
       const Eigen::VectorXd dense = w.asDiagonal() * A.ldlt().solve(e);
-      EXPECT_LT((*c - dense).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << " trial " << trial;
+      EXPECT_LT((*c - dense).cwiseAbs().maxCoeff(), 1e-8 * (1 + dense.cwiseAbs().maxCoeff())) << "n " << n << " trial " << trial;
+      // Two columns at once (robust_whittaker_centre's points), no reweighting: W y through A^-1.
+      Eigen::MatrixXd y(n, 2);
+      for (int i = 0; i < n; ++i) y.row(i) << 10 * u(rng), -5 * u(rng);
+      const std::optional<Eigen::VectorXd> r = robust_whittaker_centre(offsets, w, lambda, y, 0);
+      ASSERT_TRUE(r);
+      const Eigen::Vector2d expected = A.ldlt().solve(w.asDiagonal() * y).row(centre).transpose();
+      EXPECT_LT((*r - expected).cwiseAbs().maxCoeff(), 1e-8 * (1 + expected.cwiseAbs().maxCoeff())) << "n " << n;
     }
   }
 }
