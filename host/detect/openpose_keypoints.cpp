@@ -35,10 +35,12 @@ std::vector<Keypoint> openpose_keypoints(const PersonLandmarks& p) {
     k[9] = at(b[24]), k[10] = at(b[26]), k[11] = at(b[28]);
     k[12] = at(b[23]), k[13] = at(b[25]), k[14] = at(b[27]);
     k[15] = at(b[5]), k[16] = at(b[2]), k[17] = at(b[8]), k[18] = at(b[7]);
-    // Feet: BlazePose has one toe point per foot; the small toe gets it at half confidence.
-    k[19] = at(b[31]), k[20] = at(b[31]), k[21] = at(b[29]);
-    k[22] = at(b[32]), k[23] = at(b[32]), k[24] = at(b[30]);
-    k[20].confidence *= 0.5f, k[23].confidence *= 0.5f;
+    // Feet: BlazePose has one toe point per foot (the tip of the foot), given to the big
+    // toe. The small toes (20, 23) stay unseen (confidence 0, as OpenPose writes a point it
+    // did not find): the tip is not where a model's small toe can be, so a fit pulled to it
+    // would bend the foot, and the fit's error would count a point nobody detected.
+    k[19] = at(b[31]), k[21] = at(b[29]);
+    k[22] = at(b[32]), k[24] = at(b[30]);
   }
   for (int side = 0; side < 2; ++side) {
     const HandLandmarks& h = side == 0 ? p.left_hand : p.right_hand;
@@ -57,7 +59,9 @@ std::vector<Eigen::Vector3f> openpose_world(const PersonLandmarks& p) {
   if (p.world.size() < 33) return {};
   auto at = [&](int k) { return Eigen::Vector3f(float(p.world[k].x), float(p.world[k].y), float(p.world[k].z)); };
   auto mid = [&](int a, int b) { return Eigen::Vector3f((at(a) + at(b)) / 2); };
-  // The same BlazePose -> BODY_25 correspondence as the 2D keypoints.
+  // The same BlazePose -> BODY_25 correspondence as the 2D keypoints. The small toes (20, 23)
+  // repeat the foot's tip: the fit weighs a world point by its 2D keypoint's confidence,
+  // which is 0 for them, so they are never used.
   const std::vector<Eigen::Vector3f> w = {
       at(0),  mid(11, 12), at(12), at(14), at(16), at(11), at(13), at(15), mid(23, 24), at(24), at(26), at(28), at(23),
       at(25), at(27),      at(5),  at(2),  at(8),  at(7),  at(31), at(31), at(29),      at(32), at(32), at(30)};

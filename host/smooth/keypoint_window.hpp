@@ -5,8 +5,8 @@
 // follows the detector's motion without its frame-to-frame noise, smoothed in
 // the space the noise lives in; the parameter window (window_smoother.hpp)
 // then takes a little of what the fit adds (bench/README.md: the two, with
-// the fit's weaker temporal term of offline_smoother.hpp, leave 2.08%
-// jitter at 2.30% keypoint error on vtest.avi; the parameter window alone,
+// the fit's weaker temporal term of offline_smoother.hpp, leave 2.14%
+// jitter at 2.16% keypoint error on vtest.avi; the parameter window alone,
 // with the old temporal term, 2.93% at 2.22%).
 //
 // Every coordinate of the 2D keypoints (OpenPose's 137), the 3D body points,

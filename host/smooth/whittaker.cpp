@@ -96,7 +96,7 @@ std::optional<Eigen::VectorXd> robust_whittaker_centre(const std::vector<int>& o
     if (weights[*centre] <= 0) return std::nullopt;
     return Eigen::VectorXd(values.row(*centre).transpose());
   }
-  // Samples of weight 0 may hold anything: they are never read.
+  // Samples of weight 0 may hold anything (NaN included): zeroed here, they never enter the solve.
   Eigen::MatrixXd y = values;
   for (Eigen::Index i = 0; i < y.rows(); ++i)
     if (weights[i] <= 0) y.row(i).setZero();
