@@ -37,7 +37,7 @@ struct PipelineOptions {
   // joints, for people whose hand boxes were not given.
   bool fast = false;
   // integrate::integrator_names(): copy-paste (FM-CP) or optimize (FM-OPT; without
-  // checkpoints it starts from the mean pose).
+  // checkpoints it starts from the mean pose and with the arms down, fit/body_fitter.hpp).
   std::string integration = "copy-paste";
   integrate::IntegrationOptions integration_options;
   // The face stage (jaw, expression and head from the face points) after integration.

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <memory>
 
 #include "host/fit/costs.hpp"
 #include "host/fit/rig.hpp"
@@ -34,10 +36,19 @@ Parameters parameters_of(const BodyParams& c) {
   return x;
 }
 
-Parameters start_parameters(const FitInput& in) {
-  if (in.regressed) return parameters_of(*in.regressed);
+// Where a fit without a regressed pose starts: upright and facing the camera,
+// in the mean pose (arms stretched out sideways) or with the arms down.
+enum class ColdStart { mean_pose, arms_down };
+constexpr double kArmsDownRad = 1.1;  // the shoulders' turn about z that lowers the arms toward the sides
+
+Parameters cold_start(ColdStart cold) {
   Parameters x;
   x.global = {M_PI, 0, 0};  // upright, facing the camera: model y up is image y down
+  if (cold == ColdStart::arms_down) {
+    // Body joint j's axis-angle is body[(j - 1) * 3 ...]; z turns the arm in the frontal plane.
+    x.body[(smplx::kLeftShoulder - 1) * 3 + 2] = -kArmsDownRad;
+    x.body[(smplx::kRightShoulder - 1) * 3 + 2] = kArmsDownRad;
+  }
   return x;
 }
 
@@ -112,6 +123,27 @@ std::array<double, 3> torso_camera(const Rig& rig, const Parameters& x, const st
   return {s, ic.x() - s * mc.x(), ic.y() - s * mc.y()};
 }
 
+// How well x explains the detections: the sum of squared residuals (twice
+// Ceres' cost) of the robust body-keypoint and 3D-point terms, without the
+// priors (which pull toward the start), so that fits of one input from
+// different starts compare.
+double data_cost(const Rig& rig, const Parameters& x, const FitInput& in, const std::vector<Keypoint>& kp,
+                 const FitWeights& w) {
+  auto sum_of_squares = [](ceres::CostFunction* f, std::vector<const double*> blocks) {
+    const std::unique_ptr<ceres::CostFunction> cost(f);
+    std::vector<double> r(std::size_t(cost->num_residuals()));
+    if (!cost->Evaluate(blocks.data(), r.data(), nullptr)) return std::numeric_limits<double>::infinity();
+    double sum = 0;
+    for (double v : r) sum += v * v;
+    return sum;
+  };
+  double total = sum_of_squares(KeypointCost<25>::Create(rig, 0, -1, kp, w),
+                                {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data(), x.camera.data()});
+  if (in.world.size() >= 25 && w.world > 0)
+    total += sum_of_squares(WorldCost::Create(rig, in.world, kp, w), {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data()});
+  return total;
+}
+
 // The recipe: which terms each stage adds, what it holds fixed, how long it runs.
 struct Stage {
   bool only_without_regression;  // stage 0: a start for a body no regression placed
@@ -153,13 +185,14 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> BodyFitter::points_3d(const BodyParams&
   return model_points(*rig_, parameters_of(c));
 }
 
-FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
-  const auto start = std::chrono::steady_clock::now();
-  const Rig& rig = *rig_;
+namespace {
+
+// One fit from `x`; the time budget counts from `start`.
+FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Parameters x,
+                   std::chrono::steady_clock::time_point start) {
   const FitWeights& w = o.weights;
   std::vector<Keypoint> kp = in.keypoints;
   kp.resize(kOpenPoseKeypoints);
-  Parameters x = start_parameters(in);
   const Parameters x0 = x;
   if (in.camera) x.camera = {(*in.camera)[0], (*in.camera)[1], (*in.camera)[2]};
   else x.camera = torso_camera(rig, x, kp);
@@ -268,10 +301,37 @@ FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
     if (stage.ends_stage1) result.stage1_error_px = mean_error(rig, x, kp);
   }
   result.stage2_error_px = mean_error(rig, x, kp);
+  result.data_cost = data_cost(rig, x, in, kp, w);
   result.params = to_result(x);
   result.camera = {x.camera[0], x.camera[1], x.camera[2]};
   result.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+}  // namespace
+
+FitResult BodyFitter::fit(const FitInput& in, const FitOptions& o) const {
+  const auto start = std::chrono::steady_clock::now();
+  if (in.regressed) return fit_from(*rig_, in, o, parameters_of(*in.regressed), start);
+  // No pose to start from: from the mean pose the arms start stretched out,
+  // and a limb that must come down can settle the wrong way round (a
+  // forearm's depth, which 2D keypoints cannot tell, or a leg folded) and
+  // stay there: the 3D points' robust term hardly pulls at 3.5 times its
+  // scale. Most people's arms hang. Both starts, each with half the time
+  // budget; the arms-down result where it explains the detections clearly
+  // better (where the two are close, the mean pose's, as before: fits of
+  // similar cost differ in what the data cannot tell, and a choice between
+  // them by a hair would only flip from frame to frame).
+  constexpr double kClearlyBetter = 0.8;
+  FitOptions half = o;
+  half.time_budget_s = o.time_budget_s / 2;
+  FitResult best = fit_from(*rig_, in, half, cold_start(ColdStart::mean_pose), start);
+  FitResult other = fit_from(*rig_, in, half, cold_start(ColdStart::arms_down), std::chrono::steady_clock::now());
+  const int iterations = best.iterations + other.iterations;
+  if (other.data_cost < kClearlyBetter * best.data_cost) best = std::move(other);
+  best.iterations = iterations;
+  best.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return best;
 }
 
 }  // namespace vkm::host::fit

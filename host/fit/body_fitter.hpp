@@ -33,8 +33,10 @@ struct Rig;  // the model reduced to what the costs read (fit/rig.hpp)
 // Everything the optimiser starts from and fits to, in image pixels.
 struct FitInput {
   std::vector<Keypoint> keypoints;  // OpenPose order: BODY_25, left hand, right hand, face 70
-  // The regression's result (FM-OPT); without it the fit starts from the mean
-  // pose and a camera from the torso keypoints.
+  // The regression's result (FM-OPT); without it the fit starts twice, from
+  // the mean pose and with the arms down (each with half the time budget),
+  // and keeps the arms-down result where its data_cost is below 0.8 times
+  // the other's. Without `camera`, the camera starts from the torso keypoints.
   std::optional<BodyParams> regressed;
   std::optional<Eigen::Vector3d> camera;  // (s, tx, ty): image = s * (x, y) + t
   // `regressed` is the person's own fit in the previous frame: the body
@@ -49,10 +51,15 @@ struct FitInput {
 struct FitResult {
   BodyParams params;
   Eigen::Vector3d camera;           // (s, tx, ty) in image pixels
+  // The error fields are those of the start that was kept (FitInput::regressed).
   double stage1_error_px = 0;       // mean 2D error over keypoints with confidence > 0.3
   double stage2_error_px = 0;
   double initial_error_px = 0;
-  int iterations = 0;
+  // The robust body-keypoint and 3D-point terms at the result, without the
+  // priors: how well it explains the detections, comparable between fits of
+  // one input from different starts.
+  double data_cost = 0;
+  int iterations = 0;  // all starts together
   double ms = 0;
 };
 

@@ -31,7 +31,7 @@ struct FitWeights {
 
 struct FitOptions {
   int stage1_iterations = 30, stage2_iterations = 15;
-  double time_budget_s = 2.0;  // for both stages together
+  double time_budget_s = 2.0;  // for both stages together (and both starts of a fit without a regressed pose)
   FitWeights weights;
 };
 

@@ -14,7 +14,7 @@ const std::vector<IntegrationMode>& integration_modes() {
        [](Context&, const smplx::Model&, const IntegrationOptions&) -> std::unique_ptr<Integrator> {
          return std::make_unique<CopyPasteIntegrator>();
        }},
-      {"optimize", "FM-OPT: the whole body fitted to the keypoints (without checkpoints from the mean pose)", false,
+      {"optimize", "FM-OPT: the whole body fitted to the keypoints (without checkpoints: from the mean pose and with the arms down)", false,
        [](Context&, const smplx::Model& model, const IntegrationOptions& o) -> std::unique_ptr<Integrator> {
          return std::make_unique<OptimizeIntegrator>(model, o.fit);
        }},

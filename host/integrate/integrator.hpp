@@ -43,7 +43,8 @@ struct IntegrationMode {
   std::string name;         // --integration NAME
   std::string description;  // one line for --help
   // Whether the mode needs the regression modules; one that does not runs
-  // without them when no checkpoint is given (the optimiser, from the mean pose).
+  // without them when no checkpoint is given (the optimiser, from the mean pose
+  // and with the arms down).
   bool needs_regression;
   std::unique_ptr<Integrator> (*make)(Context& context, const smplx::Model& model, const IntegrationOptions& options);
 };

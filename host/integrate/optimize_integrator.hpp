@@ -1,13 +1,14 @@
 #pragma once
 // FM-OPT: the body fitted to each person's 2D keypoints (fit/body_fitter.hpp),
-// starting from copy-paste's result when the regression modules ran, from the
-// mean pose otherwise. People given by boxes only (no keypoints) keep the
+// starting from copy-paste's result when the regression modules ran, otherwise
+// from the mean pose and with the arms down (fit/body_fitter.hpp; a tracked
+// person's later frames: below). People given by boxes only (no keypoints) keep the
 // copy-paste result.
 // In a sequence, a tracked person without regression estimates starts from
 // their own fit in the previous frame (a warm start): the pose prior then
 // keeps the pose near the last frame's (the temporal term), the fit stays on
 // the branch it was on (2D keypoints of a small person cannot tell facing the
-// camera from facing away; per-frame fits from the mean pose flip between
+// camera from facing away; per-frame fits without a start flip between
 // them), and it converges in fewer iterations.
 #include <memory>
 

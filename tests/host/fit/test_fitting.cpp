@@ -1,6 +1,6 @@
 // Integration by optimisation: synthetic recovery. The default model is posed
 // with known parameters, its keypoints projected (with noise and missing
-// points), and the fit from the mean pose must find the body again.
+// points), and the fit without a regressed start must find the body again.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -150,6 +150,64 @@ TEST(BodyFitter, WorldPointsResolveTheDepthOf2dKeypoints) {
     EXPECT_LT(v2v_world, 0.045);
     EXPECT_LT(v2v_world, v2v_2d);
     EXPECT_LT(with_world.stage2_error_px, 4.0);
+  }
+}
+
+// A walker's pose: arms hanging and swinging, legs in stride (seeded).
+BodyParams walking_pose(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  BodyParams c{};
+  c.global_orient = Eigen::Vector3f(float(M_PI), 0.2f * u(rng), 0);
+  c.body_pose.setZero();
+  const float swing = u(rng);
+  auto set = [&](int joint, Eigen::Vector3f aa) { c.body_pose.segment<3>((joint - 1) * 3) = aa; };
+  set(16, {-0.4f * swing, 0, -1.0f + 0.15f * u(rng)});  // left shoulder: arm down, swinging
+  set(17, {0.4f * swing, 0, 1.0f + 0.15f * u(rng)});    // right shoulder
+  set(18, {0, -0.5f + 0.2f * u(rng), 0});               // left elbow
+  set(19, {0, 0.5f + 0.2f * u(rng), 0});                // right elbow
+  set(1, {0.5f * swing, 0, 0.05f});                     // left hip
+  set(2, {-0.5f * swing, 0, -0.05f});                   // right hip
+  set(4, {0.4f + 0.3f * u(rng), 0, 0});                 // left knee
+  set(5, {0.4f + 0.3f * u(rng), 0, 0});                 // right knee
+  c.left_hand_pose.setZero(), c.right_hand_pose.setZero();
+  c.betas.setZero();
+  return c;
+}
+
+TEST(BodyFitter, FitsAWalkerFromNoStart) {
+  // No regressed pose: from the mean pose's outstretched arms a limb can
+  // settle the wrong way round and stay there (here, from the mean pose
+  // alone, a leg folded up); the fit also starts with the arms down and keeps
+  // that result where it explains the keypoints and 3D points clearly better
+  // (FitResult::data_cost below 0.8 times the mean pose's).
+  BodyFitter fitter(default_model());
+  for (uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+    const BodyParams truth = walking_pose(seed);
+    const Eigen::Vector3d camera(100, 320, 240);  // a person about 170 px tall
+    const auto points = fitter.project(truth, camera);
+    Eigen::MatrixXd joints = fitter.points_3d(truth).topRows(25);
+    joints = joints.rowwise() - joints.row(8).eval();
+    std::mt19937 rng(300 + seed);
+    std::normal_distribution<double> px(0, 2.0), metres(0, 0.03);
+    FitInput in;
+    in.keypoints.resize(kOpenPoseKeypoints);
+    for (int k = 0; k < points.rows(); ++k)
+      in.keypoints[BodyFitter::keypoint_index(k)] = {float(points(k, 0) + px(rng)), float(points(k, 1) + px(rng)), 0.9f};
+    for (int k = 0; k < 25; ++k)
+      in.world.push_back(joints.row(k).transpose().cast<float>() +
+                         Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
+    FitOptions o;
+    o.time_budget_s = 100;  // iteration budget only, so timing cannot change which start is kept
+    const FitResult fit = fitter.fit(in, o);
+    Eigen::MatrixXd fitted = fitter.points_3d(fit.params).topRows(25);
+    fitted = fitted.rowwise() - fitted.row(8).eval();
+    const Eigen::VectorXd error = (fitted - joints).rowwise().norm();
+    std::cout << "seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
+              << error.maxCoeff() * 1000 << " mm, data cost " << fit.data_cost << ", " << fit.ms << " ms\n";
+    // From the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
+    EXPECT_LT(error.maxCoeff(), 0.1) << "seed " << seed << ": no limb the wrong way round";
+    EXPECT_LT(error.mean(), 0.03) << "seed " << seed;
   }
 }
 
