@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
 
@@ -14,6 +15,16 @@ bool is_image(const std::filesystem::path& p) {
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
          ext == ".webp";
+}
+
+// DICOM's signature: "DICM" after a 128-byte preamble. OpenCV hands such a
+// file to GDCM whatever its name, and GDCM crashes on damaged ones (a
+// libFuzzer find, tests/host/io/gdcm_decoder_crashes.png): a crash is not
+// an exception, so such files are refused before the decoder sees them.
+bool has_dicom_signature(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  char head[132] = {};
+  return in.read(head, sizeof head) && std::string(head + 128, 4) == "DICM";
 }
 
 }  // namespace
@@ -99,12 +110,17 @@ std::optional<Frame> FrameSource::next() {
       if (std::size_t(f.index) >= images_.size()) return std::nullopt;
       // OpenCV's decoders throw on some damaged files (a BMP header with an
       // impossible size): that is an undecodable image like any other.
+      f.name = images_[f.index].stem().string();
+      if (has_dicom_signature(images_[f.index])) {
+        std::cerr << "vkmocap: skipping " << images_[f.index] << ": a DICOM file (not read: OpenCV's DICOM decoder is not safe on damaged files)\n";
+        ++skipped_;
+        continue;
+      }
       try {
         f.image = cv::imread(images_[f.index].string(), cv::IMREAD_COLOR);
       } catch (const cv::Exception&) {
         f.image.release();
       }
-      f.name = images_[f.index].stem().string();
       if (f.image.empty()) {
         std::cerr << "vkmocap: skipping " << images_[f.index] << ": cannot decode the image\n";
         ++skipped_;

@@ -1,7 +1,8 @@
-// FrameSource on damaged inputs (a libFuzzer find kept as a file): OpenCV's
-// BMP decoder throws on this header instead of returning an empty image; the
-// image is skipped and told, not an exception out of the run. And the times
-// video frames carry.
+// FrameSource on damaged inputs (libFuzzer finds kept as files): OpenCV's
+// BMP decoder throws on this header instead of returning an empty image, and
+// its DICOM decoder (GDCM) crashes on a damaged file; the image is skipped
+// and told, not an exception or a crash out of the run. And the times video
+// frames carry.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -28,6 +29,14 @@ TEST(FrameSource, AnImageWhoseDecoderThrowsIsSkipped) {
   EXPECT_EQ(f->name, "b");
   EXPECT_EQ(folder.skipped(), 1);
   EXPECT_FALSE(folder.next().has_value());
+}
+
+TEST(FrameSource, AFileWithTheDicomSignatureIsSkippedUnread) {
+  // A libFuzzer find: a ".png" that OpenCV gives to GDCM (the DICOM
+  // signature at byte 128), which crashed in GDCM's reader.
+  FrameSource source(VKMOCAP_SOURCE_DIR "/tests/host/io/gdcm_decoder_crashes.png");
+  EXPECT_FALSE(source.next().has_value());
+  EXPECT_EQ(source.skipped(), 1);
 }
 
 TEST(FrameSource, AVideoContainerThatIsNotOneIsAnErrorNamingTheFile) {
