@@ -153,6 +153,7 @@ struct Stage {
   bool camera_and_global_only;   // everything but camera and global orientation held fixed
   bool stay_near_previous;       // F_3d: the body joints stay near the previous stage's
   bool hand_meshes;              // F_mesh for each hand the hand module saw (regression only)
+  bool coarse_2d;                // F_2d's error counted as on a person of at most FitWeights::coarse_px_per_m
   int (*iterations)(const FitOptions&);
   bool ends_stage1;              // its error is FitResult::stage1_error_px
 };
@@ -161,12 +162,20 @@ struct Stage {
 // body keypoints alone. Stage 1: F_2d + F_pri [+ F_world]; the body first
 // (hands held), then everything, so that the hands' keypoints do not twist an
 // arm that is not in place yet. Stage 2: + F_mesh (hands the hand module saw) + F_3d.
+//
+// Stages 0 and 1's first half weigh the 2D error coarsely on a large person:
+// F_2d is in pixels and the priors and F_world are not, so the larger the
+// person in the image, the more the 2D term outweighs them, and a limb that
+// starts far off settles folded or the wrong way round (the 3D points' robust
+// term hardly pulls at several times its scale). Counting a large person's
+// error as on one of coarse_px_per_m finds the limbs' way first; the later
+// stages, in pixels, then fit the keypoints as closely as before.
 constexpr Stage kStages[] = {
-    {true, true, false, false, true, false, false, [](const FitOptions&) { return 10; }, false},
-    {false, true, true, true, false, false, false, [](const FitOptions& o) { return o.stage1_iterations / 2; }, false},
-    {false, false, true, false, false, false, false,
+    {true, true, false, false, true, false, false, true, [](const FitOptions&) { return 10; }, false},
+    {false, true, true, true, false, false, false, true, [](const FitOptions& o) { return o.stage1_iterations / 2; }, false},
+    {false, false, true, false, false, false, false, false,
      [](const FitOptions& o) { return o.stage1_iterations - o.stage1_iterations / 2; }, true},
-    {false, false, true, false, false, true, true, [](const FitOptions& o) { return o.stage2_iterations; }, false},
+    {false, false, true, false, false, true, true, false, [](const FitOptions& o) { return o.stage2_iterations; }, false},
 };
 
 }  // namespace
@@ -205,7 +214,10 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
     int first, count, side;
   };
   const Group groups[4] = {{0, 25, -1}, {25, 21, 0}, {46, 21, 1}, {67, 51, -1}};
-  auto add_keypoints = [&](ceres::Problem& problem, bool body_only) {
+  // The coarse stages' unit of 2D error: a pixel of a person no larger than
+  // w.coarse_px_per_m (Stage::coarse_2d).
+  const double coarse_unit_px = std::max(1.0, x.camera[0] / w.coarse_px_per_m);
+  auto add_keypoints = [&](ceres::Problem& problem, bool body_only, double unit_px) {
     for (const Group& g : groups) {
       if (body_only && &g != &groups[0]) continue;
       // A group with no detected keypoint adds nothing but work.
@@ -217,13 +229,13 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
       // joints and the nose, eye and ear vertices is millimetres), while the
       // result and its errors are the expressed model.
       if (g.count == 51) {  // the face, with the expression free
-        problem.AddResidualBlock(FaceKeypointCost::Create(rig, g.first, kp, w), nullptr, x.global.data(), x.body.data(),
+        problem.AddResidualBlock(FaceKeypointCost::Create(rig, g.first, kp, w, unit_px), nullptr, x.global.data(), x.body.data(),
                                  x.jaw.data(), x.betas.data(), x.camera.data(), x.expression.data());
         continue;
       }
       double* third = g.side == 0 ? x.left.data() : g.side == 1 ? x.right.data() : x.jaw.data();
-      ceres::CostFunction* cost = g.count == 25 ? KeypointCost<25>::Create(rig, g.first, g.side, kp, w)
-                                                : KeypointCost<21>::Create(rig, g.first, g.side, kp, w);
+      ceres::CostFunction* cost = g.count == 25 ? KeypointCost<25>::Create(rig, g.first, g.side, kp, w, unit_px)
+                                                : KeypointCost<21>::Create(rig, g.first, g.side, kp, w, unit_px);
       problem.AddResidualBlock(cost, nullptr, x.global.data(), x.body.data(), third, x.betas.data(), x.camera.data());
     }
   };
@@ -288,7 +300,7 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
   for (const Stage& stage : kStages) {
     if (stage.only_without_regression && in.regressed) continue;
     ceres::Problem problem;
-    add_keypoints(problem, stage.body_keypoints_only);
+    add_keypoints(problem, stage.body_keypoints_only, stage.coarse_2d ? coarse_unit_px : 1.0);
     if (stage.priors_and_world) add_priors_and_world(problem);
     if (stage.stay_near_previous) add_stay_near_previous(problem);
     if (stage.hand_meshes && in.regressed) add_hand_meshes(problem);

@@ -9,6 +9,9 @@
 // landmarks), ties the body's joints relative to its pelvis to them: the
 // depth that 2D keypoints cannot see.
 // F_2d is robust (Geman-McClure, scale in pixels) and confidence-weighted;
+// its first stages count a large person's error as on one of 70 px per metre
+// (FitWeights::coarse_px_per_m), so that the limbs find their way before the
+// pixels decide;
 // F_pri = shape ||beta||^2 + deviation from the regressed (or mean) pose +
 // elbows and knees as one-way hinges. SMPL-X is evaluated only where the costs
 // look: its joints (linear in beta) and the few vertices behind the extra

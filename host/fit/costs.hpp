@@ -19,9 +19,10 @@ namespace vkm::host::fit {
 // OpenPose index (0..136) of each of the 118 model keypoints (the face contour, 17 points, is skipped).
 inline int openpose_index(int model_point) { return model_point < 67 ? model_point : 67 + 17 + (model_point - 67); }
 
-// F_2d: sum_k c_k rho(|s * X_k,xy + t - x_k|) with Geman-McClure rho(e) =
+// F_2d: sum_k c_k rho(|s * X_k,xy + t - x_k| / u) with Geman-McClure rho(e) =
 // sigma^2 e^2 / (e^2 + sigma^2); each keypoint's two residuals square-sum to
-// it. One cost per group of keypoints (body, each hand, face), so that each
+// it. u is the unit of error in pixels: 1, or more on a large person in the
+// fit's coarse stages (FitWeights::coarse_px_per_m). One cost per group of keypoints (body, each hand, face), so that each
 // differentiates only by the parameters its points depend on: the third block
 // is the jaw for body and face, the hand's pose for a hand.
 template <int kCount>
@@ -31,19 +32,22 @@ struct KeypointCost {
   int side = -1;  // -1: body or face (third block = jaw); 0 / 1: left / right hand
   std::array<Eigen::Vector2d, kCount> target{};
   std::array<double, kCount> weight{};  // confidence x group weight (0: missing)
-  double sigma = 40;
+  double sigma = 40;   // in units of error
+  double unit_px = 1;  // u: image pixels per unit of error
   std::array<bool, kJoints> need{};
 
   // `keypoints` in OpenPose order; face points (model points 67 on) weigh w.face.
   static ceres::CostFunction* Create(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints,
-                                     const FitWeights& w) {
-    KeypointCost* cost = make(rig, first, side, keypoints, w);
+                                     const FitWeights& w, double unit_px = 1) {
+    KeypointCost* cost = make(rig, first, side, keypoints, w, unit_px);
     if (side < 0) return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 3, kBetas, 3>(cost);
     return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 45, kBetas, 3>(cost);
   }
-  static KeypointCost* make(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints, const FitWeights& w) {
+  static KeypointCost* make(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints, const FitWeights& w,
+                            double unit_px) {
     auto* cost = new KeypointCost{rig, first, side};
     cost->sigma = w.sigma_px;
+    cost->unit_px = unit_px;
     std::vector<int> ids;
     for (int i = 0; i < kCount; ++i) {
       const int k = first + i;
@@ -72,7 +76,8 @@ struct KeypointCost {
       residual[2 * i] = residual[2 * i + 1] = T(0);
       if (weight[i] <= 0) continue;
       const V3<T> X = point(rig, p, first + i, betas, expression);
-      const T ex = camera[0] * X[0] + camera[1] - target[i].x(), ey = camera[0] * X[1] + camera[2] - target[i].y();
+      const T ex = (camera[0] * X[0] + camera[1] - target[i].x()) / unit_px,
+              ey = (camera[0] * X[1] + camera[2] - target[i].y()) / unit_px;
       const T robust = T(std::sqrt(weight[i]) * sigma) / sqrt(ex * ex + ey * ey + T(sigma * sigma));
       residual[2 * i] = robust * ex, residual[2 * i + 1] = robust * ey;
     }
@@ -85,8 +90,10 @@ struct KeypointCost {
 // here). Blocks: global, body, jaw, betas, camera, expression (kExpressions).
 struct FaceKeypointCost {
   std::unique_ptr<KeypointCost<51>> points;
-  static ceres::CostFunction* Create(const Rig& rig, int first, const std::vector<Keypoint>& keypoints, const FitWeights& w) {
-    auto* cost = new FaceKeypointCost{std::unique_ptr<KeypointCost<51>>(KeypointCost<51>::make(rig, first, -1, keypoints, w))};
+  static ceres::CostFunction* Create(const Rig& rig, int first, const std::vector<Keypoint>& keypoints, const FitWeights& w,
+                                     double unit_px) {
+    auto* cost = new FaceKeypointCost{
+        std::unique_ptr<KeypointCost<51>>(KeypointCost<51>::make(rig, first, -1, keypoints, w, unit_px))};
     return new ceres::AutoDiffCostFunction<FaceKeypointCost, 2 * 51, 3, 63, 3, kBetas, 3, kExpressions>(cost);
   }
   template <class T>

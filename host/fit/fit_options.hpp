@@ -11,6 +11,10 @@ inline constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 
 struct FitWeights {
   double keypoints = 1.0;      // F_2d, per pixel of robust error
   double sigma_px = 40;        // Geman-McClure scale
+  // The first stages (fit/body_fitter.cpp) count the 2D error of a person
+  // larger than this many pixels per metre (about 120 px tall) as on one of
+  // this size: e / max(1, s / coarse_px_per_m), s the starting camera's scale.
+  double coarse_px_per_m = 70;
   double face = 0.3;           // face points count less than body and hands
   double mesh = 2000;          // F_mesh, per metre
   double shape = 5;            // ||beta||

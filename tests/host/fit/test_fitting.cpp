@@ -182,9 +182,13 @@ TEST(BodyFitter, FitsAWalkerFromNoStart) {
   // that result where it explains the keypoints and 3D points clearly better
   // (FitResult::data_cost below 0.8 times the mean pose's).
   BodyFitter fitter(default_model());
+  // At three sizes in the image, 170, 510 and 850 px tall: with the 2D term
+  // in pixels all the way, the larger ones failed 3 and 6 seeds of 8 (limbs
+  // folded or the wrong way round; FitWeights::coarse_px_per_m).
+  for (double px_per_m : {100.0, 300.0, 500.0})
   for (uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
     const BodyParams truth = walking_pose(seed);
-    const Eigen::Vector3d camera(100, 320, 240);  // a person about 170 px tall
+    const Eigen::Vector3d camera(px_per_m, 320, 240);
     const auto points = fitter.project(truth, camera);
     Eigen::MatrixXd joints = fitter.points_3d(truth).topRows(25);
     joints = joints.rowwise() - joints.row(8).eval();
@@ -203,11 +207,11 @@ TEST(BodyFitter, FitsAWalkerFromNoStart) {
     Eigen::MatrixXd fitted = fitter.points_3d(fit.params).topRows(25);
     fitted = fitted.rowwise() - fitted.row(8).eval();
     const Eigen::VectorXd error = (fitted - joints).rowwise().norm();
-    std::cout << "seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
+    std::cout << px_per_m << " px/m seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
               << error.maxCoeff() * 1000 << " mm, data cost " << fit.data_cost << ", " << fit.ms << " ms\n";
-    // From the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
-    EXPECT_LT(error.maxCoeff(), 0.1) << "seed " << seed << ": no limb the wrong way round";
-    EXPECT_LT(error.mean(), 0.03) << "seed " << seed;
+    // At 100 px/m, from the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
+    EXPECT_LT(error.maxCoeff(), 0.1) << px_per_m << " px/m, seed " << seed << ": no limb the wrong way round";
+    EXPECT_LT(error.mean(), 0.03) << px_per_m << " px/m, seed " << seed;
   }
 }
 
