@@ -120,24 +120,33 @@ TEST(BodyFitter, RecoversAKnownPoseFromNoisyKeypoints) {
   }
 }
 
+// What a detector would report for `truth` seen by `camera`: every model
+// keypoint projected, with Gaussian noise of `px_noise` pixels, at confidence
+// 0.9, and the 25 BODY_25 points in 3D relative to the mid-hip (as
+// BlazePose's world landmarks are), with `metres_noise` metres per axis.
+FitInput detections_of(const BodyFitter& fitter, const BodyParams& truth, const Eigen::Vector3d& camera, std::mt19937& rng,
+                       double px_noise, double metres_noise) {
+  const auto points = fitter.project(truth, camera);
+  const Eigen::MatrixXd world = fitter.points_3d(truth).topRows(25);
+  std::normal_distribution<double> px(0, px_noise), metres(0, metres_noise);
+  FitInput in;
+  in.keypoints.resize(kOpenPoseKeypoints);
+  for (int k = 0; k < points.rows(); ++k)
+    in.keypoints[BodyFitter::keypoint_index(k)] = {float(points(k, 0) + px(rng)), float(points(k, 1) + px(rng)), 0.9f};
+  for (int k = 0; k < 25; ++k)
+    in.world.push_back((world.row(k) - world.row(8)).transpose().cast<float>() +
+                       Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
+  return in;
+}
+
 TEST(BodyFitter, WorldPointsResolveTheDepthOf2dKeypoints) {
   // The same recovery with BlazePose-like 3D body points (relative to the
   // mid-hip, 1 cm noise) added: the limbs' depth is no longer a guess.
   BodyFitter fitter(default_model());
   for (uint32_t seed : {1u, 2u, 3u}) {
     const BodyParams truth = known_pose(seed);
-    const Eigen::Vector3d camera(320, 300, 260);
-    const auto points = fitter.project(truth, camera);
-    const auto world = fitter.points_3d(truth);
     std::mt19937 rng(200 + seed);
-    std::normal_distribution<double> px(0, 1.5), metres(0, 0.01);
-    FitInput in;
-    in.keypoints.resize(kOpenPoseKeypoints);
-    for (int k = 0; k < points.rows(); ++k)
-      in.keypoints[BodyFitter::keypoint_index(k)] = {float(points(k, 0) + px(rng)), float(points(k, 1) + px(rng)), 0.9f};
-    for (int k = 0; k < 25; ++k)
-      in.world.push_back((world.row(k) - world.row(8)).transpose().cast<float>() +
-                         Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
+    FitInput in = detections_of(fitter, truth, {320, 300, 260}, rng, 1.5, 0.01);
     const FitResult with_world = fitter.fit(in);
     in.world.clear();
     const FitResult without = fitter.fit(in);
@@ -185,33 +194,25 @@ TEST(BodyFitter, FitsAWalkerFromNoStart) {
   // At three sizes in the image, 170, 510 and 850 px tall: with the 2D term
   // in pixels all the way, the larger ones failed 3 and 6 seeds of 8 (limbs
   // folded or the wrong way round; FitWeights::coarse_px_per_m).
-  for (double px_per_m : {100.0, 300.0, 500.0})
-  for (uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
-    const BodyParams truth = walking_pose(seed);
-    const Eigen::Vector3d camera(px_per_m, 320, 240);
-    const auto points = fitter.project(truth, camera);
-    Eigen::MatrixXd joints = fitter.points_3d(truth).topRows(25);
-    joints = joints.rowwise() - joints.row(8).eval();
-    std::mt19937 rng(300 + seed);
-    std::normal_distribution<double> px(0, 2.0), metres(0, 0.03);
-    FitInput in;
-    in.keypoints.resize(kOpenPoseKeypoints);
-    for (int k = 0; k < points.rows(); ++k)
-      in.keypoints[BodyFitter::keypoint_index(k)] = {float(points(k, 0) + px(rng)), float(points(k, 1) + px(rng)), 0.9f};
-    for (int k = 0; k < 25; ++k)
-      in.world.push_back(joints.row(k).transpose().cast<float>() +
-                         Eigen::Vector3f(float(metres(rng)), float(metres(rng)), float(metres(rng))));
-    FitOptions o;
-    o.time_budget_s = 100;  // iteration budget only, so timing cannot change which start is kept
-    const FitResult fit = fitter.fit(in, o);
-    Eigen::MatrixXd fitted = fitter.points_3d(fit.params).topRows(25);
-    fitted = fitted.rowwise() - fitted.row(8).eval();
-    const Eigen::VectorXd error = (fitted - joints).rowwise().norm();
-    std::cout << px_per_m << " px/m seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
-              << error.maxCoeff() * 1000 << " mm, data cost " << fit.data_cost << ", " << fit.ms << " ms\n";
-    // At 100 px/m, from the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
-    EXPECT_LT(error.maxCoeff(), 0.1) << px_per_m << " px/m, seed " << seed << ": no limb the wrong way round";
-    EXPECT_LT(error.mean(), 0.03) << px_per_m << " px/m, seed " << seed;
+  for (double px_per_m : {100.0, 300.0, 500.0}) {
+    for (uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+      const BodyParams truth = walking_pose(seed);
+      std::mt19937 rng(300 + seed);
+      const FitInput in = detections_of(fitter, truth, {px_per_m, 320, 240}, rng, 2.0, 0.03);
+      Eigen::MatrixXd joints = fitter.points_3d(truth).topRows(25);
+      joints = joints.rowwise() - joints.row(8).eval();
+      FitOptions o;
+      o.time_budget_s = 100;  // iteration budget only, so timing cannot change which start is kept
+      const FitResult fit = fitter.fit(in, o);
+      Eigen::MatrixXd fitted = fitter.points_3d(fit.params).topRows(25);
+      fitted = fitted.rowwise() - fitted.row(8).eval();
+      const Eigen::VectorXd error = (fitted - joints).rowwise().norm();
+      std::cout << px_per_m << " px/m seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
+                << error.maxCoeff() * 1000 << " mm, data cost " << fit.data_cost << ", " << fit.ms << " ms\n";
+      // At 100 px/m, from the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
+      EXPECT_LT(error.maxCoeff(), 0.1) << px_per_m << " px/m, seed " << seed << ": no limb the wrong way round";
+      EXPECT_LT(error.mean(), 0.03) << px_per_m << " px/m, seed " << seed;
+    }
   }
 }
 
