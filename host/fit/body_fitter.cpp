@@ -137,7 +137,8 @@ double data_cost(const Rig& rig, const Parameters& x, const FitInput& in, const 
     for (double v : r) sum += v * v;
     return sum;
   };
-  double total = sum_of_squares(KeypointCost<25>::Create(rig, 0, -1, kp, w),
+  // In pixels, as the last stages count it.
+  double total = sum_of_squares(KeypointCost<25>::Create(rig, 0, -1, kp, w, 1.0),
                                 {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data(), x.camera.data()});
   if (in.world.size() >= 25 && w.world > 0)
     total += sum_of_squares(WorldCost::Create(rig, in.world, kp, w), {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data()});
@@ -153,29 +154,39 @@ struct Stage {
   bool camera_and_global_only;   // everything but camera and global orientation held fixed
   bool stay_near_previous;       // F_3d: the body joints stay near the previous stage's
   bool hand_meshes;              // F_mesh for each hand the hand module saw (regression only)
-  bool coarse_2d;                // F_2d's error counted as on a person of at most FitWeights::coarse_px_per_m
+  bool coarse_2d;                // with 3D points, F_2d counted as on a person of at most FitWeights::coarse_px_per_m
   int (*iterations)(const FitOptions&);
   bool ends_stage1;              // its error is FitResult::stage1_error_px
 };
 
 // Stage 0 (no regression to start from): camera and global orientation on the
 // body keypoints alone. Stage 1: F_2d + F_pri [+ F_world]; the body first
-// (hands held), then everything, so that the hands' keypoints do not twist an
-// arm that is not in place yet. Stage 2: + F_mesh (hands the hand module saw) + F_3d.
+// (1a, hands held), then everything (1b), so that the hands' keypoints do not
+// twist an arm that is not in place yet. Stage 2: + F_mesh (hands the hand
+// module saw) + F_3d.
 //
-// Stages 0 and 1's first half weigh the 2D error coarsely on a large person:
-// F_2d is in pixels and the priors and F_world are not, so the larger the
-// person in the image, the more the 2D term outweighs them, and a limb that
-// starts far off settles folded or the wrong way round (the 3D points' robust
-// term hardly pulls at several times its scale). Counting a large person's
-// error as on one of coarse_px_per_m finds the limbs' way first; the later
-// stages, in pixels, then fit the keypoints as closely as before.
+// Where the detector gave 3D body points, stage 0 and stage 1's first half
+// (1a) count the 2D error of a large person coarsely. F_2d is in pixels and
+// F_world and the priors are not, so the larger the person in the image, the
+// more the 2D term outweighs the 3D points that tell a limb's depth, and a
+// limb that starts far off settled folded or the wrong way round (the 3D
+// points' robust term hardly pulls at several times its scale). Counted as
+// on a person of FitWeights::coarse_px_per_m, the 2D term weighs as it does
+// there against F_world and the priors in stage 1a, and its robust scale
+// (40 px there) spans as much of the body in stage 0; the later stages, in
+// pixels, then fit the keypoints as closely as before. (Without 3D points the
+// limbs' depth is a guess either way, and fits from 2D keypoints alone came
+// out neither better nor worse on the whole: bench/README.md.)
 constexpr Stage kStages[] = {
-    {true, true, false, false, true, false, false, true, [](const FitOptions&) { return 10; }, false},
-    {false, true, true, true, false, false, false, true, [](const FitOptions& o) { return o.stage1_iterations / 2; }, false},
-    {false, false, true, false, false, false, false, false,
-     [](const FitOptions& o) { return o.stage1_iterations - o.stage1_iterations / 2; }, true},
-    {false, false, true, false, false, true, true, false, [](const FitOptions& o) { return o.stage2_iterations; }, false},
+    {.only_without_regression = true, .body_keypoints_only = true, .camera_and_global_only = true, .coarse_2d = true,
+     .iterations = [](const FitOptions&) { return 10; }},
+    {.body_keypoints_only = true, .priors_and_world = true, .hold_hands = true, .coarse_2d = true,
+     .iterations = [](const FitOptions& o) { return o.stage1_iterations / 2; }},
+    {.priors_and_world = true,
+     .iterations = [](const FitOptions& o) { return o.stage1_iterations - o.stage1_iterations / 2; },
+     .ends_stage1 = true},
+    {.priors_and_world = true, .stay_near_previous = true, .hand_meshes = true,
+     .iterations = [](const FitOptions& o) { return o.stage2_iterations; }},
 };
 
 }  // namespace
@@ -214,9 +225,11 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
     int first, count, side;
   };
   const Group groups[4] = {{0, 25, -1}, {25, 21, 0}, {46, 21, 1}, {67, 51, -1}};
-  // The coarse stages' unit of 2D error: a pixel of a person no larger than
-  // w.coarse_px_per_m (Stage::coarse_2d).
-  const double coarse_unit_px = std::max(1.0, x.camera[0] / w.coarse_px_per_m);
+  // The coarse stages' unit of 2D error (Stage::coarse_2d): a pixel of a
+  // person no larger than w.coarse_px_per_m, where the fit has 3D points.
+  const bool has_world = in.world.size() >= 25 && w.world > 0;
+  const double coarse_unit_px =
+      has_world && w.coarse_px_per_m > 0 ? std::max(1.0, x.camera[0] / w.coarse_px_per_m) : 1.0;
   auto add_keypoints = [&](ceres::Problem& problem, bool body_only, double unit_px) {
     for (const Group& g : groups) {
       if (body_only && &g != &groups[0]) continue;

@@ -3,15 +3,16 @@
 // CPU: the whole-body SMPL-X pose, shape and a weak-perspective camera are
 // fitted to 2D keypoints (OpenPose order) and, when the hand module ran, to
 // its hand meshes placed at the body's wrists:
-//   stage 1:  F_2d + F_pri [+ F_world]
+//   stage 0:  F_2d of the body, camera and orientation alone (no regressed start)
+//   stage 1:  F_2d + F_pri [+ F_world]: 1a the body (hands held), 1b everything
 //   stage 2:  F_2d + F_mesh + F_pri + F_3d (3D joints kept near stage 1) [+ F_world]
 // F_world, when the detector gives 3D body points (BlazePose's world
 // landmarks), ties the body's joints relative to its pelvis to them: the
 // depth that 2D keypoints cannot see.
 // F_2d is robust (Geman-McClure, scale in pixels) and confidence-weighted;
-// its first stages count a large person's error as on one of 70 px per metre
-// (FitWeights::coarse_px_per_m), so that the limbs find their way before the
-// pixels decide;
+// with F_world, stages 0 and 1a count a large person's 2D error as on one of
+// 70 px per metre (FitWeights::coarse_px_per_m), so that the 3D points place
+// the limbs before the pixels decide;
 // F_pri = shape ||beta||^2 + deviation from the regressed (or mean) pose +
 // elbows and knees as one-way hinges. SMPL-X is evaluated only where the costs
 // look: its joints (linear in beta) and the few vertices behind the extra

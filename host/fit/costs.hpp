@@ -38,7 +38,7 @@ struct KeypointCost {
 
   // `keypoints` in OpenPose order; face points (model points 67 on) weigh w.face.
   static ceres::CostFunction* Create(const Rig& rig, int first, int side, const std::vector<Keypoint>& keypoints,
-                                     const FitWeights& w, double unit_px = 1) {
+                                     const FitWeights& w, double unit_px) {
     KeypointCost* cost = make(rig, first, side, keypoints, w, unit_px);
     if (side < 0) return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 3, kBetas, 3>(cost);
     return new ceres::AutoDiffCostFunction<KeypointCost, 2 * kCount, 3, 63, 45, kBetas, 3>(cost);

@@ -9,11 +9,15 @@ namespace vkm::host::fit {
 inline constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
 
 struct FitWeights {
-  double keypoints = 1.0;      // F_2d, per pixel of robust error
-  double sigma_px = 40;        // Geman-McClure scale
-  // The first stages (fit/body_fitter.cpp) count the 2D error of a person
-  // larger than this many pixels per metre (about 120 px tall) as on one of
-  // this size: e / max(1, s / coarse_px_per_m), s the starting camera's scale.
+  // F_2d, per squared pixel of robust error, and its Geman-McClure scale; in
+  // the coarse stages per squared unit of u pixels (coarse_px_per_m).
+  double keypoints = 1.0;
+  double sigma_px = 40;
+  // Where the fit has 3D points, stage 0 and stage 1's first half
+  // (fit/body_fitter.cpp) count the 2D error of a person larger than this
+  // many pixels per metre (about 120 px tall) as on one of this size: in units
+  // of u = max(1, s0 / coarse_px_per_m) pixels, s0 the starting camera's
+  // scale. 0 turns it off.
   double coarse_px_per_m = 70;
   double face = 0.3;           // face points count less than body and hands
   double mesh = 2000;          // F_mesh, per metre

@@ -191,10 +191,10 @@ TEST(BodyFitter, FitsAWalkerFromNoStart) {
   // that result where it explains the keypoints and 3D points clearly better
   // (FitResult::data_cost below 0.8 times the mean pose's).
   BodyFitter fitter(default_model());
-  // At three sizes in the image, 170, 510 and 850 px tall: with the 2D term
-  // in pixels all the way, the larger ones failed 3 and 6 seeds of 8 (limbs
-  // folded or the wrong way round; FitWeights::coarse_px_per_m).
-  for (double px_per_m : {100.0, 300.0, 500.0}) {
+  // At four sizes in the image, 170, 340, 510 and 850 px tall: with the 2D
+  // term in pixels in every stage, the larger three failed 1, 3 and 6 seeds
+  // of 8 (limbs folded or the wrong way round; FitWeights::coarse_px_per_m).
+  for (double px_per_m : {100.0, 200.0, 300.0, 500.0}) {
     for (uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
       const BodyParams truth = walking_pose(seed);
       std::mt19937 rng(300 + seed);
@@ -209,7 +209,8 @@ TEST(BodyFitter, FitsAWalkerFromNoStart) {
       const Eigen::VectorXd error = (fitted - joints).rowwise().norm();
       std::cout << px_per_m << " px/m seed " << seed << ": BODY_25 error (root-relative) mean " << error.mean() * 1000 << " mm, worst "
                 << error.maxCoeff() * 1000 << " mm, data cost " << fit.data_cost << ", " << fit.ms << " ms\n";
-      // At 100 px/m, from the mean pose alone seeds 5 and 8 end with a leg folded up (1.26 m off).
+      // (From the mean pose alone, before the arms-down start, seeds 5 and 8 ended with a leg folded
+      // up at 100 and 200 px/m, 1.2-1.3 m off.)
       EXPECT_LT(error.maxCoeff(), 0.1) << px_per_m << " px/m, seed " << seed << ": no limb the wrong way round";
       EXPECT_LT(error.mean(), 0.03) << px_per_m << " px/m, seed " << seed;
     }
