@@ -123,6 +123,9 @@ std::array<double, 3> torso_camera(const Rig& rig, const Parameters& x, const st
   return {s, ic.x() - s * mc.x(), ic.y() - s * mc.y()};
 }
 
+// Whether the fit has F_world: the detector gave the 25 body points in 3D.
+bool has_world_points(const FitInput& in, const FitWeights& w) { return in.world.size() >= 25 && w.world > 0; }
+
 // How well x explains the detections: the sum of squared residuals (twice
 // Ceres' cost) of the robust body-keypoint and 3D-point terms, without the
 // priors (which pull toward the start), so that fits of one input from
@@ -140,7 +143,7 @@ double data_cost(const Rig& rig, const Parameters& x, const FitInput& in, const 
   // In pixels, as the last stages count it.
   double total = sum_of_squares(KeypointCost<25>::Create(rig, 0, -1, kp, w, 1.0),
                                 {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data(), x.camera.data()});
-  if (in.world.size() >= 25 && w.world > 0)
+  if (has_world_points(in, w))
     total += sum_of_squares(WorldCost::Create(rig, in.world, kp, w), {x.global.data(), x.body.data(), x.jaw.data(), x.betas.data()});
   return total;
 }
@@ -227,9 +230,8 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
   const Group groups[4] = {{0, 25, -1}, {25, 21, 0}, {46, 21, 1}, {67, 51, -1}};
   // The coarse stages' unit of 2D error (Stage::coarse_2d): a pixel of a
   // person no larger than w.coarse_px_per_m, where the fit has 3D points.
-  const bool has_world = in.world.size() >= 25 && w.world > 0;
   const double coarse_unit_px =
-      has_world && w.coarse_px_per_m > 0 ? std::max(1.0, x.camera[0] / w.coarse_px_per_m) : 1.0;
+      has_world_points(in, w) && w.coarse_px_per_m > 0 ? std::max(1.0, x.camera[0] / w.coarse_px_per_m) : 1.0;
   auto add_keypoints = [&](ceres::Problem& problem, bool body_only, double unit_px) {
     for (const Group& g : groups) {
       if (body_only && &g != &groups[0]) continue;
@@ -268,7 +270,7 @@ FitResult fit_from(const Rig& rig, const FitInput& in, const FitOptions& o, Para
       problem.AddResidualBlock(DeviationCost<kExpressions>::Create(Eigen::Matrix<double, kExpressions, 1>::Zero(), w.expression),
                                nullptr, x.expression.data());
     problem.AddResidualBlock(HingeCost::Create(w.bend_limit, w.hinge), nullptr, x.body.data());
-    if (in.world.size() >= 25 && w.world > 0)
+    if (has_world_points(in, w))
       problem.AddResidualBlock(WorldCost::Create(rig, in.world, kp, w), nullptr, x.global.data(), x.body.data(),
                                x.jaw.data(), x.betas.data());
   };

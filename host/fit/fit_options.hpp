@@ -9,8 +9,9 @@ namespace vkm::host::fit {
 inline constexpr double kJawLow[3] = {-0.05, -0.15, -0.15}, kJawHigh[3] = {0.6, 0.15, 0.15};
 
 struct FitWeights {
-  // F_2d, per squared pixel of robust error, and its Geman-McClure scale; in
-  // the coarse stages per squared unit of u pixels (coarse_px_per_m).
+  // F_2d, per squared pixel of robust error, and its Geman-McClure scale in
+  // pixels; in the coarse stages (coarse_px_per_m) both count units of u
+  // pixels instead, so the scale spans 40 u pixels there.
   double keypoints = 1.0;
   double sigma_px = 40;
   // Where the fit has 3D points, stage 0 and stage 1's first half
